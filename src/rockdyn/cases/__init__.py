@@ -1,0 +1,9 @@
+"""One module per test family; each turns a validated Case into a run spec for YADE."""
+from . import wave1d
+
+BUILDERS = {"wave1d": wave1d}
+
+
+def builder(kind: str):
+    """The module that builds run specs and metrics for case ``kind``."""
+    return BUILDERS[kind]

@@ -1,0 +1,158 @@
+"""1D wave cases (paper Sec. 5.1-5.2): a bonded particle chain with viscous ends.
+
+The bar is a chain of nodes at spacing dx. Bond k joins nodes k and k+1 and carries the
+material of the segment it lies in: axial stiffness M A/dx, shear stiffness G A/dx, so the
+chain's long-wave speeds are exactly Cp = sqrt(M/rho) and Cs = sqrt(G/rho). Node masses are
+lumped: half of each adjacent bond's rho A dx (end nodes carry half a bond).
+
+A joint lies inside one bond: that bond is the rock half-springs in series with the joint,
+k = 1/(dx/(E* A) + 1/(k_j A_j/cos a)). For an inclined joint (angle a between its normal and
+the axis) the bond is laid along the joint normal (the nodes beyond it are offset laterally by
+dx tan a) and carries normal and shear springs in the joint's kn:ks ratio, scaled so that its
+stiffness in the free direction equals the series value above; YADE then splits the motion
+into normal and shear parts itself. Strengths are joint stresses times the joint area A/cos a.
+
+The left end carries the input across a viscous boundary, F(t) = 2 Z A v(t) (Eq. 7), and a
+Lysmer dashpot -Z A v; the right end a dashpot or nothing (free).
+"""
+import math
+
+import numpy as np
+
+from .. import materials, pulse
+from ..errors import ConfigError
+
+
+def lattice(case) -> dict:
+    """Resolve a wave1d case into the lattice the YADE script builds (SI units)."""
+    p = case.params
+    bar, inp = p["bar"], p["input"]
+    wave = bar["wave"]
+    dx, area = bar["spacing"], bar["area"]
+    mats = [materials.elastic(s["material"], f"bar.segments.{i}.material") for i, s in enumerate(bar["segments"])]
+    nb = [int(round(s["length"] / dx)) for s in bar["segments"]]
+    bond_mat = [m for m, n in zip(mats, nb) for _ in range(n)]
+    n_bonds = len(bond_mat)
+    n_nodes = n_bonds + 1
+    speed_key, z_key = ("cp", "zp") if wave == "P" else ("cs", "zs")
+    free_modulus = "constrained" if wave == "P" else "shear"
+
+    mass = np.zeros(n_nodes)
+    for k, m in enumerate(bond_mat):
+        mass[k] += 0.5 * m["density"] * area * dx
+        mass[k + 1] += 0.5 * m["density"] * area * dx
+    bonds = [{"i": k, "j": k + 1, "kind": "rock",
+              "kn": m["constrained"] * area / dx, "ks": m["shear"] * area / dx,
+              "tensile": math.inf, "cohesion": math.inf, "tan_friction": 0.0, "fragile": False}
+             for k, m in enumerate(bond_mat)]
+    x = np.arange(n_nodes) * dx
+    y = np.zeros(n_nodes)
+
+    joint = None
+    if p["joint"] is not None:
+        jp = p["joint"]
+        spec = None if jp["properties"] == "none" else jp["properties"]
+        props = materials.joint(spec, jp, "joint")
+        k = int(math.floor(jp["position"] / dx))
+        if abs(jp["position"] / dx - round(jp["position"] / dx)) < 1e-6:
+            raise ConfigError("joint.position", f"must lie inside a bond, not on a node (a multiple of spacing {dx} m); try {(k + 0.5) * dx:g}")
+        a = math.radians(jp["angle"])
+        c, s = math.cos(a), math.sin(a)
+        rock = bond_mat[k][free_modulus] * area / dx
+        # joint stiffness per unit bar cross-section in the free direction (P: axial, S: transverse)
+        kj = (props["kn"] * c * c + props["ks"] * s * s) / c if wave == "P" else (props["kn"] * s * s + props["ks"] * c * c) / c
+        k_free = 1.0 / (1.0 / rock + 1.0 / (kj * area))
+        proj = props["kn"] * c * c + props["ks"] * s * s if wave == "P" else props["kn"] * s * s + props["ks"] * c * c
+        scale = k_free / proj
+        joint_area = area / c
+        bonds[k].update(kind="joint", kn=scale * props["kn"], ks=scale * props["ks"],
+                        tensile=props["tensile_strength"] * joint_area,
+                        cohesion=props["cohesion"] * joint_area,
+                        tan_friction=math.tan(math.radians(props["friction_angle"])),
+                        fragile=jp["behaviour"] == "brittle")
+        y[k + 1:] = dx * math.tan(a)
+        joint = {"bond": k, "area": joint_area, "normal": [c, s, 0.0], **props,
+                 "behaviour": jp["behaviour"], "angle": jp["angle"], "position": jp["position"]}
+
+    left, right = bond_mat[0], bond_mat[-1]
+    c_in = left[speed_key]
+    if inp["ppv"] is not None:
+        ppv = inp["ppv"]
+    elif inp["strain"] is not None:
+        ppv = c_in * inp["strain"]                      # Eq. 6
+    else:
+        ppv = inp["stress"] / left[z_key]
+    sign = -1.0 if (wave == "P" and inp["polarity"] == "tension") else 1.0
+    f = inp["frequency"]
+    t_tab = np.linspace(0.0, 1.0 / f, 401)
+    force = sign * 2.0 * left[z_key] * area * pulse.velocity(t_tab, ppv, f)   # Eq. 7
+    t_tab = np.append(t_tab, 1.0 / f * (1 + 1e-6))
+    force = np.append(force, 0.0)
+
+    slowest = min(m[speed_key] for m in mats)
+    adequacy = pulse.adequacy(dx, slowest, f, p["run"]["spectrum_threshold"], p["run"]["allow_coarse"])
+
+    dof_k = np.array([b["kn"] if wave == "P" else b["ks"] for b in bonds])
+    if joint is not None:  # the inclined bond's stiffness in the free direction
+        b = bonds[joint["bond"]]
+        c, s = joint["normal"][0], joint["normal"][1]
+        dof_k[joint["bond"]] = b["kn"] * c * c + b["ks"] * s * s if wave == "P" else b["kn"] * s * s + b["ks"] * c * c
+    row = np.zeros(n_nodes)
+    np.add.at(row, np.arange(n_bonds), dof_k)
+    np.add.at(row, np.arange(n_bonds) + 1, dof_k)
+    omega_max = math.sqrt(float(np.max(2.0 * row / mass)))      # Gershgorin bound
+    dt_crit = 2.0 / omega_max
+    dt = p["run"]["dt_safety"] * dt_crit
+    steps = int(math.ceil(p["run"]["duration"] / dt))
+    record_every = max(1, int((1.0 / f) / p["run"]["samples_per_period"] / dt))
+
+    dashpots = [{"node": 0, "impedance": left[z_key] * area}]
+    if bar["right_end"] == "viscous":
+        dashpots.append({"node": n_nodes - 1, "impedance": right[z_key] * area})
+
+    gauges = {}
+    for name, pos in p["gauges"].items():
+        node = int(round(pos / dx))
+        bond = min(int(math.floor(pos / dx)), n_bonds - 1)
+        if joint is not None and bond == joint["bond"]:
+            raise ConfigError(f"gauges.{name}", f"lies on the joint bond; move it off [{bond * dx:g}, {(bond + 1) * dx:g}] m")
+        gauges[name] = {"position": pos, "node": node, "bond": bond}
+
+    reflectors = _reflectors(bar, nb, dx, joint, n_bonds)
+    return {
+        "wave": wave, "dof": 0 if wave == "P" else 1, "spacing": dx, "area": area,
+        "nodes": {"x": x.tolist(), "y": y.tolist(), "mass": mass.tolist(), "radius": 0.5 * dx},
+        "bonds": bonds, "joint": joint, "dashpots": dashpots, "gauges": gauges,
+        "input": {"node": 0, "times": t_tab.tolist(), "forces": force.tolist(),
+                  "ppv": ppv, "frequency": f, "sign": sign, "impedance": left[z_key], "speed": c_in},
+        "materials": {"left": left, "right": right, "segments": mats},
+        "bond_speed": [m[speed_key] for m in bond_mat],
+        "reflectors": reflectors,
+        "dt": dt, "dt_critical": dt_crit, "dt_safety": p["run"]["dt_safety"],
+        "steps": steps, "record_every": record_every, "duration": steps * dt,
+        "adequacy": adequacy,
+    }
+
+
+def _reflectors(bar, nb, dx, joint, n_bonds):
+    """Positions (m) where part of a right-going wave reflects: interfaces, the joint, a free end."""
+    out = []
+    edge = 0
+    for n in nb[:-1]:
+        edge += n
+        out.append(edge * dx)
+    if joint is not None:
+        out.append((joint["bond"] + 0.5) * dx)
+    if bar["right_end"] == "free":
+        out.append(n_bonds * dx)
+    return sorted(out)
+
+
+def travel_time(lat: dict, x0: float, x1: float) -> float:
+    """Time (s) for the wave to travel from x0 to x1 along the chain (long-wave speeds)."""
+    dx = lat["spacing"]
+    c = np.asarray(lat["bond_speed"])
+    centres = (np.arange(c.size) + 0.5) * dx
+    lo, hi = min(x0, x1), max(x0, x1)
+    inside = np.clip(np.minimum(centres + dx / 2, hi) - np.maximum(centres - dx / 2, lo), 0, None)
+    return float(np.sum(inside / c))

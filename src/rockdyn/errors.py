@@ -1,0 +1,25 @@
+"""One exception family for everything rockdyn refuses or fails to do."""
+
+
+class RockdynError(Exception):
+    """Base class of every rockdyn error."""
+
+
+class ConfigError(RockdynError):
+    """A case file is malformed: the message names the field and the allowed range."""
+
+    def __init__(self, field: str, message: str):
+        self.field = field
+        super().__init__(f"{field}: {message}")
+
+
+class AdequacyError(ConfigError):
+    """Particle spacing too coarse for the input's frequency content (paper Eq. 1)."""
+
+
+class YadeNotFound(RockdynError):
+    """The yade binary is not installed or not on PATH."""
+
+
+class RunFailed(RockdynError):
+    """A YADE run ended without writing done.json (crash, timeout, blow-up)."""

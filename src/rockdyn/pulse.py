@@ -1,0 +1,46 @@
+"""The single input pulse (paper Eq. 10) and the wave-transmission adequacy check (Eqs 1-2)."""
+import numpy as np
+
+from .errors import AdequacyError
+
+
+def velocity(t, ppv: float, frequency: float):
+    """v(t) = 0.5 PPV (1 - cos 2 pi f t) for 0 <= t <= 1/f, else 0 (m/s)."""
+    t = np.asarray(t, dtype=float)
+    v = 0.5 * ppv * (1.0 - np.cos(2 * np.pi * frequency * t))
+    return np.where((t >= 0) & (t <= 1.0 / frequency), v, 0.0)
+
+
+def highest_frequency(frequency: float, threshold: float = 0.01) -> float:
+    """Highest significant frequency (Hz) of the pulse: the last frequency at which its
+    amplitude spectrum exceeds ``threshold`` times its peak (computed numerically)."""
+    period = 1.0 / frequency
+    n = 4096
+    dt = period / 256
+    t = np.arange(n * 16) * dt
+    spectrum = np.abs(np.fft.rfft(velocity(t, 1.0, frequency)))
+    freqs = np.fft.rfftfreq(t.size, dt)
+    above = np.nonzero(spectrum > threshold * spectrum.max())[0]
+    return float(freqs[above[-1]])
+
+
+def adequacy(spacing: float, wave_speed: float, frequency: float, threshold: float = 0.01,
+             allow_coarse: bool = False) -> dict:
+    """Check spacing <= lambda/10 at the highest significant frequency (Eq. 1, Kuhlemeyer & Lysmer 1973).
+
+    Raises AdequacyError naming the spacing needed unless ``allow_coarse``; returns the record
+    stored in metrics.json.
+    """
+    f_max = highest_frequency(frequency, threshold)
+    wavelength = wave_speed / f_max
+    needed = wavelength / 10
+    ok = spacing <= needed * (1 + 1e-9)
+    record = {"spacing": spacing, "f_max": f_max, "min_wavelength": wavelength,
+              "spacing_needed": needed, "adequate": bool(ok), "override": bool(allow_coarse and not ok)}
+    if not ok and not allow_coarse:
+        raise AdequacyError(
+            "bar.spacing",
+            f"{spacing:g} m is too coarse for the input: its spectrum reaches {f_max:.0f} Hz "
+            f"(> {threshold:g} of peak), wavelength {wavelength:.3g} m at C = {wave_speed:.0f} m/s, "
+            f"so Eq. 1 needs spacing <= {needed:.3g} m (or set run.allow_coarse = true)")
+    return record

@@ -1,0 +1,80 @@
+"""Helpers shared by rockdyn's YADE scripts. Runs inside YADE's Python: yade, numpy, stdlib only.
+
+The run directory holds params.json (read here), the case script, this file, histories and,
+written last, done.json. A run that dies leaves no done.json, so it never looks complete.
+"""
+import json
+import math
+import os
+import sys
+import time
+
+from yade import O
+import yade.config
+
+START = time.time()
+
+
+def run_dir():
+    """The run directory: argv[1] if given, else the current directory."""
+    return os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else os.getcwd()
+
+
+def load_params():
+    with open(os.path.join(run_dir(), "params.json")) as fh:
+        return json.load(fh)
+
+
+def write_atomic(name, text):
+    """Write a file in the run directory via a temporary name, so it is whole or absent."""
+    path = os.path.join(run_dir(), name)
+    with open(path + ".part", "w") as fh:
+        fh.write(text)
+    os.replace(path + ".part", path)
+
+
+def save_table(name, columns):
+    """Save equal-length columns {name: list} as CSV with a header line."""
+    keys = list(columns)
+    n = len(columns[keys[0]]) if keys else 0
+    lines = [",".join(keys)]
+    for r in range(n):
+        lines.append(",".join(repr(float(columns[k][r])) for k in keys))
+    write_atomic(name, "\n".join(lines) + "\n")
+
+
+class Progress:
+    """Prints iteration, simulated time, percent and ETA every `period` seconds of wall time."""
+
+    def __init__(self, total_steps, period=5.0):
+        self.total = max(1, int(total_steps))
+        self.period = period
+        self.last = 0.0
+        self.first_iter = O.iter
+
+    def __call__(self):
+        now = time.time()
+        if now - self.last < self.period and O.iter < self.total:
+            return
+        self.last = now
+        done = max(0, O.iter - self.first_iter)
+        frac = min(1.0, done / self.total)
+        wall = now - START
+        eta = wall * (1 - frac) / frac if frac > 0 else float("nan")
+        print("rockdyn-progress iter=%d time=%.6g s done=%.1f%% eta=%.0f s" % (O.iter, O.time, 100 * frac, eta), flush=True)
+
+
+def check_finite(values, what):
+    """Stop the run (no done.json) when a recorded value is NaN or infinite: a numerical blow-up."""
+    for v in values:
+        if not math.isfinite(v):
+            raise RuntimeError("numerical blow-up: %s is %r at iter %d, time %g s" % (what, v, O.iter, O.time))
+
+
+def finish(extra=None):
+    """Write done.json last: YADE version, steps, simulated time, wall time."""
+    info = {"yade_version": yade.config.version, "steps": O.iter, "simulated_time": O.time,
+            "wall_time": time.time() - START, "threads": int(os.environ.get("OMP_NUM_THREADS", "0") or 0)}
+    info.update(extra or {})
+    write_atomic("done.json", json.dumps(info, indent=2))
+    print("rockdyn-done steps=%d time=%.6g s wall=%.2f s" % (O.iter, O.time, info["wall_time"]), flush=True)

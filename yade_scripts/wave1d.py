@@ -1,0 +1,151 @@
+"""rockdyn 1D wave: a bonded particle chain with viscous ends (paper Sec. 5.1-5.2).
+
+Rerun by hand in this folder:  yade -n -x run.py
+Reads params.json (written by rockdyn), writes histories.csv, final.csv and done.json.
+"""
+import math
+import os
+import sys
+
+from yade import O, utils
+from yade.wrapper import (CohFrictMat, ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, InteractionLoop,
+                          Ig2_Sphere_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
+                          Law2_ScGeom6D_CohFrictPhys_CohesionMoment, InterpolatingDirectedForceEngine,
+                          LinearDragEngine, NewtonIntegrator, PyRunner)
+
+sys.path.insert(0, os.getcwd())   # rdyade.py sits beside this script in the run directory
+import rdyade  # noqa: E402
+
+params = rdyade.load_params()
+lat = params["lattice"]
+dof = lat["dof"]                                   # 0: P wave (axial), 1: S wave (transverse)
+blocked = "yzXYZ" if dof == 0 else "xzXYZ"
+radius = lat["nodes"]["radius"]
+
+# ------------------------------------------------------------------ bodies
+# Bond stiffness and strength are set per interaction below; the material only has to let
+# every neighbour pair bond on the first step (huge cohesion, detection range > spacing).
+bondMat = O.materials.append(CohFrictMat(young=1e9, poisson=0.25, density=1000.0, frictionAngle=0.0,
+                                         isCohesive=True, normalCohesion=1e30, shearCohesion=1e30,
+                                         momentRotationLaw=False, label="bond"))
+for x, y, m in zip(lat["nodes"]["x"], lat["nodes"]["y"], lat["nodes"]["mass"]):
+    b = utils.sphere((x, y, 0.0), radius=radius, material=bondMat)
+    b.state.blockedDOFs = blocked
+    b.state.mass = m
+    b.state.inertia = (0.4 * m * radius ** 2,) * 3
+    O.bodies.append(b)
+
+# ------------------------------------------------------------------ engines
+detect = 1.05 / math.cos(math.radians(lat["joint"]["angle"])) if lat["joint"] else 1.05
+dashpots = [LinearDragEngine(ids=[d["node"]], nu=d["impedance"] / (6 * math.pi * radius)) for d in lat["dashpots"]]
+direction = (1.0, 0.0, 0.0) if dof == 0 else (0.0, 1.0, 0.0)
+O.engines = [
+    ForceResetter(),
+    InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=detect, label="aabb")]),
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=detect, label="ig2")],
+                    [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, label="ip2")],
+                    [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="law")]),
+    # stress input across the viscous boundary: F = 2 Z A v(t) (Eq. 7), zero after the pulse
+    InterpolatingDirectedForceEngine(ids=[lat["input"]["node"]], times=lat["input"]["times"],
+                                     magnitudes=lat["input"]["forces"], direction=direction, label="source"),
+] + dashpots + [  # Lysmer dashpots: LinearDragEngine force is -6 pi nu r v, so nu = Z A / (6 pi r)
+    NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
+    PyRunner(iterPeriod=lat["record_every"], command="record()", label="recorder"),
+    PyRunner(iterPeriod=200, command="progress()"),
+]
+
+# ------------------------------------------------------------------ bonds
+O.dt = 1e-12
+O.step()
+bonds = {}
+for bond in lat["bonds"]:
+    bonds[(bond["i"], bond["j"])] = bond
+made = 0
+for inter in O.interactions:
+    key = (min(inter.id1, inter.id2), max(inter.id1, inter.id2))
+    if key not in bonds:
+        raise RuntimeError("unexpected interaction %s: only chain neighbours may bond" % (key,))
+    bond = bonds[key]
+    ph, geom = inter.phys, inter.geom
+    ph.kn, ph.ks = bond["kn"], bond["ks"]
+    ph.normalAdhesion = bond["tensile"]
+    ph.shearAdhesion = bond["cohesion"]
+    ph.tangensOfFrictionAngle = bond["tan_friction"]
+    ph.fragile = bond["fragile"]
+    ph.unpMax = -1.0                 # no limit on plastic normal displacement
+    ph.unp = geom.penetrationDepth   # a bond across a gap starts force-free
+    made += 1
+if made != len(lat["bonds"]):
+    raise RuntimeError("made %d bonds, expected %d" % (made, len(lat["bonds"])))
+ip2.setCohesionNow = False
+ig2.interactionDetectionFactor = 1.0
+aabb.aabbEnlargeFactor = 1.0
+O.dt = lat["dt"]
+
+# ------------------------------------------------------------------ histories
+area = lat["area"]
+gauges = sorted(lat["gauges"].items())
+joint = lat["joint"]
+hist = {"t": []}
+for name, _ in gauges:
+    for q in ("v", "strain", "stress"):
+        hist["%s_%s" % (name, q)] = []
+if joint:
+    for q in ("joint_normal_stress", "joint_shear_stress", "joint_broken", "joint_opening"):
+        hist[q] = []
+hist["end_v"] = []
+
+
+def bond_stress(i, j):
+    """Stress (Pa) carried by bond i-j in the free direction, compression (P) / incident sense (S) positive."""
+    inter = O.interactions[i, j] if O.interactions.has(i, j) else None
+    if inter is None or not inter.isReal:
+        return 0.0
+    f = inter.phys.normalForce + inter.phys.shearForce   # force on id2
+    sign = 1.0 if inter.id2 == j else -1.0
+    return sign * f[dof] / area
+
+
+def record():
+    hist["t"].append(O.time)
+    for name, g in gauges:
+        node, k = g["node"], g["bond"]
+        hist[name + "_v"].append(O.bodies[node].state.vel[dof])
+        d0 = O.bodies[k].state.displ()[dof]
+        d1 = O.bodies[k + 1].state.displ()[dof]
+        hist[name + "_strain"].append((d0 - d1) / lat["spacing"])
+        hist[name + "_stress"].append(bond_stress(k, k + 1))
+    if joint:
+        k = joint["bond"]
+        n = joint["normal"]
+        inter = O.interactions[k, k + 1] if O.interactions.has(k, k + 1) else None
+        alive = inter is not None and inter.isReal
+        fn = inter.phys.normalForce.dot(inter.geom.normal) if alive else 0.0   # compression positive
+        fs = inter.phys.shearForce.norm() if alive else 0.0
+        hist["joint_normal_stress"].append(fn / joint["area"])
+        hist["joint_shear_stress"].append(fs / joint["area"])
+        hist["joint_broken"].append(0.0 if alive and not inter.phys.cohesionBroken else 1.0)
+        du = O.bodies[k + 1].state.displ() - O.bodies[k].state.displ()
+        hist["joint_opening"].append(du[0] * n[0] + du[1] * n[1])
+    hist["end_v"].append(O.bodies[len(O.bodies) - 1].state.vel[dof])
+    rdyade.check_finite([hist["end_v"][-1]] + [hist[name + "_v"][-1] for name, _ in gauges], "gauge velocity")
+
+
+progress = rdyade.Progress(lat["steps"])
+
+O.run(lat["steps"], True)
+
+rdyade.save_table("histories.csv", hist)
+final = {"x": [], "displacement": [], "velocity": []}
+for b in O.bodies:
+    final["x"].append(b.state.refPos[0])
+    final["displacement"].append(b.state.displ()[dof])
+    final["velocity"].append(b.state.vel[dof])
+rdyade.save_table("final.csv", final)
+intact = []
+for bond in lat["bonds"]:
+    i, j = bond["i"], bond["j"]
+    ok = O.interactions.has(i, j) and O.interactions[i, j].isReal and not O.interactions[i, j].phys.cohesionBroken
+    intact.append(1.0 if ok else 0.0)
+rdyade.save_table("bonds.csv", {"bond": list(range(len(intact))), "intact": intact})
+rdyade.finish({"bonds_broken": int(len(intact) - sum(intact))})
