@@ -42,7 +42,10 @@ direction = (1.0, 0.0, 0.0) if dof == 0 else (0.0, 1.0, 0.0)
 O.engines = [
     ForceResetter(),
     InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=detect, label="aabb")]),
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=detect, label="ig2")],
+    # avoidGranularRatcheting=False: the default scales the relative velocity by (r1+r2)/(r1+r2-pen),
+    # which softens the shear of a bond across a gap (inclined or S-wave joint); rotations are
+    # blocked here, so the exact relative velocity is the right one.
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=detect, avoidGranularRatcheting=False, label="ig2")],
                     [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, label="ip2")],
                     [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="law")]),
     # stress input across the viscous boundary: F = 2 Z A v(t) (Eq. 7), zero after the pulse
@@ -55,6 +58,9 @@ O.engines = [
 ]
 
 # ------------------------------------------------------------------ bonds
+for bond in lat["bonds"]:
+    if bond.get("remote"):          # a bond between nodes laid apart on purpose (S-wave joint)
+        utils.createInteraction(bond["i"], bond["j"])
 O.dt = 1e-12
 O.step()
 bonds = {}

@@ -23,6 +23,9 @@ from .. import materials, pulse
 from ..errors import ConfigError
 
 
+S_JOINT_GAP = 2.0   # m, see lattice(): keeps an S-joint bond within ~1 degree of the axis at 4 cm slip
+
+
 def lattice(case) -> dict:
     """Resolve a wave1d case into the lattice the YADE script builds (SI units)."""
     p = case.params
@@ -71,6 +74,13 @@ def lattice(case) -> dict:
                         tan_friction=math.tan(math.radians(props["friction_angle"])),
                         fragile=jp["behaviour"] == "brittle")
         y[k + 1:] = dx * math.tan(a)
+        if wave == "S":
+            # A DEM bond's normal follows the line of centres, so joint slip comparable to dx would
+            # rotate it and add a spurious normal force. A plane joint keeps its normal: lay the
+            # far node S_JOINT_GAP beyond (geometry only; masses and stiffnesses are explicit) and
+            # drop the normal spring, which a pure S wave (axial motion blocked) never loads.
+            x[k + 1:] += S_JOINT_GAP
+            bonds[k].update(kn=0.0, remote=True)
         joint = {"bond": k, "area": joint_area, "normal": [c, s, 0.0], **props,
                  "behaviour": jp["behaviour"], "angle": jp["angle"], "position": jp["position"]}
 
