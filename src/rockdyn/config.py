@@ -296,3 +296,21 @@ def _check_wave1d(p: dict) -> None:
 
 
 _CROSS_CHECKS = {"wave1d": _check_wave1d}
+
+
+def field_reference(kind: str) -> str:
+    """Markdown table of every field of case kind `kind` (printed into README)."""
+    rows = [f"### kind = \"{kind}\"", "", "| field | type | default | allowed | unit | meaning |", "|---|---|---|---|---|---|"]
+
+    def walk(schema, prefix):
+        for key, f in schema.items():
+            name = prefix + key
+            if f.type == "table":
+                rows.append(f"| `[{name}]` | table | {'required' if f.default is REQUIRED else 'optional'} | | | {f.doc} |")
+                walk(f.table, name + ".")
+                continue
+            default = "required" if f.default is REQUIRED else ("-" if f.default is None else repr(f.default))
+            rows.append(f"| `{name}` | {f.type} | {default} | {f.range_text()} | {f.unit} | {f.doc} |")
+
+    walk(SCHEMAS[kind], "")
+    return "\n".join(rows) + "\n"

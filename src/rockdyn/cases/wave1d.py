@@ -166,3 +166,27 @@ def travel_time(lat: dict, x0: float, x1: float) -> float:
     lo, hi = min(x0, x1), max(x0, x1)
     inside = np.clip(np.minimum(centres + dx / 2, hi) - np.maximum(centres - dx / 2, lo), 0, None)
     return float(np.sum(inside / c))
+
+
+SCRIPT = "wave1d.py"
+
+
+def spec(case) -> dict:
+    """params.json content: the resolved case and the lattice YADE builds."""
+    return {"case": case.params, "lattice": lattice(case)}
+
+
+def metrics(run_dir, params: dict) -> dict:
+    """Post-process a finished run directory into metrics."""
+    import pandas as pd
+
+    from ..analysis import waves
+
+    hist = pd.read_csv(f"{run_dir}/histories.csv")
+    bonds = pd.read_csv(f"{run_dir}/bonds.csv")
+    lat = params["lattice"]
+    m = waves.metrics(lat, hist, bonds)
+    m["adequacy"] = lat["adequacy"]
+    m["dt"], m["dt_critical"], m["dt_safety"] = lat["dt"], lat["dt_critical"], lat["dt_safety"]
+    m["particles"], m["bonds"] = len(lat["nodes"]["x"]), len(lat["bonds"])
+    return m

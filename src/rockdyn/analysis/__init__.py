@@ -1,0 +1,1 @@
+"""Reusable metrics computed from recorded histories (peaks, windows, spectra, failure)."""

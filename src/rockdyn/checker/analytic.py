@@ -1,0 +1,103 @@
+"""Closed-form solutions used as references (SI units). Sources in references/analytic.md."""
+import math
+
+
+def constrained_modulus(young: float, poisson: float) -> float:
+    """M = K + 4G/3 = E (1 - nu) / ((1 + nu)(1 - 2 nu))  (Pa), paper Eq. 5."""
+    return young * (1 - poisson) / ((1 + poisson) * (1 - 2 * poisson))
+
+
+def wave_speeds(density: float, bulk: float, shear: float) -> tuple[float, float]:
+    """(Cp, Cs) in m/s, paper Eqs 8-9."""
+    return math.sqrt((bulk + 4 * shear / 3) / density), math.sqrt(shear / density)
+
+
+def wavelength(speed: float, frequency: float) -> float:
+    """lambda = C / f (m), paper Eq. 2."""
+    return speed / frequency
+
+
+def max_spacing(speed: float, frequency: float) -> float:
+    """Largest element size for accurate transmission, lambda/10 (m), paper Eq. 1."""
+    return wavelength(speed, frequency) / 10
+
+
+def velocity_from_strain(speed: float, strain: float) -> float:
+    """v = C eps (m/s), paper Eq. 6."""
+    return speed * strain
+
+
+def boundary_stress(density: float, speed: float, velocity: float) -> float:
+    """sigma = 2 rho C v (Pa): stress applied across a viscous boundary, paper Eq. 7."""
+    return 2 * density * speed * velocity
+
+
+def interface(z1: float, z2: float, c1: float, c2: float) -> dict:
+    """Reflection/transmission ratios at a welded interface, normal incidence, from medium 1.
+
+    Stress: r = (Z2 - Z1)/(Z1 + Z2), t = 2 Z2/(Z1 + Z2). Particle velocity: r = (Z1 - Z2)/(Z1 + Z2),
+    t = 2 Z1/(Z1 + Z2) (the paper's Eqs 3-4). Strain, from eps = v/C on each side: r = (Z2 - Z1)/(Z1 + Z2),
+    t = 2 Z1/(Z1 + Z2) * C1/C2 (compression positive; the reflected strain's sign is that of the stress).
+    """
+    s = z1 + z2
+    return {"stress_r": (z2 - z1) / s, "stress_t": 2 * z2 / s,
+            "velocity_r": (z1 - z2) / s, "velocity_t": 2 * z1 / s,
+            "strain_r": (z2 - z1) / s, "strain_t": 2 * z1 / s * c1 / c2}
+
+
+def table5(strain_incident: float, z1: float, z2: float, c1: float, c2: float) -> dict:
+    """Table 5's strain amplitudes: the correct ones and the paper's convention.
+
+    The paper's transmitted 'analytic' 0.003940 is eps_i * 2 Z1/(Z1+Z2): the particle-velocity
+    ratio applied to strain. Strain is v/C, so across the interface it also changes by C1/C2.
+    """
+    r = interface(z1, z2, c1, c2)
+    return {"incident": strain_incident,
+            "reflected": strain_incident * r["strain_r"],
+            "transmitted": strain_incident * r["strain_t"],
+            "transmitted_paper_convention": strain_incident * r["velocity_t"]}
+
+
+def joint_transmission(omega: float, impedance: float, stiffness: float) -> float:
+    """|T| = 1/sqrt(1 + (omega Z / (2 k))^2) for a linear-spring joint (k in Pa/m) between two
+    identical half-spaces, normal incidence (Pyrak-Nolte, Myer & Cook 1990)."""
+    return 1.0 / math.sqrt(1.0 + (omega * impedance / (2 * stiffness)) ** 2)
+
+
+def inclined_joint_stiffness(kn: float, ks: float, angle_deg: float, wave: str = "P") -> float:
+    """Joint stiffness per unit bar cross-section (Pa/m) in the bar's free direction.
+
+    A joint whose normal makes angle a with the axis has area A/cos a. A jump u in the free
+    direction (axial for P, transverse for S) opens it by u cos a and slides it by u sin a (P), or
+    u sin a and u cos a (S); the tractions' components along u, times A/cos a, give
+    P: (kn cos^2 a + ks sin^2 a)/cos a;  S: (kn sin^2 a + ks cos^2 a)/cos a.
+    The remaining force components are taken by the lateral constraint of the bar.
+    """
+    a = math.radians(angle_deg)
+    c, s = math.cos(a), math.sin(a)
+    if wave == "P":
+        return (kn * c * c + ks * s * s) / c
+    return (kn * s * s + ks * c * c) / c
+
+
+def chain_phase_speed(speed: float, spacing: float, frequency: float) -> float:
+    """Phase speed (m/s) of a lumped-mass chain at `frequency`: omega = 2 (C/dx) sin(k dx/2)
+    (Brillouin 1946). Returns nan above the cut-off frequency C/(pi dx)."""
+    omega = 2 * math.pi * frequency
+    x = omega * spacing / (2 * speed)
+    if x >= 1:
+        return float("nan")
+    k = 2 * math.asin(x) / spacing
+    return omega / k
+
+
+def shear_transmitted(incident_stress: float, cohesion: float, normal_stress: float = 0.0,
+                      friction_deg: float = 0.0) -> float:
+    """Peak shear stress passed by a perfectly plastic Mohr-Coulomb joint (Pa)."""
+    cap = cohesion + normal_stress * math.tan(math.radians(friction_deg))
+    return min(incident_stress, cap)
+
+
+def free_surface_velocity(ppv: float) -> float:
+    """Particle velocity at a free surface under normal incidence: 2 PPV (Kolsky 1963)."""
+    return 2 * ppv

@@ -1,0 +1,105 @@
+"""Command line: rockdyn run | check | cases | fields | paper."""
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from . import __version__
+from .errors import RockdynError
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="rockdyn", description="Dynamic rock-mass modelling workflows on YADE.")
+    ap.add_argument("--version", action="version", version=f"rockdyn {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True)
+    for name, text in (("run", "run a case in YADE"), ("check", "run a case on the independent numpy checker")):
+        p = sub.add_parser(name, help=text)
+        p.add_argument("case", help="case file (.toml) or the name of a paper case (see `rockdyn cases`)")
+        p.add_argument("--out", help="output folder (default runs/<name> or runs/<name>-checker)")
+        p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a field for this run, dotted keys (input.frequency=200); repeatable")
+        if name == "run":
+            p.add_argument("--threads", type=int, help="YADE threads (default run.threads)")
+    sub.add_parser("cases", help="list the paper cases")
+    sub.add_parser("fields", help="print every field of every case kind, with units and ranges")
+    p = sub.add_parser("paper", help="run the whole paper workflow with Snakemake")
+    p.add_argument("--dry-run", action="store_true", help="print what would run")
+    p.add_argument("--cores", default="all")
+    p.add_argument("--profile", help="Snakemake profile folder (workflows/profiles/local or .../slurm)")
+    args = ap.parse_args(argv)
+    try:
+        return _COMMANDS[args.command](args)
+    except RockdynError as exc:
+        print(f"rockdyn: error: {exc}", file=sys.stderr)
+        return 2
+
+
+def _run(args) -> int:
+    from .config import load_case
+    from .runner import run_case
+
+    case = load_case(args.case, args.overrides)
+    out = args.out or f"runs/{case.name}"
+    metrics = run_case(case, out, threads=args.threads)
+    _summary(case.name, "yade", out, metrics)
+    return 0
+
+
+def _check(args) -> int:
+    from .config import load_case
+    from .runner import check_case
+
+    case = load_case(args.case, args.overrides)
+    out = args.out or f"runs/{case.name}-checker"
+    metrics = check_case(case, out)
+    _summary(case.name, "checker", out, metrics)
+    return 0
+
+
+def _summary(name, engine, out, metrics):
+    keys = [k for k in ("incident_strain", "reflected_strain", "transmitted_strain", "transmission_stress",
+                        "transmitted_stress", "split_at_joint", "failure_stress_normal", "wall_time") if k in metrics]
+    print(f"{name} ({engine}) -> {Path(out) / 'metrics.json'}")
+    for k in keys:
+        print(f"  {k:28s} {metrics[k]}")
+
+
+def _cases(args) -> int:
+    from ._paths import data_dir
+    import tomllib
+
+    for path in sorted(data_dir("cases").glob("*.toml")):
+        raw = tomllib.loads(path.read_text())
+        print(f"{path.stem:28s} {raw.get('kind', '?'):8s} {raw.get('description', '')}")
+    return 0
+
+
+def _fields(args) -> int:
+    from .config import SCHEMAS, field_reference
+
+    for kind in SCHEMAS:
+        print(field_reference(kind))
+    return 0
+
+
+def _paper(args) -> int:
+    root = Path(__file__).resolve().parents[2]
+    snakefile = root / "workflows" / "Snakefile"
+    if not snakefile.exists():
+        print("rockdyn: error: `rockdyn paper` needs a source checkout (workflows/Snakefile)", file=sys.stderr)
+        return 2
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(snakefile), "--directory", str(root), "--cores", str(args.cores)]
+    if args.profile:
+        cmd += ["--workflow-profile", args.profile]
+    if args.dry_run:
+        cmd.append("--dry-run")
+    return subprocess.call(cmd)
+
+
+_COMMANDS = {"run": _run, "check": _check, "cases": _cases, "fields": _fields, "paper": _paper}
+
+if __name__ == "__main__":
+    sys.exit(main())

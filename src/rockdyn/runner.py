@@ -1,0 +1,54 @@
+"""Run a case end to end: validate, write the run directory, run YADE, post-process.
+
+Everything that can be refused is refused before the output folder is touched.
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+
+from . import engine
+from .cases import builder
+from .config import Case
+
+
+def run_case(case: Case, out: str | Path, threads: int | None = None, echo: bool | None = None) -> dict:
+    """Run `case` in YADE in folder `out`; write and return metrics.json's content."""
+    b = builder(case.kind)
+    params = b.spec(case)                 # may raise ConfigError / AdequacyError: nothing written yet
+    engine.find_yade()                    # may raise YadeNotFound: nothing written yet
+    run = case.params["run"]
+    threads = threads or run["threads"]
+    out = engine.prepare(Path(out), b.SCRIPT, params)
+    done = engine.run(out, threads=threads, timeout=run["timeout"], echo=echo)
+    metrics = b.metrics(out, params)
+    metrics.update(case=case.name, kind=case.kind, engine="yade", yade_version=done["yade_version"],
+                   steps=done["steps"], simulated_time=done["simulated_time"], wall_time=done["wall_time"],
+                   threads=threads)
+    write_metrics(out, metrics)
+    return metrics
+
+
+def check_case(case: Case, out: str | Path) -> dict:
+    """Run `case` on the independent numpy checker in folder `out`; write and return metrics.json."""
+    from . import checker
+
+    start = time.time()
+    result = checker.run(case)            # may raise ConfigError before anything is written
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").unlink(missing_ok=True)
+    result.histories.to_csv(out / "histories.csv", index=False)
+    metrics = dict(result.metrics, case=case.name, kind=case.kind, engine="checker",
+                   wall_time=time.time() - start)
+    write_metrics(out, metrics)
+    return metrics
+
+
+def write_metrics(out: Path, metrics: dict) -> None:
+    """metrics.json, written whole or not at all."""
+    tmp = Path(out) / "metrics.json.part"
+    tmp.write_text(json.dumps(metrics, indent=2, allow_nan=True))
+    os.replace(tmp, Path(out) / "metrics.json")
