@@ -75,6 +75,8 @@ def _joint_metrics(lat, hist, bonds, w):
         "joint_peak_tension": float(max(0.0, -normal[before].min(initial=0.0))),
         "joint_peak_shear_stress": float(shear[before].max(initial=0.0)),
         "joint_final_opening": float(hist["joint_opening"].to_numpy()[-1]),
+        "joint_bond": lat["joint"]["bond"],
+        "joint_bond_span": [lat["joint"]["bond"] * lat["spacing"], (lat["joint"]["bond"] + 1) * lat["spacing"]],
     }
     if t_fail is not None:
         k = np.nonzero(before)[0][-1]   # last sample with the joint intact

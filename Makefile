@@ -1,0 +1,44 @@
+# rockdyn: `make paper` and `make test` set up whatever is missing, then run.
+#   setup : YADE from Debian (apt-get), a .venv with rockdyn and its workflow/test extras
+#   paper : the paper workflow (Snakemake) -> results/
+#   test  : the default test suite (real YADE, real checker; `slow` cases excluded)
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+CORES  ?= all
+SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: setup yade paper paper-dry test test-all bench clean
+
+setup: yade $(VENV)/.installed
+
+yade:
+	@command -v yade >/dev/null 2>&1 || { \
+	  echo "rockdyn: installing YADE from Debian (apt-get)"; \
+	  $(SUDO) apt-get update -q && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q yade; }
+	@yade --version 2>/dev/null | grep -m1 "Yade version" || { echo "rockdyn: yade is not usable"; exit 1; }
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[test,workflow]'
+	@touch $@
+
+paper: setup
+	$(BIN)/snakemake -s workflows/Snakefile --cores $(CORES) --workflow-profile workflows/profiles/local
+
+paper-dry: setup
+	$(BIN)/snakemake -s workflows/Snakefile --cores $(CORES) --workflow-profile workflows/profiles/local --dry-run
+
+# pytest exits 5 when it collected no test: that is a failure here, never a pass.
+test: setup
+	@$(BIN)/pytest -q; rc=$$?; if [ $$rc -eq 5 ]; then echo "rockdyn: pytest collected no tests" >&2; exit 1; fi; exit $$rc
+
+test-all: setup
+	$(BIN)/pytest -q -m "" 
+
+bench: setup
+	$(BIN)/python benchmarks/run.py
+
+clean:
+	rm -rf runs results .snakemake

@@ -1,0 +1,61 @@
+"""Closed forms against the paper's printed values and against each other (no YADE)."""
+import math
+
+import pytest
+
+from rockdyn.checker import analytic
+from rockdyn.references import paper
+
+from reference_values import elastic, table5
+
+
+def test_table5_paper_analytic_is_the_velocity_ratio():
+    # Table 5 "Analytic": reflected -0.001240, transmitted 0.003940 (paper, Table 5, Sec. 5.1).
+    # rockdyn reproduces both numbers with the particle-velocity ratio, to the paper's 4 digits.
+    ref = paper()["table5"]["analytic"]
+    a = table5()
+    assert a["reflected"] == pytest.approx(ref["reflected"], rel=1e-3)
+    assert a["transmitted_paper_convention"] == pytest.approx(ref["transmitted"], rel=1e-3)
+
+
+def test_table5_correct_transmitted_strain():
+    # strain ratio 2 Z1/(Z1+Z2) * C1/C2 = 2 Z2/(Z1+Z2) * M1/M2 (DESIGN.md): 0.003699
+    st, al = elastic("viscomax350"), elastic("al7075t6")
+    a = table5()
+    alt = 0.0027 * 2 * al["zp"] / (st["zp"] + al["zp"]) * (st["rho"] * st["cp"] ** 2) / (al["rho"] * al["cp"] ** 2)
+    assert a["transmitted"] == pytest.approx(alt, rel=1e-12)
+    assert round(a["transmitted"], 6) == 0.003699
+    # the paper's own UDEC model (0.003692, Table 5) is within 0.2 % of the correct value
+    assert paper()["table5"]["model"]["transmitted"] == pytest.approx(a["transmitted"], rel=2e-3)
+
+
+def test_energy_flux_balances_at_interface():
+    # independent check of the ratios: incident power = reflected + transmitted (sigma^2 / Z)
+    r = analytic.interface(4.0, 1.5, 5000.0, 6000.0)
+    assert r["stress_r"] ** 2 / 4.0 + r["stress_t"] ** 2 / 1.5 == pytest.approx(1 / 4.0)
+
+
+def test_joint_transmission_limits():
+    assert analytic.joint_transmission(2 * math.pi * 100, 1e7, 1e30) == pytest.approx(1.0)
+    assert analytic.joint_transmission(1.0, 2.0, 1.0) == pytest.approx(1 / math.sqrt(2))
+
+
+def test_inclined_joint_stiffness():
+    assert analytic.inclined_joint_stiffness(292e9, 135e9, 0.0) == pytest.approx(292e9)
+    # at 45 degrees: (kn + ks)/2 / cos 45
+    assert analytic.inclined_joint_stiffness(2.0, 1.0, 45.0) == pytest.approx(1.5 * math.sqrt(2))
+
+
+def test_chain_dispersion_long_wave_limit():
+    assert analytic.chain_phase_speed(4000.0, 0.01, 10.0) == pytest.approx(4000.0, rel=1e-6)
+    assert analytic.chain_phase_speed(4000.0, 1.0, 1000.0) < 4000.0
+
+
+def test_table6_implied_modulus():
+    # Table 6: Cp 3048, Cs 1778 m/s, rho 2700 (Table 2) imply E = 21.2 GPa, not the printed 22.9
+    t6, rho = paper()["table6"], paper()["materials"]["rock"]["density"]
+    g = rho * t6["cs"] ** 2
+    m = rho * t6["cp"] ** 2
+    k = m - 4 * g / 3
+    e = 9 * k * g / (3 * k + g)
+    assert e == pytest.approx(21.2e9, rel=5e-3)
