@@ -148,6 +148,8 @@ def apply_overrides(raw: dict, overrides) -> dict:
             if part.isdigit() and isinstance(node, list):
                 node = node[int(part)]
                 continue
+            if part == "material" and isinstance(node.get(part), str):
+                node[part] = _named_material(node[part])   # set a field of a named material: copy it inline
             node = node.setdefault(part, {})
             if not isinstance(node, (dict, list)):
                 raise ConfigError(key, "cannot set a sub-field of a value")
@@ -157,6 +159,15 @@ def apply_overrides(raw: dict, overrides) -> dict:
         else:
             node[last] = value
     return raw
+
+
+def _named_material(name: str) -> dict:
+    from .references import paper
+
+    library = paper()["materials"]
+    if name not in library:
+        raise ConfigError("material", f"unknown material {name!r}; known: {', '.join(sorted(library))}")
+    return {k: v for k, v in library[name].items() if k in ("density", "young", "poisson", "bulk", "shear")}
 
 
 def _split(item: str):

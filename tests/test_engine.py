@@ -1,0 +1,74 @@
+"""The YADE profile: failures are loud, named and never look complete."""
+import json
+import shutil
+
+import pytest
+
+from rockdyn import RunFailed, YadeNotFound, engine, load_case, run_case
+from rockdyn._paths import data_dir
+
+pytestmark = pytest.mark.yade
+
+
+def _rundir(tmp_path, body):
+    d = tmp_path / "run"
+    d.mkdir()
+    shutil.copyfile(data_dir("yade_scripts") / "rdyade.py", d / "rdyade.py")
+    (d / "run.py").write_text("import os, sys\nsys.path.insert(0, os.getcwd())\nimport rdyade\n" + body)
+    return d
+
+
+def test_successful_run_writes_done_json_last(tmp_path):
+    d = _rundir(tmp_path, "O.dt = 1e-3\nO.run(10, True)\nrdyade.finish()\n")
+    done = engine.run(d, timeout=120)
+    assert done["steps"] == 10 and done["yade_version"] == engine.yade_version()
+    assert (d / "yade.log").exists() and (d / "command.txt").exists()
+
+
+def test_crash_names_run_dir_exit_code_and_log_tail(tmp_path):
+    d = _rundir(tmp_path, "raise RuntimeError('bond table corrupt')\n")
+    with pytest.raises(RunFailed) as err:
+        engine.run(d, timeout=120)
+    msg = str(err.value)
+    assert str(d) in msg and "exit code 1" in msg and "bond table corrupt" in msg
+    assert not (d / "done.json").exists()
+
+
+def test_blow_up_stops_the_run(tmp_path):
+    d = _rundir(tmp_path, "rdyade.check_finite([float('nan')], 'gauge velocity')\nrdyade.finish()\n")
+    with pytest.raises(RunFailed, match="numerical blow-up"):
+        engine.run(d, timeout=120)
+    assert not (d / "done.json").exists()
+
+
+def test_timeout_kills_the_process_group(tmp_path):
+    d = _rundir(tmp_path, "import time\ntime.sleep(60)\nrdyade.finish()\n")
+    with pytest.raises(RunFailed, match="timed out"):
+        engine.run(d, timeout=3)
+    assert not (d / "done.json").exists()
+
+
+def test_missing_yade_is_a_clear_error(monkeypatch, tmp_path):
+    engine.find_yade.cache_clear()
+    monkeypatch.setenv("ROCKDYN_YADE", str(tmp_path / "no-such-yade"))
+    try:
+        with pytest.raises(YadeNotFound, match="apt-get install -y yade"):
+            run_case(load_case("table5"), tmp_path / "out")
+        assert not (tmp_path / "out").exists()
+    finally:
+        engine.find_yade.cache_clear()
+
+
+def test_run_directory_is_self_describing(yade_metrics, runs_dir):
+    d = runs_dir / "table5"
+    for name in ("params.json", "run.py", "rdyade.py", "yade.log", "histories.csv", "done.json", "metrics.json"):
+        assert (d / name).exists(), name
+    params = json.loads((d / "params.json").read_text())
+    assert params["case"]["name"] == "table5" and params["lattice"]["bonds"]
+
+
+def test_same_case_same_metrics(tmp_path, yade_metrics):
+    again = run_case(load_case("joint-shear-failure"), tmp_path / "again")
+    first = yade_metrics["joint-shear-failure"]
+    for key in ("transmitted_stress", "reflected_stress", "spectral_transmission", "steps"):
+        assert again[key] == first[key]
