@@ -18,7 +18,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, text in (("run", "run a case in YADE"), ("check", "run a case on the independent numpy checker")):
         p = sub.add_parser(name, help=text)
         p.add_argument("case", help="case file (.toml) or the name of a paper case (see `rockdyn cases`)")
-        p.add_argument("--out", help="output folder (default runs/<name> or runs/<name>-checker)")
+        p.add_argument("--out", help="output folder (default runs/yade/<name> or runs/checker/<name>)")
         p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                        help="override a field for this run, dotted keys (input.frequency=200); repeatable")
         if name == "run":
@@ -42,7 +42,7 @@ def _run(args) -> int:
     from .runner import run_case
 
     case = load_case(args.case, args.overrides)
-    out = args.out or f"runs/{case.name}"
+    out = args.out or f"runs/yade/{case.name}"
     metrics = run_case(case, out, threads=args.threads)
     _summary(case.name, "yade", out, metrics)
     return 0
@@ -53,7 +53,7 @@ def _check(args) -> int:
     from .runner import check_case
 
     case = load_case(args.case, args.overrides)
-    out = args.out or f"runs/{case.name}-checker"
+    out = args.out or f"runs/checker/{case.name}"
     metrics = check_case(case, out)
     _summary(case.name, "checker", out, metrics)
     return 0
