@@ -105,3 +105,12 @@ def test_console_script_fields_lists_every_field():
     out = subprocess.run([sys.executable, "-m", "rockdyn.cli", "fields"], capture_output=True, text=True, check=True).stdout
     for field in ("bar.spacing", "joint.tensile_strength", "input.frequency", "run.allow_coarse"):
         assert f"`{field}`" in out
+
+
+def test_readme_documents_every_field():
+    from pathlib import Path
+
+    from rockdyn.config import SCHEMAS, field_reference
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    for kind in SCHEMAS:
+        assert field_reference(kind) in readme, "README field reference is stale: paste `rockdyn fields`"

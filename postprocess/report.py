@@ -1,0 +1,115 @@
+"""The paper report: results/report.md and results/report.html from the tables and figures.
+
+Usage: python postprocess/report.py --runs runs --out results --fidelity default
+"""
+import argparse
+import datetime
+import html
+import json
+import re
+import subprocess
+from pathlib import Path
+
+from rockdyn import __version__
+
+DERIVATION = """## Where rockdyn departs from the paper
+
+**Table 5's analytic transmitted strain.** The paper's Eqs 3-4 are the ratios of *particle velocity*
+amplitudes, v_t/v_i = 2 Z1/(Z1 + Z2). Table 5 applies them to strain and prints 0.003940. Strain and
+velocity in a plane wave are related by eps = v/C (the paper's Eq. 6), and C differs on the two sides:
+
+    eps_t = v_t / C2 = (2 Z1/(Z1 + Z2)) v_i / C2 = (2 Z1/(Z1 + Z2)) (C1/C2) eps_i
+          = (2 Z2/(Z1 + Z2)) (M1/M2) eps_i                       (using Z = rho C, M = rho C^2)
+
+which for Viscomax 350 into 7075-T6 gives 0.003699. The reflected wave travels in the same medium,
+so its strain ratio equals its stress ratio (Z2 - Z1)/(Z1 + Z2) and the paper's -0.001240 is right.
+The paper's own UDEC model gave 0.003692: the model was right and the printed analytic value was not.
+
+**Table 6's Young's modulus.** Cp = 3048 m/s and Cs = 1778 m/s with rho = 2700 kg/m3 imply
+G = rho Cs^2 = 8.54 GPa, M = rho Cp^2 = 25.1 GPa, nu = (M - 2G)/(2(M - G)) = 0.24 and
+E = 2G(1 + nu) = 21.2 GPa, not the printed 22.9 GPa.
+
+**Modelling notes (rockdyn's bonded chain).** A bond across a joint is the rock half-springs in series
+with the joint spring. An inclined joint is laid along its normal and YADE splits the motion into
+normal and shear parts itself; its axial stiffness per unit bar area is (kn cos^2 a + ks sin^2 a)/cos a
+(derived in rockdyn.checker.analytic). A DEM bond's normal follows the line of centres, so under an S
+wave a slipping joint would rotate its own normal; rockdyn lays the far node of an S-wave joint bond
+2 m away (geometry only) and drops its normal spring, which a pure S wave never loads. YADE's default
+`avoidGranularRatcheting` scales relative velocity across a gap by (r1 + r2)/(r1 + r2 - pen), which
+would soften such bonds; rockdyn switches it off (rotations are blocked, so no ratcheting can occur).
+The transmitted peak after a plastic cap carries the chain's own ringing (about 1 %); the filtered
+value uses a Gaussian low-pass with -3 dB at 5 f, which cannot overshoot.
+"""
+
+
+def git_commit():
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--runs", default="runs")
+    ap.add_argument("--out", default="results")
+    ap.add_argument("--fidelity", default="default")
+    args = ap.parse_args()
+    runs, out = Path(args.runs), Path(args.out)
+    metrics = {p.parent.name + "/" + p.parent.parent.name: json.loads(p.read_text()) for p in sorted(runs.glob("*/*/metrics.json"))}
+    yade_versions = sorted({m.get("yade_version") for m in metrics.values() if m.get("yade_version")})
+    wall = {k: m.get("wall_time", 0.0) for k, m in metrics.items()}
+    rows = "\n".join(f"| {k.split('/')[0]} | {k.split('/')[1]} | {v:.2f} |" for k, v in sorted(wall.items()))
+    header = (f"# rockdyn paper report\n\nRaffaldi & Loken (2016), reproduced with YADE. "
+              f"rockdyn {__version__}, git {git_commit()}, YADE {', '.join(yade_versions) or '-'}, "
+              f"fidelity `{args.fidelity}`, made {datetime.datetime.now().isoformat(timespec='seconds')}.\n\n"
+              f"Every row gives the paper's value (references/paper.toml), the analytic value, rockdyn's YADE "
+              f"value and the independent numpy checker's, the deviation and a pass/fail mark with its tolerance.\n")
+    body = [header]
+    for name, figs in (("table5.md", ["fig09_table5.png"]),
+                       ("joints.md", ["fig11_joints.png", "fig13_shear_failure.png", "fig_soft_joint.png", "fig_joint_tension.png"])):
+        body.append((out / name).read_text())
+        body += [f"![{f}]({f})\n" for f in figs]
+    body.append(DERIVATION)
+    body.append("## Run times (wall, s)\n\n| case | engine | wall time |\n|---|---|---|\n" + rows + "\n")
+    text = "\n".join(body)
+    (out / "report.md").write_text(text)
+    (out / "report.html").write_text(to_html(text))
+
+
+def to_html(md: str) -> str:
+    """Just enough Markdown for this report: headings, tables, images, code blocks, paragraphs."""
+    lines, out, i = md.splitlines(), [], 0
+    inline = lambda s: re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", re.sub(r"`(.+?)`", r"<code>\1</code>", html.escape(s)))  # noqa: E731
+    while i < len(lines):
+        line = lines[i]
+        if line.startswith("#"):
+            level = len(line) - len(line.lstrip("#"))
+            out.append(f"<h{level}>{inline(line.lstrip('#').strip())}</h{level}>")
+        elif line.startswith("|"):
+            rows = []
+            while i < len(lines) and lines[i].startswith("|"):
+                if not re.fullmatch(r"\|(---\|)+", lines[i]):
+                    rows.append([c.strip() for c in lines[i].strip("|").split("|")])
+                i += 1
+            out.append("<table>" + "".join("<tr>" + "".join(f"<{'th' if r == 0 else 'td'} class='{'fail' if c == 'FAIL' else ''}'>{inline(c)}</{'th' if r == 0 else 'td'}>" for c in row) + "</tr>" for r, row in enumerate(rows)) + "</table>")
+            continue
+        elif m := re.fullmatch(r"!\[(.*)\]\((.*)\)", line.strip()):
+            out.append(f"<p><img src='{html.escape(m.group(2))}' alt='{html.escape(m.group(1))}' style='max-width:100%'></p>")
+        elif line.startswith("    "):
+            block = []
+            while i < len(lines) and (lines[i].startswith("    ") or not lines[i].strip()):
+                block.append(lines[i][4:])
+                i += 1
+            out.append("<pre>" + html.escape("\n".join(block).rstrip()) + "</pre>")
+            continue
+        elif line.strip():
+            out.append(f"<p>{inline(line)}</p>")
+        i += 1
+    style = ("body{font-family:sans-serif;max-width:70em;margin:2em auto;line-height:1.4}table{border-collapse:collapse}"
+             "td,th{border:1px solid #bbb;padding:3px 6px;font-size:90%}td.fail{background:#fcc;font-weight:bold}")
+    return f"<!doctype html><html><head><meta charset='utf-8'><title>rockdyn report</title><style>{style}</style></head><body>{''.join(out)}</body></html>\n"
+
+
+if __name__ == "__main__":
+    main()
