@@ -1,0 +1,30 @@
+"""The Snakemake workflow: the DAG builds, locally and with the Slurm profile (dry runs only)."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def dry_run(*extra):
+    cmd = [sys.executable, "-m", "snakemake", "-s", "workflows/Snakefile", "--dry-run", "--forceall", *extra]
+    return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize("profile", ["local", "slurm"])
+def test_profile_dry_run_lists_every_case(profile):
+    res = dry_run("--workflow-profile", f"workflows/profiles/{profile}")
+    assert res.returncode == 0, res.stderr[-2000:]
+    text = res.stdout + res.stderr
+    for case in ("table5", "joint-shear-failure", "joint-tension-reflection"):
+        assert f"runs/yade/{case}/metrics.json" in text
+        assert f"runs/checker/{case}/metrics.json" in text
+    assert "rule report" in text
+
+
+def test_paper_fidelity_changes_the_table5_run():
+    res = dry_run("--cores", "1", "--config", "fidelity=paper", "--printshellcmds")
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "bar.spacing=0.1" in res.stdout + res.stderr
