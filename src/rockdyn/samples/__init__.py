@@ -1,0 +1,99 @@
+"""Voronoi-clustered bonded-particle rock samples (2D plane strain, numpy/scipy only).
+
+A sample is a dense disc packing (packing.py) grouped into Voronoi cells (voronoi.py). Bonds
+join neighbours within a gap tolerance; a bond inside a cell is intact rock (Table 2), a bond
+across a cell boundary is a joint (Table 3) and carries the Voronoi face normal, the unit vector
+from its first particle's cell seed to the second's.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import packing, voronoi
+
+
+@dataclass
+class Sample:
+    """Particles (x, y, r in m; cell index), cell seeds, bonds (i, j), bond kind (True = joint), joint normals."""
+    width: float
+    height: float
+    x: np.ndarray
+    y: np.ndarray
+    r: np.ndarray
+    cell: np.ndarray
+    seeds: np.ndarray
+    bonds: np.ndarray
+    joint: np.ndarray
+    normal: np.ndarray
+    stats: dict = field(default_factory=dict)
+
+    def save(self, path) -> Path:
+        """Write the sample as .npz (arrays) with its statistics as JSON inside."""
+        path = Path(path)
+        np.savez_compressed(path, width=self.width, height=self.height, x=self.x, y=self.y, r=self.r,
+                            cell=self.cell, seeds=self.seeds, bonds=self.bonds, joint=self.joint,
+                            normal=self.normal, stats=json.dumps(self.stats))
+        return path
+
+    @classmethod
+    def load(cls, path) -> "Sample":
+        d = np.load(path)
+        return cls(float(d["width"]), float(d["height"]), d["x"], d["y"], d["r"], d["cell"], d["seeds"],
+                   d["bonds"], d["joint"], d["normal"], json.loads(str(d["stats"])))
+
+
+def make_sample(p: dict) -> Sample:
+    """Build a sample from validated [sample] parameters (see config.SAMPLE_FIELDS)."""
+    w, h = p["width"], p["height"]
+    pk = packing.pack(w, h, p["mean_radius"], p["radius_spread"], p["porosity"], p["packing_seed"])
+    x, y, r = pk["x"], pk["y"], pk["r"]
+    seeds = voronoi.tessellate(w, h, p["edge_length"], p["voronoi_seed"], p["lloyd"])
+    cell = voronoi.cells_of(np.column_stack([x, y]), seeds)
+    bonds = packing.neighbours(x, y, r, p["bond_gap"])
+    ci, cj = cell[bonds[:, 0]], cell[bonds[:, 1]]
+    joint = ci != cj
+    d = seeds[cj] - seeds[ci]
+    norm = np.hypot(d[:, 0], d[:, 1])
+    normal = np.where(joint[:, None], d / np.where(norm > 0, norm, 1.0)[:, None], 0.0)
+    counts = np.bincount(cell, minlength=len(seeds))
+    stats = {
+        "particles": int(x.size), "cells": int(len(seeds)), "cells_with_particles": int(np.count_nonzero(counts)),
+        "mean_edge_length": voronoi.mean_edge_length(seeds, w, h), "target_edge_length": p["edge_length"],
+        "particles_per_cell": float(x.size / max(1, np.count_nonzero(counts))),
+        "bonds": int(len(bonds)), "bonds_intra": int(np.count_nonzero(~joint)), "bonds_joint": int(np.count_nonzero(joint)),
+        "porosity": pk["porosity"], "coordination": float(2 * len(bonds) / x.size),
+        "packing_sweeps": pk["sweeps"], "max_overlap": pk["max_overlap"],
+    }
+    return Sample(w, h, x, y, r, cell, seeds, bonds, joint, normal, stats)
+
+
+def plot(sample: Sample, path, title: str = "") -> Path:
+    """Fig 3 equivalent: particles coloured by cell, Voronoi joints drawn."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection, PatchCollection
+    from matplotlib.patches import Circle
+
+    fig, ax = plt.subplots(figsize=(4 + 4 * sample.width / sample.height, 8))
+    rng = np.random.default_rng(0)
+    colours = rng.permutation(len(sample.seeds)) % 20
+    discs = PatchCollection([Circle((a, b), c) for a, b, c in zip(sample.x, sample.y, sample.r)],
+                            cmap="tab20", linewidths=0)
+    discs.set_array(colours[sample.cell])
+    ax.add_collection(discs)
+    ax.add_collection(LineCollection(voronoi.edges(sample.seeds, sample.width, sample.height), colors="k", linewidths=1.2))
+    ax.set_xlim(0, sample.width)
+    ax.set_ylim(0, sample.height)
+    ax.set_aspect("equal")
+    s = sample.stats
+    ax.set_title(title or f"{s['particles']} particles, {s['cells']} cells, mean edge {s['mean_edge_length']:.3f} m, z = {s['coordination']:.2f}",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

@@ -1,0 +1,95 @@
+"""Dense random monolayer packings of discs (2D plane strain), reproducible by seed.
+
+Method: radius growth with overlap relaxation. Discs start at random positions with radii scaled
+down; the scale grows in steps towards the target porosity and, at each step, overlaps are
+relaxed by moving every overlapping pair apart along its centre line (neighbours from a cKDTree)
+and keeping discs inside the rectangle. Ends when the largest overlap is below `tolerance` of
+the mean radius at full size.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+
+def pack(width: float, height: float, mean_radius: float, spread: float, porosity: float,
+         seed: int, tolerance: float = 5e-3, max_sweeps: int = 20000) -> dict:
+    """Positions x, y and radii r (m) of a dense disc packing filling width x height (m).
+
+    Radii are uniform in mean_radius * [1 - spread, 1 + spread]; `porosity` is the 2D void
+    fraction of the rectangle. Returns x, y, r and the achieved porosity and sweeps used.
+    """
+    rng = np.random.default_rng(seed)
+    shape = rng.uniform(1 - spread, 1 + spread, size=1_000_000)
+    mean_sq = np.mean(shape ** 2) * mean_radius ** 2
+    n = int(round((1 - porosity) * width * height / (np.pi * mean_sq)))
+    base = mean_radius * rng.uniform(1 - spread, 1 + spread, size=n)
+    base *= np.sqrt((1 - porosity) * width * height / np.sum(np.pi * base ** 2))   # exact solid area
+    x = rng.uniform(0, width, n)
+    y = rng.uniform(0, height, n)
+    sweeps = 0
+    pts = np.column_stack([x, y])
+    skin = 0.5 * mean_radius
+    pairs, anchor = None, None
+    for scale in np.concatenate([np.linspace(0.6, 1.0, 9), np.ones(1)]):
+        r = base * scale
+        while sweeps < max_sweeps:
+            if pairs is None or np.max(np.abs(pts - anchor)) > 0.5 * skin:   # Verlet list with a skin
+                pairs = cKDTree(pts).query_pairs(2 * r.max() + skin, output_type="ndarray")
+                anchor = pts.copy()
+            sweeps += 1
+            if _relax(pts, r, pairs, width, height) < tolerance * mean_radius:
+                break
+    r = base
+    x, y = pts[:, 0], pts[:, 1]
+    achieved = 1 - np.sum(np.pi * r ** 2) / (width * height)
+    order = np.lexsort((x, np.floor(y / (2 * mean_radius))))   # spatial order: row bands, then x
+    return {"x": x[order], "y": y[order], "r": r[order], "porosity": float(achieved), "sweeps": sweeps,
+            "max_overlap": float(_max_overlap(x, y, r))}
+
+
+def _relax(pts, r, pairs, width, height) -> float:
+    """One sweep: push overlapping pairs apart (a little over half the overlap each), clamp to the
+    box. Returns the largest overlap or wall penetration before the sweep (m)."""
+    n = r.size
+    worst = 0.0
+    if pairs.size:
+        i, j = pairs[:, 0], pairs[:, 1]
+        d = pts[j] - pts[i]
+        dist = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
+        overlap = r[i] + r[j] - dist
+        hit = overlap > 0
+        if np.any(hit):
+            worst = float(overlap[hit].max())
+            i, j, d = i[hit], j[hit], d[hit]
+            f = (0.55 * overlap[hit] / dist[hit])
+            for axis in (0, 1):
+                w = f * d[:, axis]
+                pts[:, axis] += np.bincount(j, w, n) - np.bincount(i, w, n)
+    lo, hi_x, hi_y = r, width - r, height - r
+    wall = max(np.max(lo - pts[:, 0]), np.max(pts[:, 0] - hi_x), np.max(lo - pts[:, 1]), np.max(pts[:, 1] - hi_y), 0.0)
+    np.clip(pts[:, 0], lo, hi_x, out=pts[:, 0])
+    np.clip(pts[:, 1], lo, hi_y, out=pts[:, 1])
+    return max(worst, float(wall))
+
+
+def _max_overlap(x, y, r) -> float:
+    pts = np.column_stack([x, y])
+    pairs = cKDTree(pts).query_pairs(2 * r.max(), output_type="ndarray")
+    if not pairs.size:
+        return 0.0
+    d = np.hypot(*(pts[pairs[:, 1]] - pts[pairs[:, 0]]).T)
+    return float(max(0.0, (r[pairs[:, 0]] + r[pairs[:, 1]] - d).max()))
+
+
+def neighbours(x, y, r, gap: float) -> np.ndarray:
+    """Pairs (i, j), i < j, whose surface gap is at most `gap` times the mean of their radii (m/m)."""
+    pts = np.column_stack([x, y])
+    pairs = cKDTree(pts).query_pairs(2 * r.max() * (1 + gap), output_type="ndarray")
+    if not pairs.size:
+        return np.zeros((0, 2), dtype=int)
+    i, j = pairs[:, 0], pairs[:, 1]
+    dist = np.hypot(x[j] - x[i], y[j] - y[i])
+    keep = dist - r[i] - r[j] <= gap * 0.5 * (r[i] + r[j])
+    out = np.column_stack([np.minimum(i, j), np.maximum(i, j)])[keep]
+    return out[np.lexsort((out[:, 1], out[:, 0]))]
