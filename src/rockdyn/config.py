@@ -97,7 +97,64 @@ WAVE1D = {
     }),
 }
 
-SCHEMAS = {"wave1d": WAVE1D}
+SAMPLE_FIELDS = {
+    "width": _f(lo=0, lo_open=True, unit="m", doc="sample width (x)"),
+    "height": _f(lo=0, lo_open=True, unit="m", doc="sample height (y, the loading axis)"),
+    "thickness": _f(1.0, lo=0, lo_open=True, unit="m", doc="out-of-plane thickness (plane strain; stresses are per this thickness)"),
+    "mean_radius": _f(lo=0, lo_open=True, unit="m", doc="mean particle radius"),
+    "radius_spread": _f(0.3, lo=0, hi=0.5, doc="radii uniform in mean_radius * [1 - spread, 1 + spread]"),
+    "porosity": _f(0.18, lo=0.18, hi=0.5, doc="2D void fraction of the packing (denser than 0.18 does not converge)"),
+    "packing_seed": Field("int", 1, lo=0, hi=2**31, doc="random seed of the packing"),
+    "edge_length": _f(0.25, lo=0, lo_open=True, unit="m", doc="Voronoi mean edge length (Table 1: 0.25 m); at least 4 particle diameters"),
+    "voronoi_seed": Field("int", 2, lo=0, hi=2**31, doc="Voronoi seed (Table 1: 2)"),
+    "lloyd": Field("int", 3, lo=0, hi=50, doc="Lloyd relaxation sweeps (block uniformity)"),
+    "bond_gap": _f(0.4, lo=0, hi=1, doc="neighbours bond when their surface gap <= bond_gap * mean of their radii"),
+}
+
+MICRO_FIELDS = {
+    "bond_modulus": _f(lo=0, lo_open=True, unit="Pa", doc="intact bond modulus E_b: kn = E_b * 2 r_min T / (r_i + r_j)"),
+    "shear_ratio": _f(lo=0, hi=1, doc="bond ks / kn"),
+    "intact_tensile_strength": _f(lo=0, unit="Pa", doc="intact bond tensile strength (Table 2: inf)"),
+    "intact_cohesion": _f(lo=0, unit="Pa", doc="intact bond cohesion (Table 2: 16 MPa)"),
+    "intact_friction_angle": _f(lo=0, hi=90, hi_open=True, unit="deg", doc="intact bond friction angle (Table 2: 32)"),
+    "joint_kn": _f(lo=0, lo_open=True, unit="Pa/m", doc="joint normal stiffness, in series with the bond (Table 3: 292 GPa/m)"),
+    "joint_ks": _f(lo=0, lo_open=True, unit="Pa/m", doc="joint shear stiffness (Table 3: 135 GPa/m)"),
+    "joint_tensile_strength": _f(lo=0, unit="Pa", doc="joint bond tensile strength (Table 3: 0.5 MPa, residual 0)"),
+    "joint_cohesion": _f(lo=0, unit="Pa", doc="joint bond cohesion (Table 3: 16 MPa, residual 0)"),
+    "joint_friction_angle": _f(lo=0, hi=90, hi_open=True, unit="deg", doc="joint friction angle, peak and residual (Table 3: 32)"),
+}
+
+STATIC = {
+    "kind": Field("str", choices=("static",), doc="case kind"),
+    "name": Field("str", doc="case name"),
+    "description": Field("str", "", doc="free text"),
+    "sample": Field("table", table=SAMPLE_FIELDS),
+    "material": Field("table", {}, table={
+        "rock": Field("material", "rock", doc="intact rock (density; elastic constants for reference)"),
+        "micro": Field("str", "calibrated", doc="bond micro-parameters: 'calibrated' (workflows/materials/calibrated.toml), "
+                                                "'table' (the paper's values mapped directly) or a path to a TOML file"),
+        "override": Field("table", {}, table={k: Field(f.type, None, f.lo, f.hi, f.lo_open, f.hi_open, unit=f.unit, doc=f.doc)
+                                               for k, f in MICRO_FIELDS.items()}, doc="micro-parameters to change for this case"),
+    }),
+    "test": Field("table", table={
+        "type": Field("str", choices=("tension", "compression"), doc="direct tension or (confined) compression"),
+        "confinement": _f(0.0, lo=0, hi=200e6, unit="Pa", doc="lateral stress held by servo-controlled walls (compression)"),
+        "strain_rate": _f(lo=0, lo_open=True, hi=10, unit="1/s", doc="axial strain rate of the grips"),
+        "max_strain": _f(lo=0, lo_open=True, hi=0.2, doc="axial strain at which the test stops"),
+        "stop_drop": _f(0.0, lo=0, hi=1, doc="stop early once stress falls below this fraction of the peak (0: never)"),
+        "damping": _f(0.2, lo=0, hi=1, hi_open=True, doc="YADE local (non-viscous) damping, quasi-static"),
+        "density_scale": _f(1.0, lo=1, hi=1e8, doc="mass scaling for quasi-static runs"),
+        "grip_depth": _f(None, lo=0, lo_open=True, unit="m", doc="depth of the bonded grip bands (default 2.5 mean radii)"),
+    }),
+    "run": Field("table", {}, table={
+        "dt_safety": _f(0.3, lo=0, hi=1, lo_open=True, doc="time step / critical time step"),
+        "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "timeout": _f(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
+        "records": Field("int", 400, lo=10, hi=100000, doc="history samples over the test"),
+    }),
+}
+
+SCHEMAS = {"wave1d": WAVE1D, "static": STATIC}
 
 
 @dataclass
@@ -306,7 +363,25 @@ def _check_wave1d(p: dict) -> None:
             raise ConfigError(f"gauges.{key}", "missing; the analysis reads the incident and transmitted gauges")
 
 
-_CROSS_CHECKS = {"wave1d": _check_wave1d}
+def _check_sample(p: dict, prefix: str = "sample.") -> None:
+    s = p["sample"]
+    if s["edge_length"] < 8 * s["mean_radius"]:
+        raise ConfigError(prefix + "edge_length", f"must be at least 4 particle diameters = {8 * s['mean_radius']:g} m, got {s['edge_length']}")
+    for side in ("width", "height"):
+        if s[side] < 10 * s["mean_radius"]:
+            raise ConfigError(prefix + side, f"must be at least 10 mean radii = {10 * s['mean_radius']:g} m, got {s[side]}")
+
+
+def _check_static(p: dict) -> None:
+    _check_sample(p)
+    from . import materials
+
+    materials.elastic(p["material"]["rock"], "material.rock")
+    if p["test"]["type"] == "tension" and p["test"]["confinement"] > 0:
+        raise ConfigError("test.confinement", "must be 0 for a direct tension test")
+
+
+_CROSS_CHECKS = {"wave1d": _check_wave1d, "static": _check_static}
 
 
 def field_reference(kind: str) -> str:

@@ -54,7 +54,8 @@ def prepare(run_dir: Path, script: str, params: dict) -> Path:
     src = data_dir("yade_scripts")
     shutil.copyfile(src / script, run_dir / "run.py")
     shutil.copyfile(src / "rdyade.py", run_dir / "rdyade.py")
-    (run_dir / "params.json").write_text(json.dumps(params, indent=1, allow_nan=True))
+    (run_dir / "params.json").write_text(json.dumps({k: v for k, v in params.items() if not k.startswith("_")},
+                                                    indent=1, allow_nan=True))
     return run_dir
 
 

@@ -82,3 +82,72 @@ def _poisson(values, field):
     if not isinstance(v, (int, float)) or isinstance(v, bool) or not -1 < v < 0.5:
         raise ConfigError(f"{field}.poisson", f"Poisson's ratio must be in (-1, 0.5), got {v!r}")
     return float(v)
+
+
+# ---------------------------------------------------------------- bonded-particle micro-parameters
+MICRO_KEYS = ("bond_modulus", "shear_ratio", "intact_tensile_strength", "intact_cohesion", "intact_friction_angle",
+              "joint_kn", "joint_ks", "joint_tensile_strength", "joint_cohesion", "joint_friction_angle")
+DEFAULT_SHEAR_RATIO = 0.3   # ks/kn before calibration (not a paper value)
+
+
+def table_micro() -> dict:
+    """The paper's Tables 2 and 3 mapped directly onto bonds (before calibration).
+
+    bond_modulus is the intact Young's modulus from K and G; strengths are the table stresses.
+    """
+    rock = elastic("rock", "material.rock")
+    t2, t3 = paper()["materials"]["rock"], paper()["joints"]["voronoi"]
+    return {"bond_modulus": rock["young"], "shear_ratio": DEFAULT_SHEAR_RATIO,
+            "intact_tensile_strength": t2["tensile_strength"], "intact_cohesion": t2["cohesion"],
+            "intact_friction_angle": t2["friction_angle"], "joint_kn": t3["kn"], "joint_ks": t3["ks"],
+            "joint_tensile_strength": t3["tensile_strength"], "joint_cohesion": t3["cohesion"],
+            "joint_friction_angle": t3["friction_angle"]}
+
+
+def micro(spec: str, override: dict, field: str = "material.micro") -> dict:
+    """Bond micro-parameters: 'table', 'calibrated' (workflows/materials/calibrated.toml) or a TOML path."""
+    import tomllib
+    from pathlib import Path
+
+    from ._paths import data_dir
+
+    if spec == "table":
+        values = table_micro()
+    else:
+        path = Path(spec) if spec.endswith(".toml") else data_dir("materials") / f"{spec}.toml"
+        if not path.exists():
+            hint = " (run `rockdyn calibrate` first, or use micro = 'table')" if spec == "calibrated" else ""
+            raise ConfigError(field, f"no material file {path}{hint}")
+        values = dict(table_micro())
+        values.update(tomllib.loads(path.read_text()).get("micro", {}))
+    values.update({k: v for k, v in override.items() if v is not None})
+    missing = [k for k in MICRO_KEYS if k not in values]
+    if missing:
+        raise ConfigError(field, f"missing micro-parameters {', '.join(missing)}")
+    return {k: float(values[k]) for k in MICRO_KEYS}
+
+
+def bond_table(sample, micro: dict, thickness: float) -> dict:
+    """Per-bond stiffness (N/m) and strengths (N) for a Voronoi-clustered sample.
+
+    Intact bond: kn = E_b A / L with A = 2 r_min T (contact width times thickness) and L = r_i + r_j;
+    ks = shear_ratio kn; strengths are stresses times A. Joint bond: the same bond in series with
+    the joint springs kn_j A, ks_j A (Table 3); joint strengths times A, brittle (residual tension and
+    cohesion 0, friction kept). Intact bonds are brittle too: CohFrictMat cannot soften the cohesion
+    16 -> 1.6 MPa over 4 % plastic strain, and losing it with friction kept is the closest it allows.
+    """
+    import numpy as np
+
+    i, j = sample.bonds[:, 0], sample.bonds[:, 1]
+    rmin = np.minimum(sample.r[i], sample.r[j])
+    area = 2 * rmin * thickness
+    length = sample.r[i] + sample.r[j]
+    kn = micro["bond_modulus"] * area / length
+    ks = micro["shear_ratio"] * kn
+    jt = sample.joint
+    kn = np.where(jt, 1 / (1 / kn + 1 / (micro["joint_kn"] * area)), kn)
+    ks = np.where(jt, 1 / (1 / ks + 1 / (micro["joint_ks"] * area)), ks)
+    tensile = np.where(jt, micro["joint_tensile_strength"], micro["intact_tensile_strength"]) * area
+    cohesion = np.where(jt, micro["joint_cohesion"], micro["intact_cohesion"]) * area
+    friction = np.tan(np.radians(np.where(jt, micro["joint_friction_angle"], micro["intact_friction_angle"])))
+    return {"kn": kn, "ks": ks, "tensile": tensile, "cohesion": cohesion, "tan_friction": friction, "area": area}

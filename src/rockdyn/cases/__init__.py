@@ -1,7 +1,7 @@
 """One module per test family; each turns a validated Case into a run spec for YADE."""
-from . import wave1d
+from . import static, wave1d
 
-BUILDERS = {"wave1d": wave1d}
+BUILDERS = {"wave1d": wave1d, "static": static}
 
 
 def builder(kind: str):

@@ -1,0 +1,46 @@
+"""Metrics of a static test: peak and residual strength, modulus, Poisson's ratio, bond breakage.
+
+Stresses in Pa, tension positive for a tension test and compression positive otherwise.
+Moduli are fitted on the loading branch between 10 % and 50 % of the peak. A 2D monolayer is
+plane strain, so the measured slope is E' = E/(1 - nu^2) and the lateral ratio nu' = nu/(1 - nu);
+both the measured (2D) values and the plane-strain E, nu are reported.
+"""
+import numpy as np
+
+
+def metrics(hist, bonds, test: str, confinement: float) -> dict:
+    sign = -1.0 if test == "tension" else 1.0
+    strain = sign * hist["axial_strain"].to_numpy()
+    stress = sign * hist["axial_stress"].to_numpy()
+    loading = strain > 0
+    strain, stress = strain[loading], stress[loading]
+    lateral = hist["lateral_strain"].to_numpy()[loading]
+    k_peak = int(np.argmax(stress))
+    peak = float(stress[k_peak])
+    branch = slice(0, k_peak + 1)
+    s_b, e_b, l_b = stress[branch], strain[branch], lateral[branch]
+    sel = (s_b >= 0.1 * peak) & (s_b <= 0.5 * peak)
+    if np.count_nonzero(sel) < 3:
+        sel = s_b <= 0.5 * peak
+    slope = float(np.polyfit(e_b[sel], s_b[sel], 1)[0]) if np.count_nonzero(sel) >= 2 else float("nan")
+    lat_slope = float(np.polyfit(e_b[sel], l_b[sel], 1)[0]) if np.count_nonzero(sel) >= 2 else float("nan")
+    nu2d = lat_slope * (1.0 if test == "tension" else 1.0)
+    nu2d = -nu2d if test == "tension" else nu2d           # compression: lateral expansion positive
+    nu = nu2d / (1 + nu2d)
+    young = slope * (1 - nu ** 2)
+    tail = stress[int(0.9 * stress.size):]
+    residual = float(np.mean(tail)) if tail.size else float("nan")
+    after = stress[k_peak:]
+    drop = float(1 - after.min() / peak) if after.size and peak > 0 else 0.0
+    state, joint = bonds["state"].to_numpy(), bonds["joint"].to_numpy().astype(bool)
+    return {
+        "test": test, "confinement": confinement,
+        "peak_stress": peak, "strain_at_peak": float(strain[k_peak]),
+        "residual_stress": residual, "drop_after_peak": drop,
+        "modulus_2d": slope, "poisson_2d": nu2d, "young": young, "poisson": nu,
+        "broken_tension_joint": int(np.count_nonzero((state == 1) & joint)),
+        "broken_tension_intra": int(np.count_nonzero((state == 1) & ~joint)),
+        "broken_shear_joint": int(np.count_nonzero((state == 2) & joint)),
+        "broken_shear_intra": int(np.count_nonzero((state == 2) & ~joint)),
+        "bonds_joint": int(np.count_nonzero(joint)), "bonds_intra": int(np.count_nonzero(~joint)),
+    }

@@ -1,0 +1,82 @@
+"""Static tests on the Voronoi rock (paper Sec. 4): direct tension, UCS and triaxial (biaxial in 2D).
+
+The sample is built host-side (rockdyn.samples); the bonds get the micro-parameters of the
+case's material (rockdyn.materials.bond_table). Grips are bands of particles moved at the
+prescribed strain rate; lateral stress is held by two frictionless walls under servo control.
+Quasi-static: YADE local damping and optional density scaling, both recorded in metrics.json.
+"""
+import math
+
+import numpy as np
+
+from .. import materials
+from ..samples import make_sample
+
+SCRIPT = "static2d.py"
+
+
+def spec(case) -> dict:
+    p = case.params
+    sp, test, run = p["sample"], p["test"], p["run"]
+    sample = make_sample(sp)
+    micro = materials.micro(p["material"]["micro"], p["material"]["override"])
+    rock = materials.elastic(p["material"]["rock"], "material.rock")
+    T = sp["thickness"]
+    bonds = materials.bond_table(sample, micro, T)
+    solid = 1 - sample.stats["porosity"]
+    mass = rock["density"] / solid * np.pi * sample.r ** 2 * T * test["density_scale"]
+    grip = test["grip_depth"] or 2.5 * sp["mean_radius"]
+    bottom = np.nonzero(sample.y - sample.r < grip)[0]
+    top = np.nonzero(sample.y + sample.r > sp["height"] - grip)[0]
+    mid = np.abs(sample.y - 0.5 * sp["height"]) < sp["height"] / 6
+    edge = 2.5 * sp["mean_radius"]
+    left = np.nonzero(mid & (sample.x - sample.r < edge))[0]
+    right = np.nonzero(mid & (sample.x + sample.r > sp["width"] - edge))[0]
+    # critical time step: Gershgorin bound on translations and rotations of every particle
+    n = sample.x.size
+    kt = np.bincount(sample.bonds[:, 0], bonds["kn"], n) + np.bincount(sample.bonds[:, 1], bonds["kn"], n)
+    kr = np.bincount(sample.bonds[:, 0], bonds["ks"], n) + np.bincount(sample.bonds[:, 1], bonds["ks"], n)
+    omega2 = np.maximum(2 * kt / mass, 4 * kr / mass)
+    dt_crit = 2 / math.sqrt(float(omega2.max()))
+    dt = run["dt_safety"] * dt_crit
+    rate = test["strain_rate"]
+    sign = 1.0 if test["type"] == "tension" else -1.0
+    duration = test["max_strain"] / rate
+    consolidation = 0.0
+    if test["type"] == "compression" and test["confinement"] > 0:
+        consolidation = 2000 * dt * 50          # allowance for the servo to reach the confinement
+    max_steps = int(math.ceil((duration + consolidation) / dt))
+    setup = {
+        "test": test["type"], "confinement": test["confinement"], "thickness": T,
+        "width": sp["width"], "height": sp["height"],
+        "x": sample.x.tolist(), "y": sample.y.tolist(), "r": sample.r.tolist(), "mass": mass.tolist(),
+        "cell": sample.cell.tolist(),
+        "bonds": {"i": sample.bonds[:, 0].tolist(), "j": sample.bonds[:, 1].tolist(), "joint": sample.joint.astype(int).tolist(),
+                  **{k: bonds[k].tolist() for k in ("kn", "ks", "tensile", "cohesion", "tan_friction")}},
+        "bottom_grip": bottom.tolist(), "top_grip": top.tolist(), "left_edge": left.tolist(), "right_edge": right.tolist(),
+        "x_min": float(np.min(sample.x - sample.r)), "x_max": float(np.max(sample.x + sample.r)),
+        "detect": 1.0 + sp["bond_gap"] + 0.05,
+        "contact_young": micro["bond_modulus"],
+        "axial_stiffness": 0.6 * micro["bond_modulus"] * sp["width"] * T / sp["height"],
+        "servo_gain": 0.2, "servo_every": 10,
+        "grip_velocity": sign * rate * sp["height"], "max_strain": test["max_strain"], "stop_drop": test["stop_drop"],
+        "damping": test["damping"], "density_scale": test["density_scale"],
+        "dt": dt, "dt_critical": dt_crit, "dt_safety": run["dt_safety"], "max_steps": max_steps,
+        "record_every": max(1, int(max_steps / run["records"])),
+    }
+    return {"case": case.params, "setup": setup, "micro": micro, "sample_stats": sample.stats, "_sample": sample}
+
+
+def metrics(run_dir, params: dict) -> dict:
+    import pandas as pd
+
+    from ..analysis import static
+
+    hist = pd.read_csv(f"{run_dir}/histories.csv")
+    bonds = pd.read_csv(f"{run_dir}/bonds.csv")
+    s = params["setup"]
+    m = static.metrics(hist, bonds, s["test"], s["confinement"])
+    m.update(sample=params["sample_stats"], micro=params["micro"], damping=s["damping"], density_scale=s["density_scale"],
+             strain_rate=params["case"]["test"]["strain_rate"], dt=s["dt"], dt_critical=s["dt_critical"],
+             dt_safety=s["dt_safety"], particles=len(s["x"]), bonds=len(s["bonds"]["i"]))
+    return m

@@ -1,0 +1,228 @@
+"""rockdyn 2D static test on a Voronoi-clustered bonded-particle sample (paper Sec. 4).
+
+Direct tension, or compression with servo-controlled lateral walls (0 = UCS). A monolayer of
+spheres, out-of-plane motion blocked (plane strain), grips are bonded bands of particles moved at
+a prescribed velocity. Rerun by hand in this folder:  yade -n -x run.py
+Reads params.json, writes histories.csv, final.csv, bonds.csv and, last, done.json.
+"""
+import math
+import os
+import sys
+
+from yade import O, utils
+from yade.wrapper import (CohFrictMat, FrictMat, ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Wall_Aabb,
+                          InteractionLoop, Ig2_Sphere_Sphere_ScGeom6D, Ig2_Wall_Sphere_ScGeom,
+                          Ip2_CohFrictMat_CohFrictMat_CohFrictPhys, Ip2_FrictMat_FrictMat_FrictPhys,
+                          Law2_ScGeom6D_CohFrictPhys_CohesionMoment, Law2_ScGeom_FrictPhys_CundallStrack,
+                          NewtonIntegrator, PyRunner, Wall)
+
+sys.path.insert(0, os.getcwd())   # rdyade.py sits beside this script in the run directory
+import rdyade  # noqa: E402
+
+P = rdyade.load_params()
+S = P["setup"]
+T = S["thickness"]
+confined = S["test"] == "compression" and S["confinement"] > 0
+
+# ------------------------------------------------------------------ bodies
+rock = O.materials.append(CohFrictMat(young=S["contact_young"], poisson=0.25, density=1000.0, frictionAngle=math.radians(30),
+                                      isCohesive=True, normalCohesion=1e30, shearCohesion=1e30,
+                                      momentRotationLaw=False, label="rock"))
+wallMat = O.materials.append(FrictMat(young=S["contact_young"], poisson=0.25, density=1000.0, frictionAngle=0.0, label="wall"))
+for x, y, r, m in zip(S["x"], S["y"], S["r"], S["mass"]):
+    b = utils.sphere((x, y, 0.0), radius=r, material=rock)
+    b.state.blockedDOFs = "zXY"                  # plane strain monolayer: in-plane motion and spin only
+    b.state.mass = m
+    b.state.inertia = (0.5 * m * r * r,) * 3
+    O.bodies.append(b)
+bottom, top = S["bottom_grip"], S["top_grip"]
+for ids, sign in ((bottom, -1.0), (top, 1.0)):
+    for i in ids:
+        O.bodies[i].state.blockedDOFs = "xyzXYZ"
+walls = []
+if confined:
+    for pos, sense in ((S["x_min"], 1.0), (S["x_max"], -1.0)):
+        walls.append(O.bodies.append(utils.wall(pos, axis=0, sense=0, material=wallMat)))
+
+# ------------------------------------------------------------------ engines
+detect = S["detect"]
+O.engines = [
+    ForceResetter(),
+    InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=detect, label="aabb"), Bo1_Wall_Aabb()]),
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=detect, label="ig2"), Ig2_Wall_Sphere_ScGeom()],
+                    [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, label="ip2"), Ip2_FrictMat_FrictMat_FrictPhys()],
+                    [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="law"), Law2_ScGeom_FrictPhys_CundallStrack()]),
+    NewtonIntegrator(damping=S["damping"], gravity=(0, 0, 0)),
+    PyRunner(iterPeriod=S["servo_every"], command="servo()", label="servoRunner"),
+    PyRunner(iterPeriod=S["record_every"], command="record()", label="recorder"),
+    PyRunner(iterPeriod=200, command="progress()"),
+]
+
+# ------------------------------------------------------------------ bonds
+O.dt = 1e-12
+O.step()
+B = S["bonds"]
+index = {}
+for k, (i, j) in enumerate(zip(B["i"], B["j"])):
+    index[(i, j)] = k
+made = 0
+for inter in O.interactions:
+    if inter.id1 in walls or inter.id2 in walls:
+        continue
+    key = (min(inter.id1, inter.id2), max(inter.id1, inter.id2))
+    k = index.get(key)
+    if k is None:                  # a neighbour pair beyond the bond gap: no bond
+        O.interactions.erase(inter.id1, inter.id2)
+        continue
+    ph = inter.phys
+    ph.kn, ph.ks = B["kn"][k], B["ks"][k]
+    ph.normalAdhesion, ph.shearAdhesion = B["tensile"][k], B["cohesion"][k]
+    ph.tangensOfFrictionAngle = B["tan_friction"][k]
+    ph.fragile = True
+    ph.unpMax = -1.0
+    ph.unp = inter.geom.penetrationDepth   # bonds start force-free
+    made += 1
+if made != len(B["i"]):
+    raise RuntimeError("made %d bonds, expected %d (raise the detection factor)" % (made, len(B["i"])))
+ip2.setCohesionNow = False
+ig2.interactionDetectionFactor = 1.0
+aabb.aabbEnlargeFactor = 1.0
+O.dt = S["dt"]
+
+# ------------------------------------------------------------------ measurements
+H0, W0 = S["height"], S["width"]
+y_bottom0 = sum(O.bodies[i].state.pos[1] for i in bottom) / len(bottom)
+y_top0 = sum(O.bodies[i].state.pos[1] for i in top) / len(top)
+gauge_len = y_top0 - y_bottom0
+left, right = S["left_edge"], S["right_edge"]
+xl0 = sum(O.bodies[i].state.pos[0] for i in left) / len(left)
+xr0 = sum(O.bodies[i].state.pos[0] for i in right) / len(right)
+state = {"phase": "consolidate" if confined else "load", "peak": 0.0, "stop": False, "consolidated_at": 0.0}
+bond_state = [0] * len(B["i"])       # 0 intact, 1 broken in tension, 2 broken in shear
+bond_time = [0.0] * len(B["i"])
+last_ratio = [(0.0, 0.0)] * len(B["i"])
+hist = {k: [] for k in ("t", "axial_strain", "axial_stress", "lateral_strain", "lateral_stress", "broken_tension", "broken_shear",
+                        "broken_joint", "broken_intra", "kinetic_energy")}
+
+
+def grip_force():
+    """Axial force (N) the sample exerts on the grips, compression positive (mean of both ends)."""
+    ft = sum(O.forces.f(i, sync=True)[1] for i in top)
+    fb = sum(O.forces.f(i, sync=True)[1] for i in bottom)
+    return 0.5 * (ft - fb)
+
+
+def axial_strain():
+    yt = sum(O.bodies[i].state.pos[1] for i in top) / len(top)
+    yb = sum(O.bodies[i].state.pos[1] for i in bottom) / len(bottom)
+    return -((yt - yb) - gauge_len) / gauge_len      # shortening positive
+
+
+def lateral():
+    """Lateral strain (extension negative... reported as expansion positive) and stress (Pa)."""
+    if walls:
+        width = O.bodies[walls[1]].state.pos[0] - O.bodies[walls[0]].state.pos[0]
+        f = 0.5 * (O.forces.f(walls[0], sync=True)[0] - O.forces.f(walls[1], sync=True)[0])
+        return (width - W0) / W0, f / (H0 * (1 - axial_strain()) * T)
+    xl = sum(O.bodies[i].state.pos[0] for i in left) / len(left)
+    xr = sum(O.bodies[i].state.pos[0] for i in right) / len(right)
+    return ((xr - xl) - (xr0 - xl0)) / (xr0 - xl0), 0.0
+
+
+def set_grip_velocity(v):
+    """Grips move apart at +v (tension) or together at -v (m/s, relative)."""
+    for i in top:
+        O.bodies[i].state.vel = (0, 0.5 * v, 0)
+    for i in bottom:
+        O.bodies[i].state.vel = (0, -0.5 * v, 0)
+
+
+def servo():
+    if not walls:
+        return
+    target = S["confinement"] * H0 * (1 - axial_strain()) * T
+    dt_s = S["servo_every"] * O.dt
+    for w, sense in ((walls[0], 1.0), (walls[1], -1.0)):
+        f = sense * O.forces.f(w, sync=True)[0]          # > 0: the sample pushes the wall outwards
+        k = sum(i.phys.kn for i in O.interactions.withBody(w) if i.isReal) or S["contact_young"] * T
+        O.bodies[w].state.vel = (sense * S["servo_gain"] * (target - f) / (k * dt_s), 0, 0)
+    if state["phase"] == "consolidate":
+        fa = grip_force()
+        axial_target = S["confinement"] * W0 * T
+        k_ax = S["axial_stiffness"]
+        set_grip_velocity(-S["servo_gain"] * (axial_target - fa) / (k_ax * dt_s))
+        _, sl = lateral()
+        if abs(sl / S["confinement"] - 1) < 0.02 and abs(fa / axial_target - 1) < 0.02:
+            state["phase"] = "load"
+            state["consolidated_at"] = axial_strain()
+            set_grip_velocity(S["grip_velocity"])
+            print("rockdyn: consolidated at %.3g Pa after %d steps" % (sl, O.iter), flush=True)
+
+
+def scan_bonds():
+    for k, (i, j) in enumerate(zip(B["i"], B["j"])):
+        if bond_state[k]:
+            continue
+        inter = O.interactions[i, j] if O.interactions.has(i, j) else None
+        if inter is None or not inter.isReal or inter.phys.cohesionBroken:
+            tension, shear = last_ratio[k]
+            bond_state[k] = 1 if tension >= shear else 2
+            bond_time[k] = O.time
+            continue
+        ph = inter.phys
+        fn = ph.normalForce.dot(inter.geom.normal)
+        t_ratio = -fn / ph.normalAdhesion if ph.normalAdhesion > 0 and fn < 0 else 0.0
+        cap = ph.shearAdhesion + max(fn, 0.0) * ph.tangensOfFrictionAngle
+        s_ratio = ph.shearForce.norm() / cap if cap > 0 else 0.0
+        last_ratio[k] = (t_ratio, s_ratio)
+
+
+def record():
+    scan_bonds()
+    ea = axial_strain()
+    el, sl = lateral()
+    sa = grip_force() / (W0 * T)
+    joint = B["joint"]
+    hist["t"].append(O.time)
+    hist["axial_strain"].append(ea - state["consolidated_at"] if state["phase"] == "load" else 0.0)
+    hist["axial_stress"].append(sa)
+    hist["lateral_strain"].append(el)
+    hist["lateral_stress"].append(sl)
+    hist["broken_tension"].append(sum(1 for s in bond_state if s == 1))
+    hist["broken_shear"].append(sum(1 for s in bond_state if s == 2))
+    hist["broken_joint"].append(sum(1 for s, jt in zip(bond_state, joint) if s and jt))
+    hist["broken_intra"].append(sum(1 for s, jt in zip(bond_state, joint) if s and not jt))
+    ke = sum(0.5 * O.bodies[i].state.mass * O.bodies[i].state.vel.squaredNorm() for i in range(len(S["x"])))
+    hist["kinetic_energy"].append(ke)
+    rdyade.check_finite([sa, ea, ke], "axial stress / strain / kinetic energy")
+    if state["phase"] != "load":
+        return
+    s = sa if S["test"] == "compression" else -sa
+    state["peak"] = max(state["peak"], s)
+    if hist["axial_strain"][-1] >= S["max_strain"]:
+        state["stop"] = True
+    if S["stop_drop"] > 0 and state["peak"] > 0 and s < S["stop_drop"] * state["peak"] and hist["axial_strain"][-1] > 0:
+        state["stop"] = True
+    if state["stop"]:
+        O.pause()
+
+
+set_grip_velocity(0.0 if confined else S["grip_velocity"])
+progress = rdyade.Progress(S["max_steps"])
+O.run(S["max_steps"], True)
+record()
+
+rdyade.save_table("histories.csv", hist)
+final = {k: [] for k in ("x", "y", "vx", "vy", "r", "cell")}
+for k, b in enumerate(O.bodies):
+    if k >= len(S["x"]):
+        break
+    final["x"].append(b.state.pos[0])
+    final["y"].append(b.state.pos[1])
+    final["vx"].append(b.state.vel[0])
+    final["vy"].append(b.state.vel[1])
+    final["r"].append(S["r"][k])
+    final["cell"].append(S["cell"][k])
+rdyade.save_table("final.csv", final)
+rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_state, "time": bond_time})
+rdyade.finish({"stopped_early": bool(state["stop"]), "peak": state["peak"]})
