@@ -119,10 +119,10 @@ def axial_strain():
 
 
 def lateral():
-    """Lateral strain (extension negative... reported as expansion positive) and stress (Pa)."""
+    """Lateral strain (expansion positive) and lateral stress (Pa, compression positive)."""
     if walls:
         width = O.bodies[walls[1]].state.pos[0] - O.bodies[walls[0]].state.pos[0]
-        f = 0.5 * (O.forces.f(walls[0], sync=True)[0] - O.forces.f(walls[1], sync=True)[0])
+        f = 0.5 * (O.forces.f(walls[1], sync=True)[0] - O.forces.f(walls[0], sync=True)[0])   # compression positive
         return (width - W0) / W0, f / (H0 * (1 - axial_strain()) * T)
     xl = sum(O.bodies[i].state.pos[0] for i in left) / len(left)
     xr = sum(O.bodies[i].state.pos[0] for i in right) / len(right)
@@ -140,23 +140,25 @@ def set_grip_velocity(v):
 def servo():
     if not walls:
         return
-    target = S["confinement"] * H0 * (1 - axial_strain()) * T
+    # the confinement ramps up over ramp_steps and walls move at most v_max: a slammed wall would
+    # send a stress wave through the sample and break the weak joint bonds before the test starts
+    ramp = min(1.0, O.iter / float(S["ramp_steps"]))
+    target = ramp * S["confinement"] * H0 * (1 - axial_strain()) * T
     dt_s = S["servo_every"] * O.dt
+    vmax = S["servo_vmax"]
     for w, sense in ((walls[0], 1.0), (walls[1], -1.0)):
-        f = sense * O.forces.f(w, sync=True)[0]          # > 0: the sample pushes the wall outwards
+        f = -sense * O.forces.f(w, sync=True)[0]         # > 0: the sample pushes the wall outwards
         k = sum(i.phys.kn for i in O.interactions.withBody(w) if i.isReal) or S["contact_young"] * T
-        O.bodies[w].state.vel = (sense * S["servo_gain"] * (target - f) / (k * dt_s), 0, 0)
+        v = S["servo_gain"] * (target - f) / (k * dt_s)
+        O.bodies[w].state.vel = (sense * max(-vmax, min(vmax, v)), 0, 0)
     if state["phase"] == "consolidate":
-        fa = grip_force()
-        axial_target = S["confinement"] * W0 * T
-        k_ax = S["axial_stiffness"]
-        set_grip_velocity(-S["servo_gain"] * (axial_target - fa) / (k_ax * dt_s))
+        # the grips already move at the loading rate; strain counts from the moment the axial
+        # stress reaches the confinement with the lateral stress held at it
         _, sl = lateral()
-        if abs(sl / S["confinement"] - 1) < 0.02 and abs(fa / axial_target - 1) < 0.02:
+        if ramp >= 1 and abs(sl / S["confinement"] - 1) < 0.02 and grip_force() >= S["confinement"] * W0 * T:
             state["phase"] = "load"
             state["consolidated_at"] = axial_strain()
-            set_grip_velocity(S["grip_velocity"])
-            print("rockdyn: consolidated at %.3g Pa after %d steps" % (sl, O.iter), flush=True)
+            print("rockdyn: confinement %.4g Pa reached after %d steps" % (sl, O.iter), flush=True)
 
 
 def scan_bonds():
@@ -207,7 +209,7 @@ def record():
         O.pause()
 
 
-set_grip_velocity(0.0 if confined else S["grip_velocity"])
+set_grip_velocity(S["grip_velocity"])
 progress = rdyade.Progress(S["max_steps"])
 O.run(S["max_steps"], True)
 record()

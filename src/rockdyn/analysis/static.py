@@ -1,7 +1,7 @@
 """Metrics of a static test: peak and residual strength, modulus, Poisson's ratio, bond breakage.
 
 Stresses in Pa, tension positive for a tension test and compression positive otherwise.
-Moduli are fitted on the loading branch between 10 % and 50 % of the peak. A 2D monolayer is
+Moduli are fitted on the loading branch between 10 % and 50 % of the peak deviatoric stress. A 2D monolayer is
 plane strain, so the measured slope is E' = E/(1 - nu^2) and the lateral ratio nu' = nu/(1 - nu);
 both the measured (2D) values and the plane-strain E, nu are reported.
 """
@@ -18,14 +18,15 @@ def metrics(hist, bonds, test: str, confinement: float) -> dict:
     k_peak = int(np.argmax(stress))
     peak = float(stress[k_peak])
     branch = slice(0, k_peak + 1)
-    s_b, e_b, l_b = stress[branch], strain[branch], lateral[branch]
-    sel = (s_b >= 0.1 * peak) & (s_b <= 0.5 * peak)
+    q = stress - confinement                       # deviatoric stress (the confinement is applied first)
+    q_peak = float(q[k_peak])
+    s_b, e_b, l_b = q[branch], strain[branch], lateral[branch]
+    sel = (s_b >= 0.1 * q_peak) & (s_b <= 0.5 * q_peak)
     if np.count_nonzero(sel) < 3:
-        sel = s_b <= 0.5 * peak
+        sel = s_b <= 0.5 * q_peak
     slope = float(np.polyfit(e_b[sel], s_b[sel], 1)[0]) if np.count_nonzero(sel) >= 2 else float("nan")
     lat_slope = float(np.polyfit(e_b[sel], l_b[sel], 1)[0]) if np.count_nonzero(sel) >= 2 else float("nan")
-    nu2d = lat_slope * (1.0 if test == "tension" else 1.0)
-    nu2d = -nu2d if test == "tension" else nu2d           # compression: lateral expansion positive
+    nu2d = -lat_slope if test == "tension" else lat_slope   # lateral contraction in tension, expansion in compression
     nu = nu2d / (1 + nu2d)
     young = slope * (1 - nu ** 2)
     tail = stress[int(0.9 * stress.size):]

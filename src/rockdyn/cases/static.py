@@ -44,7 +44,8 @@ def spec(case) -> dict:
     duration = test["max_strain"] / rate
     consolidation = 0.0
     if test["type"] == "compression" and test["confinement"] > 0:
-        consolidation = 2000 * dt * 50          # allowance for the servo to reach the confinement
+        # the grips load from the start: allow the strain to reach the confinement (E' ~ 0.5 E_b) and the ramp
+        consolidation = max(2000 * dt, 2 * test["confinement"] / (0.5 * micro["bond_modulus"]) / rate)
     max_steps = int(math.ceil((duration + consolidation) / dt))
     setup = {
         "test": test["type"], "confinement": test["confinement"], "thickness": T,
@@ -57,8 +58,8 @@ def spec(case) -> dict:
         "x_min": float(np.min(sample.x - sample.r)), "x_max": float(np.max(sample.x + sample.r)),
         "detect": 1.0 + sp["bond_gap"] + 0.05,
         "contact_young": micro["bond_modulus"],
-        "axial_stiffness": 0.6 * micro["bond_modulus"] * sp["width"] * T / sp["height"],
-        "servo_gain": 0.2, "servo_every": 10,
+        "servo_gain": 0.2, "servo_every": 10, "ramp_steps": 2000,
+        "servo_vmax": 20 * rate * sp["height"],
         "grip_velocity": sign * rate * sp["height"], "max_strain": test["max_strain"], "stop_drop": test["stop_drop"],
         "damping": test["damping"], "density_scale": test["density_scale"],
         "dt": dt, "dt_critical": dt_crit, "dt_safety": run["dt_safety"], "max_steps": max_steps,
