@@ -66,7 +66,10 @@ def main():
               f"Every row gives the paper's value (references/paper.toml), the analytic value, rockdyn's YADE "
               f"value and the independent numpy checker's, the deviation and a pass/fail mark with its tolerance.\n")
     body = [header]
-    for name, figs in (("table5.md", ["fig09_table5.png"]),
+    for name, figs in (("static.md", ["fig03_sample.png", "fig04_tension.png", "fig05_compression.png", "fig06_failure.png",
+                                      "fig07_velocity.png"]),
+                       ("seeds.md", ["fig_seeds.png"]),
+                       ("table5.md", ["fig09_table5.png"]),
                        ("joints.md", ["fig11_joints.png", "fig13_shear_failure.png", "fig_soft_joint.png", "fig_joint_tension.png"])):
         body.append((out / name).read_text())
         body += [f"![{f}]({f})\n" for f in figs]

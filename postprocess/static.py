@@ -83,6 +83,9 @@ def _curve(run):
 
 
 def figures(runs, tension, comp, out):
+    from rockdyn.samples import Sample, plot
+
+    plot(Sample.load(runs / tension / "sample.npz"), out / "fig03_sample.png")
     h = _curve(runs / tension)
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(-1e3 * h.axial_strain, -h.axial_stress / 1e6)

@@ -1,4 +1,4 @@
-"""Command line: rockdyn run | check | cases | fields | paper."""
+"""Command line: rockdyn run | check | sample | calibrate | cases | fields | paper."""
 from __future__ import annotations
 
 import argparse
@@ -23,6 +23,14 @@ def main(argv: list[str] | None = None) -> int:
                        help="override a field for this run, dotted keys (input.frequency=200); repeatable")
         if name == "run":
             p.add_argument("--threads", type=int, help="YADE threads (default run.threads)")
+    p = sub.add_parser("sample", help="build and plot the Voronoi-clustered sample of a static case")
+    p.add_argument("case")
+    p.add_argument("--out", help="output folder (default runs/samples/<name>)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    p = sub.add_parser("calibrate", help="fit bond micro-parameters to macro targets (E, nu, tensile strength)")
+    p.add_argument("targets", help="targets file (.toml), e.g. workflows/calibration.toml")
+    p.add_argument("--out", help="material file to write (default workflows/materials/calibrated.toml)")
+    p.add_argument("--work", default="runs/calibration", help="folder for the calibration runs")
     sub.add_parser("cases", help="list the paper cases")
     sub.add_parser("fields", help="print every field of every case kind, with units and ranges")
     p = sub.add_parser("paper", help="run the whole paper workflow with Snakemake")
@@ -67,6 +75,38 @@ def _summary(name, engine, out, metrics):
         print(f"  {k:28s} {metrics[k]}")
 
 
+def _sample(args) -> int:
+    import json
+
+    from .config import load_case
+    from .samples import make_sample, plot
+
+    case = load_case(args.case, args.overrides)
+    if "sample" not in case.params:
+        print(f"rockdyn: error: case {case.name} ({case.kind}) has no [sample]", file=sys.stderr)
+        return 2
+    out = Path(args.out or f"runs/samples/{case.name}")
+    sample = make_sample(case.params["sample"])
+    out.mkdir(parents=True, exist_ok=True)
+    sample.save(out / "sample.npz")
+    plot(sample, out / "sample.png")
+    (out / "sample.json").write_text(json.dumps(sample.stats, indent=2))
+    print(f"{case.name}: {out / 'sample.npz'}")
+    for k, v in sample.stats.items():
+        print(f"  {k:22s} {v}")
+    return 0
+
+
+def _calibrate(args) -> int:
+    from .calibration import calibrate
+
+    result = calibrate(args.targets, out=args.out, work=args.work)
+    print(f"calibrated material -> {result['path']}")
+    for k, v in result["achieved"].items():
+        print(f"  {k:22s} {v:.6g}  (target {result['targets'][k]:.6g}, error {100 * result['errors'][k]:+.2f} %)")
+    return 0
+
+
 def _cases(args) -> int:
     from ._paths import data_dir
     import tomllib
@@ -99,7 +139,8 @@ def _paper(args) -> int:
     return subprocess.call(cmd)
 
 
-_COMMANDS = {"run": _run, "check": _check, "cases": _cases, "fields": _fields, "paper": _paper}
+_COMMANDS = {"run": _run, "check": _check, "sample": _sample, "calibrate": _calibrate, "cases": _cases,
+             "fields": _fields, "paper": _paper}
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -22,6 +22,8 @@ def run_case(case: Case, out: str | Path, threads: int | None = None, echo: bool
     run = case.params["run"]
     threads = threads or run["threads"]
     out = engine.prepare(Path(out), b.SCRIPT, params)
+    if "_sample" in params:                # the Voronoi-clustered sample, for plots and frames
+        params["_sample"].save(out / "sample.npz")
     done = engine.run(out, threads=threads, timeout=run["timeout"], echo=echo)
     metrics = b.metrics(out, params)
     metrics.update(case=case.name, kind=case.kind, engine="yade", yade_version=done["yade_version"],

@@ -13,12 +13,15 @@ from pathlib import Path
 
 import numpy as np
 
+from scipy.spatial import cKDTree
+
 from . import packing, voronoi
 
 
 @dataclass
 class Sample:
-    """Particles (x, y, r in m; cell index), cell seeds, bonds (i, j), bond kind (True = joint), joint normals."""
+    """Particles (x, y, r in m; cell index), cell seeds, bonds (i, j), bond kind (True = joint), joint normals
+    and the pair of cells whose face each joint bond crosses."""
     width: float
     height: float
     x: np.ndarray
@@ -29,6 +32,7 @@ class Sample:
     bonds: np.ndarray
     joint: np.ndarray
     normal: np.ndarray
+    face: np.ndarray
     stats: dict = field(default_factory=dict)
 
     def save(self, path) -> Path:
@@ -36,14 +40,14 @@ class Sample:
         path = Path(path)
         np.savez_compressed(path, width=self.width, height=self.height, x=self.x, y=self.y, r=self.r,
                             cell=self.cell, seeds=self.seeds, bonds=self.bonds, joint=self.joint,
-                            normal=self.normal, stats=json.dumps(self.stats))
+                            normal=self.normal, face=self.face, stats=json.dumps(self.stats))
         return path
 
     @classmethod
     def load(cls, path) -> "Sample":
         d = np.load(path)
         return cls(float(d["width"]), float(d["height"]), d["x"], d["y"], d["r"], d["cell"], d["seeds"],
-                   d["bonds"], d["joint"], d["normal"], json.loads(str(d["stats"])))
+                   d["bonds"], d["joint"], d["normal"], d["face"], json.loads(str(d["stats"])))
 
 
 def make_sample(p: dict) -> Sample:
@@ -56,7 +60,18 @@ def make_sample(p: dict) -> Sample:
     bonds = packing.neighbours(x, y, r, p["bond_gap"])
     ci, cj = cell[bonds[:, 0]], cell[bonds[:, 1]]
     joint = ci != cj
-    d = seeds[cj] - seeds[ci]
+    # the face a joint bond crosses: that of its two cells, or, for a bond reaching across a
+    # Voronoi vertex into a cell that is not a face neighbour, the face nearest its midpoint
+    adjacent = voronoi.adjacent_pairs(seeds, w, h)
+    fi, fj = ci.copy(), cj.copy()
+    mid = 0.5 * (np.column_stack([x[bonds[:, 0]], y[bonds[:, 0]]]) + np.column_stack([x[bonds[:, 1]], y[bonds[:, 1]]]))
+    for k in np.nonzero(joint)[0]:
+        if (min(ci[k], cj[k]), max(ci[k], cj[k])) not in adjacent:
+            a, b = cKDTree(seeds).query(mid[k], k=2)[1]
+            if (min(a, b), max(a, b)) in adjacent:
+                fi[k], fj[k] = (a, b) if np.dot(seeds[b] - seeds[a], mid[k] - np.array([x[bonds[k, 0]], y[bonds[k, 0]]])) > 0 else (b, a)
+    face = np.column_stack([fi, fj])
+    d = seeds[fj] - seeds[fi]
     norm = np.hypot(d[:, 0], d[:, 1])
     normal = np.where(joint[:, None], d / np.where(norm > 0, norm, 1.0)[:, None], 0.0)
     counts = np.bincount(cell, minlength=len(seeds))
@@ -68,7 +83,7 @@ def make_sample(p: dict) -> Sample:
         "porosity": pk["porosity"], "coordination": float(2 * len(bonds) / x.size),
         "packing_sweeps": pk["sweeps"], "max_overlap": pk["max_overlap"],
     }
-    return Sample(w, h, x, y, r, cell, seeds, bonds, joint, normal, stats)
+    return Sample(w, h, x, y, r, cell, seeds, bonds, joint, normal, face, stats)
 
 
 def plot(sample: Sample, path, title: str = "") -> Path:

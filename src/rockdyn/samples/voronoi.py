@@ -80,3 +80,11 @@ def _seeds(width, height, count, seed, lloyd):
 def cells_of(points: np.ndarray, seeds: np.ndarray) -> np.ndarray:
     """Index of the Voronoi cell holding each point (its nearest seed)."""
     return cKDTree(seeds).query(points)[1]
+
+
+def adjacent_pairs(seeds: np.ndarray, width: float, height: float) -> set:
+    """Pairs (a, b), a < b, of cells sharing a Voronoi face inside the rectangle."""
+    vor = Voronoi(_mirrored(seeds, width, height))
+    n = len(seeds)
+    return {(min(p, q), max(p, q)) for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices)
+            if -1 not in ridge and p < n and q < n}

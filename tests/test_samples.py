@@ -1,0 +1,75 @@
+"""Voronoi-clustered samples: dense, reproducible, one cell per particle, joints on cell faces."""
+import numpy as np
+import pytest
+from scipy.spatial import Voronoi
+
+from rockdyn import ConfigError, load_case
+from rockdyn.samples import make_sample, voronoi
+
+PARAMS = dict(width=1.0, height=1.0, mean_radius=0.02, radius_spread=0.3, porosity=0.18, packing_seed=3,
+              edge_length=0.25, voronoi_seed=2, lloyd=3, bond_gap=0.4)
+
+
+@pytest.fixture(scope="module")
+def sample():
+    return make_sample(PARAMS)
+
+
+def test_reproducible_by_seed(sample):
+    again = make_sample(PARAMS)
+    assert np.array_equal(again.x, sample.x) and np.array_equal(again.bonds, sample.bonds)
+    other = make_sample(dict(PARAMS, packing_seed=4))
+    assert not np.array_equal(other.x[:50], sample.x[:50])
+
+
+def test_packing_is_dense_and_bonded(sample):
+    s = sample.stats
+    assert s["porosity"] == pytest.approx(0.18, abs=1e-6)
+    assert s["max_overlap"] < 0.01 * PARAMS["mean_radius"]          # relaxed: overlaps under 1 % of r
+    assert s["coordination"] >= 4.8                                  # issue 3: "about 5 or more"
+    assert np.all(sample.x - sample.r >= -1e-9) and np.all(sample.x + sample.r <= 1 + 1e-9)
+
+
+def test_every_particle_in_exactly_one_cell(sample):
+    pts = np.column_stack([sample.x, sample.y])
+    d = np.linalg.norm(pts[:, None, :] - sample.seeds[None, :, :], axis=2)
+    assert np.array_equal(np.argmin(d, axis=1), sample.cell)
+    assert sample.cell.shape == sample.x.shape
+
+
+def test_mean_edge_length_within_ten_percent(sample):
+    assert sample.stats["mean_edge_length"] == pytest.approx(PARAMS["edge_length"], rel=0.10)
+
+
+def test_joint_bonds_cross_cells_and_normals_are_perpendicular_to_the_face(sample):
+    ci, cj = sample.cell[sample.bonds[:, 0]], sample.cell[sample.bonds[:, 1]]
+    assert np.array_equal(sample.joint, ci != cj)
+    vor = Voronoi(voronoi._mirrored(sample.seeds, sample.width, sample.height))
+    faces = {}
+    for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices):
+        if -1 not in ridge:
+            a, b = vor.vertices[ridge]
+            faces[(min(p, q), max(p, q))] = (b - a) / np.linalg.norm(b - a)
+    for k in np.nonzero(sample.joint)[0]:
+        n = sample.normal[k]
+        assert np.linalg.norm(n) == pytest.approx(1.0)
+        a, b = sample.face[k]
+        face = faces[(min(a, b), max(a, b))]
+        assert abs(np.dot(n, face)) < 1e-9
+
+
+@pytest.mark.parametrize("override, field", [
+    (["sample.mean_radius=0"], "sample.mean_radius"),
+    (["sample.mean_radius=-0.01"], "sample.mean_radius"),
+    (["sample.edge_length=0.1"], "sample.edge_length"),       # < 4 diameters of 0.04 m
+    (["sample.porosity=0.1"], "sample.porosity"),
+    (["sample.porosity=0.6"], "sample.porosity"),
+    (["sample.radius_spread=0.9"], "sample.radius_spread"),
+    (["test.confinement=-1e6"], "test.confinement"),
+    (["test.type='shear'"], "test.type"),
+    (["material.override.joint_tensile_strength=-1"], "material.override.joint_tensile_strength"),
+])
+def test_bad_sample_parameters_refused(override, field):
+    with pytest.raises(ConfigError) as err:
+        load_case("ucs", override)
+    assert err.value.field == field

@@ -1,0 +1,50 @@
+"""Static suite in the real YADE on a small Voronoi sample (0.5 x 1 m): brittle tension, confinement."""
+import pytest
+
+from rockdyn import load_case, run_case
+
+pytestmark = pytest.mark.yade
+
+SMALL = ["sample.width=0.5", "sample.height=1.0", "sample.mean_radius=0.025"]
+
+
+@pytest.fixture(scope="module")
+def static_runs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("static")
+    return {
+        "tension": run_case(load_case("direct-tension", SMALL), d / "tension"),
+        "ucs": run_case(load_case("ucs", SMALL + ["test.max_strain=4e-3"]), d / "ucs"),
+        "confined": run_case(load_case("triaxial", SMALL + ["test.confinement=4e6", "test.max_strain=4e-3"]), d / "confined"),
+    }
+
+
+def test_direct_tension_is_brittle_and_breaks_joints(static_runs):
+    m = static_runs["tension"]
+    assert m["drop_after_peak"] > 0.8                       # issue 3: stress falls > 80 % after the peak
+    assert m["broken_tension_joint"] > 0
+    assert m["broken_tension_intra"] == 0                   # Table 2: intact tension cut-off inf
+    assert m["peak_stress"] > 0
+
+
+def test_peak_strength_rises_with_confinement(static_runs):
+    assert static_runs["confined"]["peak_stress"] > static_runs["ucs"]["peak_stress"] + 4e6
+    assert static_runs["confined"]["residual_stress"] > static_runs["ucs"]["residual_stress"]
+
+
+def test_quasi_static_settings_recorded(static_runs):
+    for m in static_runs.values():
+        assert m["damping"] == 0.2 and m["density_scale"] == 1.0 and m["strain_rate"] > 0
+        assert m["sample"]["coordination"] > 4.5
+
+
+def test_calibrated_material_meets_its_targets(tmp_path):
+    # issue 3: calibrated E within 10 % and tensile strength within 15 % of the targets, re-measured
+    # here on the paper sample with the committed calibrated.toml (targets: references/paper.toml)
+    from rockdyn.calibration import paper_targets
+
+    targets = paper_targets()
+    tension = run_case(load_case("direct-tension"), tmp_path / "tension")
+    elastic = run_case(load_case("ucs", ["test.max_strain=4e-4"]), tmp_path / "elastic")
+    assert tension["micro"]["joint_tensile_strength"] != 0.5e6     # really the calibrated file
+    assert elastic["modulus_2d"] == pytest.approx(targets["modulus_2d"], rel=0.10)
+    assert tension["peak_stress"] == pytest.approx(targets["tensile_strength"], rel=0.15)
