@@ -57,9 +57,12 @@ def main():
     args = ap.parse_args()
     runs, out = Path(args.runs), Path(args.out)
     metrics = {p.parent.name + "/" + p.parent.parent.name: json.loads(p.read_text()) for p in sorted(runs.glob("*/*/metrics.json"))}
+    sweeps = sorted(runs.glob("*/eject/*/metrics.json"))
+    eject_wall = {e: sum(json.loads(p.read_text()).get("wall_time", 0.0) for p in sweeps if p.parts[-4] == e) for e in ("yade", "checker")}
     yade_versions = sorted({m.get("yade_version") for m in metrics.values() if m.get("yade_version")})
     wall = {k: m.get("wall_time", 0.0) for k, m in metrics.items()}
     rows = "\n".join(f"| {k.split('/')[0]} | {k.split('/')[1]} | {v:.2f} |" for k, v in sorted(wall.items()))
+    rows += "".join(f"\n| ejection sweep ({sum(1 for p in sweeps if p.parts[-4] == e)} runs) | {e} | {w:.2f} |" for e, w in eject_wall.items())
     header = (f"# rockdyn paper report\n\nRaffaldi & Loken (2016), reproduced with YADE. "
               f"rockdyn {__version__}, git {git_commit()}, YADE {', '.join(yade_versions) or '-'}, "
               f"fidelity `{args.fidelity}`, made {datetime.datetime.now().isoformat(timespec='seconds')}.\n\n"
@@ -70,7 +73,8 @@ def main():
                                       "fig07_velocity.png"]),
                        ("seeds.md", ["fig_seeds.png"]),
                        ("table5.md", ["fig09_table5.png"]),
-                       ("joints.md", ["fig11_joints.png", "fig13_shear_failure.png", "fig_soft_joint.png", "fig_joint_tension.png"])):
+                       ("joints.md", ["fig11_joints.png", "fig13_shear_failure.png", "fig_soft_joint.png", "fig_joint_tension.png"]),
+                       ("eject.md", ["fig17_threshold.png", "fig18_velocity.png", "fig19_acceleration.png", "fig20_force.png"])):
         body.append((out / name).read_text())
         body += [f"![{f}]({f})\n" for f in figs]
     body.append(DERIVATION)

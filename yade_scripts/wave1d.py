@@ -96,9 +96,12 @@ hist = {"t": []}
 for name, _ in gauges:
     for q in ("v", "strain", "stress"):
         hist["%s_%s" % (name, q)] = []
+block = []
 if joint:
-    for q in ("joint_normal_stress", "joint_shear_stress", "joint_broken", "joint_opening"):
+    for q in ("joint_normal_stress", "joint_shear_stress", "joint_broken", "joint_opening", "block_v"):
         hist[q] = []
+    block = [b for b in O.bodies if b.id > joint["bond"]]        # the nodes beyond the joint
+    block_mass = sum(b.state.mass for b in block)
 hist["end_v"] = []
 
 
@@ -133,6 +136,7 @@ def record():
         hist["joint_broken"].append(0.0 if alive and not inter.phys.cohesionBroken else 1.0)
         du = O.bodies[k + 1].state.displ() - O.bodies[k].state.displ()
         hist["joint_opening"].append(du[0] * n[0] + du[1] * n[1])
+        hist["block_v"].append(sum(b.state.mass * b.state.vel[dof] for b in block) / block_mass)
     hist["end_v"].append(O.bodies[len(O.bodies) - 1].state.vel[dof])
     rdyade.check_finite([hist["end_v"][-1]] + [hist[name + "_v"][-1] for name, _ in gauges], "gauge velocity")
 

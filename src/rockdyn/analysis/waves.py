@@ -76,6 +76,7 @@ def _joint_metrics(lat, hist, bonds, w):
         "joint_peak_shear_stress": float(shear[before].max(initial=0.0)),
         "joint_final_opening": float(hist["joint_opening"].to_numpy()[-1]),
         "joint_bond": lat["joint"]["bond"],
+        "tensile_strength_used": lat["joint"]["tensile_strength"],
         "joint_bond_span": [lat["joint"]["bond"] * lat["spacing"], (lat["joint"]["bond"] + 1) * lat["spacing"]],
     }
     if t_fail is not None:
@@ -86,9 +87,33 @@ def _joint_metrics(lat, hist, bonds, w):
         broken = bonds.index[bonds["intact"] < 0.5].tolist()
         out["broken_bonds"] = [int(b) for b in broken]
         out["split_at_joint"] = bool(broken == [lat["joint"]["bond"]] and out["joint_final_opening"] > 0)
+    if lat["reflectors"] and lat["reflectors"][-1] == len(lat["bond_speed"]) * lat["spacing"]:
+        out.update(_ejection(lat, hist, t_fail))
     freqs = np.array([0.25, 0.5, 1.0, 1.5]) * f   # the pulse's spectrum vanishes at 2f
     ratio = signals.spectral_ratio(t, hist["transmitted_v"], hist["incident_v"], freqs,
                                    window_out=w["transmitted"], window_in=w["incident"])
     out["spectral_frequencies"] = freqs.tolist()
     out["spectral_transmission"] = ratio.tolist()
+    return out
+
+
+def _ejection(lat, hist, t_fail) -> dict:
+    """The block beyond the joint at a free end: ejected or not, its velocity after separation, and the
+    deceleration (from its momentum history) that the joint had to supply at failure (Sec. 5.4, Figs 17-20)."""
+    t = hist["t"].to_numpy()
+    v = hist["block_v"].to_numpy()
+    j = lat["joint"]
+    out = {"block_mass": j["block_mass"], "block_length": j["block_length"], "joint_area": j["area"],
+           "free_surface_velocity": float(hist["end_v"].max())}
+    ejected = t_fail is not None and v[-1] > 0
+    out["ejected"] = bool(ejected)
+    if t_fail is None:
+        out.update(ejection_velocity=0.0, acceleration_at_failure=None)
+        return out
+    k = int(np.searchsorted(t, t_fail))
+    lo = max(0, k - 3)
+    acc = -float(np.polyfit(t[lo:k], v[lo:k], 1)[0]) if k - lo >= 2 else float("nan")   # deceleration positive
+    tail = v[int(0.9 * v.size):]
+    out.update(ejection_velocity=float(tail.mean()) if ejected else 0.0, acceleration_at_failure=acc,
+               block_force_at_failure=j["block_mass"] * acc)
     return out

@@ -82,8 +82,12 @@ def lattice(case) -> dict:
             x[k + 1:] += S_JOINT_GAP
             bonds[k].update(kn=0.0, remote=True)
         joint = {"bond": k, "area": joint_area, "normal": [c, s, 0.0], **props,
+                 "block_mass": None, "block_length": None,
                  "behaviour": jp["behaviour"], "angle": jp["angle"], "position": jp["position"]}
 
+    if joint is not None:
+        joint["block_mass"] = float(mass[joint["bond"] + 1:].sum())
+        joint["block_length"] = n_bonds * dx - joint["position"]
     left, right = bond_mat[0], bond_mat[-1]
     c_in = left[speed_key]
     if inp["ppv"] is not None:

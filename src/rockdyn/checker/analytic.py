@@ -101,3 +101,24 @@ def shear_transmitted(incident_stress: float, cohesion: float, normal_stress: fl
 def free_surface_velocity(ppv: float) -> float:
     """Particle velocity at a free surface under normal incidence: 2 PPV (Kolsky 1963)."""
     return 2 * ppv
+
+
+def ejection(frequency: float, ppv: float, tensile_strength: float, block_mass: float, joint_area: float) -> dict:
+    """Rigid-block limit of a block held by a joint at a free surface (block much shorter than the wavelength).
+
+    Before failure the block moves with the free surface, v_s(t) = 2 v(t) = PPV (1 - cos 2 pi f t), so
+    its acceleration is a(t) = 2 pi f PPV sin(2 pi f t). While a > 0 the bar pushes the block; once the
+    surface decelerates (t > 1/(2f)) the joint must pull it back with m |a|. The joint fails when
+    m |a| reaches sigma_t A, i.e. at sin(2 pi f t_f) = -s with s = sigma_t A / (2 pi f PPV m):
+      threshold     sigma_t* = 2 pi f PPV m / A              (linear in f and in PPV; Fig 17)
+      failure time  t_f = (pi + asin s) / (2 pi f)            (s <= 1)
+      ejection      v_e = v_s(t_f) = PPV (1 + sqrt(1 - s^2))  (2 PPV at s = 0, PPV at threshold; Fig 18)
+      acceleration  |a(t_f)| = sigma_t A / m                  (Fig 19; m a = sigma_t A, Fig 20)
+    """
+    threshold = 2 * math.pi * frequency * ppv * block_mass / joint_area
+    s = tensile_strength / threshold
+    if s > 1:
+        return {"threshold": threshold, "ejected": False, "velocity": 0.0, "acceleration": None, "failure_time": None}
+    return {"threshold": threshold, "ejected": True, "velocity": ppv * (1 + math.sqrt(1 - s * s)),
+            "acceleration": tensile_strength * joint_area / block_mass,
+            "failure_time": (math.pi + math.asin(s)) / (2 * math.pi * frequency)}

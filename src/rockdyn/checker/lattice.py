@@ -119,6 +119,9 @@ def run(case) -> CheckResult:
     rec["joint_force"] = np.empty(steps)
     rec["joint_broken"] = np.empty(steps)
     rec["end_v"] = np.empty(steps)
+    rec["block_v"] = np.empty(steps)
+    block = slice(joint["spring"] + 1, None) if joint else slice(ns, None)
+    block_mass = mass[block].sum()
     t = 0.0
     for n in range(steps):
         stretch = u[:-1] - u[1:]                 # compression positive
@@ -160,9 +163,10 @@ def run(case) -> CheckResult:
         rec["joint_force"][n] = force[joint["spring"]] if joint else 0.0
         rec["joint_broken"][n] = float(broken)
         rec["end_v"][n] = v[-1]
+        rec["block_v"][n] = np.dot(mass[block], v[block]) / block_mass
     hist = pd.DataFrame(rec)
     info = {"dt": dt, "steps": steps, "ppv": ppv, "speed": speed, "dx": dx, "u": u, "joint": joint,
-            "broken": broken, "frequency": f}
+            "broken": broken, "frequency": f, "block_mass": block_mass}
     return CheckResult(hist, _metrics(p, hist, info))
 
 
@@ -216,6 +220,8 @@ def _metrics(p, hist, info) -> dict:
         intact = np.arange(t.size) < (broken_at[0] if broken_at.size else t.size)
         jf = hist["joint_force"].to_numpy() * joint["traction_share"] / p["bar"]["area"]
         m["joint_broken"] = bool(broken_at.size)
+        m["tensile_strength_used"] = float(_joint(p["joint"])["tensile_strength"])
+        m["joint_area"] = joint["area"]
         m["failure_time"] = float(t[broken_at[0]]) if broken_at.size else None
         if p["bar"]["wave"] == "S":
             m["joint_peak_shear_stress"] = float(np.abs(jf[intact]).max())
@@ -227,6 +233,15 @@ def _metrics(p, hist, info) -> dict:
         opening = info["u"][joint["spring"] + 1] - info["u"][joint["spring"]]
         m["joint_final_opening"] = float(opening)
         m["split_at_joint"] = bool(info["broken"] and opening > 0)
+        if p["bar"]["right_end"] == "free":     # the ejecting block (Sec. 5.4)
+            bv = hist["block_v"].to_numpy()
+            m["block_mass"] = float(info["block_mass"])
+            m["ejected"] = bool(broken_at.size and bv[-1] > 0)
+            m["ejection_velocity"] = float(bv[int(0.9 * bv.size):].mean()) if m["ejected"] else 0.0
+            m["free_surface_velocity"] = float(hist["end_v"].max())
+            if broken_at.size:
+                kf = broken_at[0]
+                m["acceleration_at_failure"] = -float((bv[kf - 1] - bv[kf - 2]) / (t[kf - 1] - t[kf - 2]))
         freqs = np.array([0.25, 0.5, 1.0, 1.5]) * f
         nfft = int(2 ** np.ceil(np.log2(8 * t.size)))
         fr = np.fft.rfftfreq(nfft, float(np.median(np.diff(t))))

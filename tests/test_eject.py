@@ -1,0 +1,77 @@
+"""The ejecting block (Sec. 5.4) in YADE and on the checker, against the rigid-block closed form."""
+import numpy as np
+import pytest
+
+from rockdyn import check_case, load_case, run_case
+from rockdyn.cases.wave1d import lattice
+from rockdyn.checker.analytic import ejection
+
+
+def overrides(f, ppv, sigma):
+    return [f"input.frequency={f}", f"input.ppv={ppv}", f"joint.tensile_strength={float(sigma)!r}" if np.isfinite(sigma)
+            else "joint.tensile_strength=inf", f"run.duration={0.01 + 1.3 / f}"]
+
+
+def closed(f, ppv, sigma):
+    j = lattice(load_case("eject", overrides(f, ppv, 0.0)))["joint"]
+    return ejection(f, ppv, sigma, j["block_mass"], j["area"])
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("eject")
+    star = closed(60, 3, 0)["threshold"]
+    out = {}
+    for label, sigma in (("zero", 0.0), ("half", 0.5 * star), ("below", 0.95 * star), ("above", 1.05 * star), ("inf", np.inf)):
+        case = load_case("eject", overrides(60, 3, sigma))
+        out[label] = (sigma, run_case(case, d / label), check_case(case, d / f"{label}-checker"))
+    return out
+
+
+@pytest.mark.yade
+def test_zero_strength_ejects_at_twice_ppv(runs):
+    _, y, c = runs["zero"]
+    assert y["ejected"] and y["ejection_velocity"] == pytest.approx(6.0, rel=0.03)     # paper Sec. 5.4: 6 m/s
+    assert c["ejection_velocity"] == pytest.approx(y["ejection_velocity"], rel=0.01)
+
+
+@pytest.mark.yade
+def test_infinite_strength_free_surface_doubles(runs):
+    _, y, c = runs["inf"]
+    assert not y["ejected"]
+    assert y["free_surface_velocity"] == pytest.approx(6.0, rel=0.01)
+
+
+@pytest.mark.yade
+def test_short_block_follows_the_closed_form(runs):
+    sigma, y, c = runs["half"]
+    ref = closed(60, 3, sigma)
+    assert y["ejection_velocity"] == pytest.approx(ref["velocity"], rel=0.05)
+    assert y["block_mass"] * y["acceleration_at_failure"] == pytest.approx(sigma * y["joint_area"], rel=0.05)   # Fig 20
+    assert c["ejection_velocity"] == pytest.approx(y["ejection_velocity"], rel=0.01)
+
+
+@pytest.mark.yade
+def test_threshold_within_five_percent_of_closed_form(runs):
+    assert runs["below"][1]["ejected"] and not runs["above"][1]["ejected"]
+    assert runs["below"][2]["ejected"] and not runs["above"][2]["ejected"]
+
+
+def checker_threshold(f, ppv, tmp_path):
+    """Bisection on the checker (strength in Pa) to 0.5 %."""
+    lo, hi = 0.0, 2 * closed(f, ppv, 0)["threshold"]
+    while hi - lo > 0.005 * hi:
+        mid = 0.5 * (lo + hi)
+        m = check_case(load_case("eject", overrides(f, ppv, mid)), tmp_path / "bisect")
+        lo, hi = (mid, hi) if m["ejected"] else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def test_checker_threshold_linear_in_frequency_and_proportional_to_ppv(tmp_path):
+    fs = np.array([20.0, 40.0, 60.0])
+    thr = {ppv: np.array([checker_threshold(f, ppv, tmp_path) for f in fs]) for ppv in (1.0, 3.0)}
+    for ppv, t in thr.items():
+        slope, icpt = np.polyfit(fs, t, 1)
+        r2 = 1 - np.sum((t - (slope * fs + icpt)) ** 2) / np.sum((t - t.mean()) ** 2)
+        assert r2 >= 0.99
+    assert thr[3.0] / thr[1.0] == pytest.approx(np.full(3, 3.0), rel=0.02)
