@@ -48,3 +48,19 @@ def test_calibrated_material_meets_its_targets(tmp_path):
     assert tension["micro"]["joint_tensile_strength"] != 0.5e6     # really the calibrated file
     assert elastic["modulus_2d"] == pytest.approx(targets["modulus_2d"], rel=0.10)
     assert tension["peak_stress"] == pytest.approx(targets["tensile_strength"], rel=0.15)
+
+
+def test_final_frame_reads_back_in_meshio(static_runs, tmp_path):
+    import meshio
+
+    from rockdyn.frames import write_frame
+    import numpy as np
+    bonds = np.array([[0, 1], [1, 2], [2, 3]])
+    path = write_frame(tmp_path / "f.vtu", np.arange(4.0), np.zeros(4), np.full(4, 0.1), np.ones((4, 2)),
+                       np.array([0, 0, 1, 1]), bonds, np.array([0, 1, 0]), np.array([0, 1, 0]))
+    mesh = meshio.read(path)
+    assert mesh.points.shape == (4, 3)
+    assert list(mesh.point_data["fragment_id"]) == [0, 0, 1, 1]          # the broken bond 1-2 splits it in two
+    lines = [c for c in mesh.cells if c.type == "line"][0].data
+    assert lines.tolist() == bonds.tolist()
+    assert static_runs["tension"]["fragments"] >= 2                        # the tension test split the sample

@@ -77,6 +77,10 @@ def metrics(run_dir, params: dict) -> dict:
     bonds = pd.read_csv(f"{run_dir}/bonds.csv")
     s = params["setup"]
     m = static.metrics(hist, bonds, s["test"], s["confinement"])
+    from ..frames import fragments, static_final_frame
+
+    static_final_frame(run_dir)            # ParaView: frames.pvd -> frames/final.vtu
+    m["fragments"] = int(fragments(len(s["x"]), bonds[["i", "j"]].to_numpy(int), bonds.state.to_numpy() == 0).max() + 1)
     m.update(sample=params["sample_stats"], micro=params["micro"], damping=s["damping"], density_scale=s["density_scale"],
              strain_rate=params["case"]["test"]["strain_rate"], dt=s["dt"], dt_critical=s["dt_critical"],
              dt_safety=s["dt_safety"], particles=len(s["x"]), bonds=len(s["bonds"]["i"]))
