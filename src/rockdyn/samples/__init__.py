@@ -50,34 +50,45 @@ class Sample:
                    d["bonds"], d["joint"], d["normal"], d["face"], json.loads(str(d["stats"])))
 
 
-def make_sample(p: dict) -> Sample:
-    """Build a sample from validated [sample] parameters (see config.SAMPLE_FIELDS)."""
+def make_sample(p: dict, periodic_y: bool = False) -> Sample:
+    """Build a sample from validated [sample] parameters (see config.SAMPLE_FIELDS); with `periodic_y`
+    the packing, the cells and the bonds repeat with period `height` in y (plane-wave bars)."""
     w, h = p["width"], p["height"]
-    pk = packing.pack(w, h, p["mean_radius"], p["radius_spread"], p["porosity"], p["packing_seed"])
+    pk = packing.pack(w, h, p["mean_radius"], p["radius_spread"], p["porosity"], p["packing_seed"], periodic_y=periodic_y)
     x, y, r = pk["x"], pk["y"], pk["r"]
-    seeds = voronoi.tessellate(w, h, p["edge_length"], p["voronoi_seed"], p["lloyd"])
-    cell = voronoi.cells_of(np.column_stack([x, y]), seeds)
-    bonds = packing.neighbours(x, y, r, p["bond_gap"])
+    seeds = voronoi.tessellate(w, h, p["edge_length"], p["voronoi_seed"], p["lloyd"], periodic_y=periodic_y)
+    cell = voronoi.cells_of(np.column_stack([x, y]), seeds, w, h, periodic_y)
+    bonds = packing.neighbours(x, y, r, p["bond_gap"], w, h, periodic_y)
     ci, cj = cell[bonds[:, 0]], cell[bonds[:, 1]]
     joint = ci != cj
     # the face a joint bond crosses: that of its two cells, or, for a bond reaching across a
     # Voronoi vertex into a cell that is not a face neighbour, the face nearest its midpoint
-    adjacent = voronoi.adjacent_pairs(seeds, w, h)
+    adjacent = voronoi.adjacent_pairs(seeds, w, h, periodic_y)
+
+    def image(d):           # minimum image in y
+        if periodic_y:
+            d = d.copy()
+            d[..., 1] -= h * np.round(d[..., 1] / h)
+        return d
+
     fi, fj = ci.copy(), cj.copy()
-    mid = 0.5 * (np.column_stack([x[bonds[:, 0]], y[bonds[:, 0]]]) + np.column_stack([x[bonds[:, 1]], y[bonds[:, 1]]]))
+    p0 = np.column_stack([x[bonds[:, 0]], y[bonds[:, 0]]])
+    mid = p0 + 0.5 * image(np.column_stack([x[bonds[:, 1]], y[bonds[:, 1]]]) - p0)
+    tree = cKDTree(seeds, boxsize=[3 * w, h]) if periodic_y else cKDTree(seeds)
     for k in np.nonzero(joint)[0]:
         if (min(ci[k], cj[k]), max(ci[k], cj[k])) not in adjacent:
-            a, b = cKDTree(seeds).query(mid[k], k=2)[1]
+            a, b = tree.query(np.mod(mid[k], [3 * w, h]) if periodic_y else mid[k], k=2)[1]
             if (min(a, b), max(a, b)) in adjacent:
-                fi[k], fj[k] = (a, b) if np.dot(seeds[b] - seeds[a], mid[k] - np.array([x[bonds[k, 0]], y[bonds[k, 0]]])) > 0 else (b, a)
+                fi[k], fj[k] = (a, b) if np.dot(image(seeds[b] - seeds[a]), mid[k] - p0[k]) > 0 else (b, a)
     face = np.column_stack([fi, fj])
-    d = seeds[fj] - seeds[fi]
+    d = image(seeds[fj] - seeds[fi])
     norm = np.hypot(d[:, 0], d[:, 1])
     normal = np.where(joint[:, None], d / np.where(norm > 0, norm, 1.0)[:, None], 0.0)
     counts = np.bincount(cell, minlength=len(seeds))
     stats = {
         "particles": int(x.size), "cells": int(len(seeds)), "cells_with_particles": int(np.count_nonzero(counts)),
-        "mean_edge_length": voronoi.mean_edge_length(seeds, w, h), "target_edge_length": p["edge_length"],
+        "mean_edge_length": voronoi.mean_edge_length(seeds, w, h, periodic_y), "target_edge_length": p["edge_length"],
+        "periodic_y": periodic_y,
         "particles_per_cell": float(x.size / max(1, np.count_nonzero(counts))),
         "bonds": int(len(bonds)), "bonds_intra": int(np.count_nonzero(~joint)), "bonds_joint": int(np.count_nonzero(joint)),
         "porosity": pk["porosity"], "coordination": float(2 * len(bonds) / x.size),

@@ -13,11 +13,12 @@ from scipy.spatial import cKDTree
 
 
 def pack(width: float, height: float, mean_radius: float, spread: float, porosity: float,
-         seed: int, tolerance: float = 5e-3, max_sweeps: int = 20000) -> dict:
+         seed: int, tolerance: float = 5e-3, max_sweeps: int = 20000, periodic_y: bool = False) -> dict:
     """Positions x, y and radii r (m) of a dense disc packing filling width x height (m).
 
     Radii are uniform in mean_radius * [1 - spread, 1 + spread]; `porosity` is the 2D void
-    fraction of the rectangle. Returns x, y, r and the achieved porosity and sweeps used.
+    fraction of the rectangle. With `periodic_y` the packing repeats with period `height` in y
+    (plane-wave bars). Returns x, y, r and the achieved porosity and sweeps used.
     """
     rng = np.random.default_rng(seed)
     shape = rng.uniform(1 - spread, 1 + spread, size=1_000_000)
@@ -35,27 +36,40 @@ def pack(width: float, height: float, mean_radius: float, spread: float, porosit
         r = base * scale
         while sweeps < max_sweeps:
             if pairs is None or np.max(np.abs(pts - anchor)) > 0.5 * skin:   # Verlet list with a skin
-                pairs = cKDTree(pts).query_pairs(2 * r.max() + skin, output_type="ndarray")
+                pairs = _tree(pts, width, height, periodic_y).query_pairs(2 * r.max() + skin, output_type="ndarray")
                 anchor = pts.copy()
             sweeps += 1
-            if _relax(pts, r, pairs, width, height) < tolerance * mean_radius:
+            if _relax(pts, r, pairs, width, height, periodic_y) < tolerance * mean_radius:
                 break
     r = base
     x, y = pts[:, 0], pts[:, 1]
     achieved = 1 - np.sum(np.pi * r ** 2) / (width * height)
     order = np.lexsort((x, np.floor(y / (2 * mean_radius))))   # spatial order: row bands, then x
     return {"x": x[order], "y": y[order], "r": r[order], "porosity": float(achieved), "sweeps": sweeps,
-            "max_overlap": float(_max_overlap(x, y, r))}
+            "max_overlap": float(_max_overlap(x, y, r, width, height, periodic_y))}
 
 
-def _relax(pts, r, pairs, width, height) -> float:
+def _tree(pts, width, height, periodic_y):
+    """Neighbour search; periodic in y only: the x period is three widths, which no pair spans."""
+    return cKDTree(pts, boxsize=[3 * width, height]) if periodic_y else cKDTree(pts)
+
+
+def _delta(pts, i, j, height, periodic_y):
+    """Vectors from i to j, minimum image in y when periodic."""
+    d = pts[j] - pts[i]
+    if periodic_y:
+        d[:, 1] -= height * np.round(d[:, 1] / height)
+    return d
+
+
+def _relax(pts, r, pairs, width, height, periodic_y=False) -> float:
     """One sweep: push overlapping pairs apart (a little over half the overlap each), clamp to the
     box. Returns the largest overlap or wall penetration before the sweep (m)."""
     n = r.size
     worst = 0.0
     if pairs.size:
         i, j = pairs[:, 0], pairs[:, 1]
-        d = pts[j] - pts[i]
+        d = _delta(pts, i, j, height, periodic_y)
         dist = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
         overlap = r[i] + r[j] - dist
         hit = overlap > 0
@@ -67,29 +81,34 @@ def _relax(pts, r, pairs, width, height) -> float:
                 w = f * d[:, axis]
                 pts[:, axis] += np.bincount(j, w, n) - np.bincount(i, w, n)
     lo, hi_x, hi_y = r, width - r, height - r
-    wall = max(np.max(lo - pts[:, 0]), np.max(pts[:, 0] - hi_x), np.max(lo - pts[:, 1]), np.max(pts[:, 1] - hi_y), 0.0)
+    wall = max(np.max(lo - pts[:, 0]), np.max(pts[:, 0] - hi_x), 0.0)
     np.clip(pts[:, 0], lo, hi_x, out=pts[:, 0])
-    np.clip(pts[:, 1], lo, hi_y, out=pts[:, 1])
+    if periodic_y:
+        np.mod(pts[:, 1], height, out=pts[:, 1])
+    else:
+        wall = max(wall, np.max(lo - pts[:, 1]), np.max(pts[:, 1] - hi_y))
+        np.clip(pts[:, 1], lo, hi_y, out=pts[:, 1])
     return max(worst, float(wall))
 
 
-def _max_overlap(x, y, r) -> float:
+def _max_overlap(x, y, r, width=1.0, height=1.0, periodic_y=False) -> float:
     pts = np.column_stack([x, y])
-    pairs = cKDTree(pts).query_pairs(2 * r.max(), output_type="ndarray")
+    pairs = _tree(pts, width, height, periodic_y).query_pairs(2 * r.max(), output_type="ndarray")
     if not pairs.size:
         return 0.0
-    d = np.hypot(*(pts[pairs[:, 1]] - pts[pairs[:, 0]]).T)
+    d = np.hypot(*_delta(pts, pairs[:, 0], pairs[:, 1], height, periodic_y).T)
     return float(max(0.0, (r[pairs[:, 0]] + r[pairs[:, 1]] - d).max()))
 
 
-def neighbours(x, y, r, gap: float) -> np.ndarray:
-    """Pairs (i, j), i < j, whose surface gap is at most `gap` times the mean of their radii (m/m)."""
+def neighbours(x, y, r, gap: float, width: float = 1.0, height: float = 1.0, periodic_y: bool = False) -> np.ndarray:
+    """Pairs (i, j), i < j, whose surface gap is at most `gap` times the mean of their radii (m/m);
+    across the y period too when `periodic_y`."""
     pts = np.column_stack([x, y])
-    pairs = cKDTree(pts).query_pairs(2 * r.max() * (1 + gap), output_type="ndarray")
+    pairs = _tree(pts, width, height, periodic_y).query_pairs(2 * r.max() * (1 + gap), output_type="ndarray")
     if not pairs.size:
         return np.zeros((0, 2), dtype=int)
     i, j = pairs[:, 0], pairs[:, 1]
-    dist = np.hypot(x[j] - x[i], y[j] - y[i])
+    dist = np.hypot(*_delta(pts, i, j, height, periodic_y).T)
     keep = dist - r[i] - r[j] <= gap * 0.5 * (r[i] + r[j])
     out = np.column_stack([np.minimum(i, j), np.maximum(i, j)])[keep]
     return out[np.lexsort((out[:, 1], out[:, 0]))]

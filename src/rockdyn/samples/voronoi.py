@@ -6,9 +6,9 @@ import numpy as np
 from scipy.spatial import Voronoi, cKDTree
 
 
-def mean_edge_length(seeds: np.ndarray, width: float, height: float) -> float:
+def mean_edge_length(seeds: np.ndarray, width: float, height: float, periodic_y: bool = False) -> float:
     """Mean length (m) of the Voronoi edges lying wholly inside the rectangle."""
-    vor = Voronoi(_mirrored(seeds, width, height))
+    vor = Voronoi(_mirrored(seeds, width, height, periodic_y))
     n = len(seeds)
     lengths = []
     for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices):
@@ -21,9 +21,9 @@ def mean_edge_length(seeds: np.ndarray, width: float, height: float) -> float:
     return float(np.mean(lengths)) if lengths else float("nan")
 
 
-def edges(seeds: np.ndarray, width: float, height: float) -> np.ndarray:
+def edges(seeds: np.ndarray, width: float, height: float, periodic_y: bool = False) -> np.ndarray:
     """Voronoi edges clipped to the rectangle by mirroring: array (m, 2, 2) of end points (m)."""
-    vor = Voronoi(_mirrored(seeds, width, height))
+    vor = Voronoi(_mirrored(seeds, width, height, periodic_y))
     n = len(seeds)
     out = []
     for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices):
@@ -33,15 +33,19 @@ def edges(seeds: np.ndarray, width: float, height: float) -> np.ndarray:
     return np.array(out).reshape(-1, 2, 2)
 
 
-def _mirrored(seeds, width, height):
-    """Seeds plus their mirror images in the four sides: the tessellation then closes on the box."""
+def _mirrored(seeds, width, height, periodic_y=False):
+    """Seeds plus their mirror images in the four sides (or, periodic in y, their images shifted by
+    the period): the tessellation then closes on the box. The first len(seeds) points are the seeds."""
     x, y = seeds[:, 0], seeds[:, 1]
-    return np.vstack([seeds, np.column_stack([-x, y]), np.column_stack([2 * width - x, y]),
-                      np.column_stack([x, -y]), np.column_stack([x, 2 * height - y])])
+    if periodic_y:
+        below, above = np.column_stack([x, y - height]), np.column_stack([x, y + height])
+    else:
+        below, above = np.column_stack([x, -y]), np.column_stack([x, 2 * height - y])
+    return np.vstack([seeds, np.column_stack([-x, y]), np.column_stack([2 * width - x, y]), below, above])
 
 
 def tessellate(width: float, height: float, edge_length: float, seed: int, lloyd: int = 0,
-               tolerance: float = 0.03) -> np.ndarray:
+               tolerance: float = 0.03, periodic_y: bool = False) -> np.ndarray:
     """Seeds (k, 2) whose tessellation of the rectangle has mean edge length ~ edge_length (m).
 
     The seed count is adjusted (secant steps on the edge length, which scales as 1/sqrt(count))
@@ -52,8 +56,8 @@ def tessellate(width: float, height: float, edge_length: float, seed: int, lloyd
     count = max(2, int(round(width * height * (2 / (3 * edge_length)) ** 2)))
     best = None
     for _ in range(25):
-        seeds = _seeds(width, height, count, seed, lloyd)
-        got = mean_edge_length(seeds, width, height)
+        seeds = _seeds(width, height, count, seed, lloyd, periodic_y)
+        got = mean_edge_length(seeds, width, height, periodic_y)
         if best is None or abs(got - edge_length) < abs(best[1] - edge_length):
             best = (seeds, got)
         if abs(got / edge_length - 1) <= tolerance:
@@ -63,28 +67,42 @@ def tessellate(width: float, height: float, edge_length: float, seed: int, lloyd
     return best[0]
 
 
-def _seeds(width, height, count, seed, lloyd):
+def _seeds(width, height, count, seed, lloyd, periodic_y=False):
     rng = np.random.default_rng(seed)
     seeds = np.column_stack([rng.uniform(0, width, count), rng.uniform(0, height, count)])
     if lloyd:
         probe = np.column_stack([rng.uniform(0, width, 400 * count), rng.uniform(0, height, 400 * count)])
         for _ in range(lloyd):
-            owner = cKDTree(seeds).query(probe)[1]
+            owner = cells_of(probe, seeds, width, height, periodic_y)
             for axis in (0, 1):
                 total = np.bincount(owner, probe[:, axis], count)
                 hits = np.bincount(owner, minlength=count)
                 seeds[:, axis] = np.where(hits > 0, total / np.maximum(hits, 1), seeds[:, axis])
+            if periodic_y:   # centroid of a cell straddling the period: recompute on unwrapped probes
+                d = probe[:, 1] - seeds[owner, 1]
+                d -= height * np.round(d / height)
+                seeds[:, 1] = np.mod(seeds[:, 1] + np.bincount(owner, d, count) / np.maximum(np.bincount(owner, minlength=count), 1), height)
     return seeds
 
 
-def cells_of(points: np.ndarray, seeds: np.ndarray) -> np.ndarray:
-    """Index of the Voronoi cell holding each point (its nearest seed)."""
+def cells_of(points: np.ndarray, seeds: np.ndarray, width: float = 1.0, height: float = 1.0,
+             periodic_y: bool = False) -> np.ndarray:
+    """Index of the Voronoi cell holding each point (its nearest seed, minimum image in y if periodic)."""
+    if periodic_y:
+        return cKDTree(seeds, boxsize=[3 * width, height]).query(points)[1]
     return cKDTree(seeds).query(points)[1]
 
 
-def adjacent_pairs(seeds: np.ndarray, width: float, height: float) -> set:
-    """Pairs (a, b), a < b, of cells sharing a Voronoi face inside the rectangle."""
-    vor = Voronoi(_mirrored(seeds, width, height))
+def adjacent_pairs(seeds: np.ndarray, width: float, height: float, periodic_y: bool = False) -> set:
+    """Pairs (a, b), a < b, of cells sharing a Voronoi face inside the rectangle (or across the y period)."""
+    vor = Voronoi(_mirrored(seeds, width, height, periodic_y))
     n = len(seeds)
-    return {(min(p, q), max(p, q)) for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices)
-            if -1 not in ridge and p < n and q < n}
+    out = set()
+    for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices):
+        if -1 in ridge:
+            continue
+        if periodic_y:   # images 3n..5n are the seeds shifted by -/+ the period
+            p, q = (p - 3 * n) % n if p >= 3 * n else p, (q - 3 * n) % n if q >= 3 * n else q
+        if p < n and q < n and p != q:
+            out.add((min(p, q), max(p, q)))
+    return out
