@@ -74,7 +74,9 @@ def main():
                        ("seeds.md", ["fig_seeds.png"]),
                        ("table5.md", ["fig09_table5.png"]),
                        ("joints.md", ["fig11_joints.png", "fig13_shear_failure.png", "fig_soft_joint.png", "fig_joint_tension.png"]),
-                       ("eject.md", ["fig17_threshold.png", "fig18_velocity.png", "fig19_acceleration.png", "fig20_force.png"])):
+                       ("table6.md", ["fig14_wavespeed.png"]),
+                       ("eject.md", ["fig17_threshold.png", "fig18_velocity.png", "fig19_acceleration.png", "fig20_force.png"]),
+                       ("spall.md", ["fig21_spall.png"])):
         body.append((out / name).read_text())
         body += [f"![{f}]({f})\n" for f in figs]
     body.append(DERIVATION)

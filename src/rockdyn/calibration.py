@@ -1,12 +1,14 @@
 """`rockdyn calibrate`: fit bond micro-parameters to the rock's macro properties with a few YADE runs.
 
 Bonded-particle micro-parameters are not macro properties, so they are found, not typed in:
-  1. Poisson's ratio is set by the bond shear ratio ks/kn (monotone): secant steps on ks/kn,
-     measured on the elastic part of a compression test;
+  1. Poisson's ratio is set by the bond shear ratio ks/kn (monotone): secant steps on ks/kn;
   2. the slope E' scales with the bond modulus (the joint springs in series make it slightly
      sub-linear): fixed-point steps E_b <- E_b * target / measured;
   3. the direct tensile strength fails through the joints and scales with the joint bond tensile
      strength: the same fixed-point steps.
+All three are read off one direct tension run per iteration: it is quasi-static and elastic until
+its peak (in compression the weak joints open in tension early and the fast loading rate of the
+compression tests leaves a dynamic start), and it is the paper's own measure (Sec. 4.1).
 The Mohr-Coulomb envelope (c, phi) is reported by the triaxial sweep, not fitted: with brittle
 bonds a bonded-particle model reaches phi of the bond friction only approximately.
 The result is a TOML material file with the achieved values and residual errors.
@@ -46,51 +48,42 @@ def calibrate(targets_file, out=None, work="runs/calibration", max_iter: int = 4
             raise ConfigError(f"targets.{k}", f"must be > 0, got {v}")
     cases = spec.get("cases", {})
     tension_case = cases.get("tension", "direct-tension")
-    compression_case = cases.get("compression", "ucs")
     overrides = spec.get("overrides", [])
     micro = materials.micro(spec.get("start", "table"), {})
     work = Path(work)
     log = []
 
     def run(kind, micro_now, tag):
-        case = tension_case if kind == "tension" else compression_case
+        case = tension_case
         sets = list(overrides) + [f"material.micro='table'"] + [f"material.override.{k}={toml_value(v)}" for k, v in micro_now.items()]
-        if kind == "elastic":   # the elastic part of a compression test is enough for E' and nu
-            sets += ["test.max_strain=4e-4"]
         m = run_case(load_case(case, sets), work / f"{len(log):02d}-{kind}-{tag}")
         log.append({"run": len(log), "kind": kind, **{k: m[k] for k in ("modulus_2d", "poisson", "peak_stress")}})
         return m
 
-    # 1-2. shear ratio for nu, then the bond modulus for E'
+    # Each direct tension run (quasi-static, elastic until the peak: the paper's Sec. 4.1 measure)
+    # gives all three: nu -> secant step on ks/kn, E' -> bond modulus, strength -> joint tensile strength.
     prev = None
     for it in range(max_iter):
-        m = run("elastic", micro, f"nu{it}")
-        err_nu = m["poisson"] / targets["poisson"] - 1
-        err_e = m["modulus_2d"] / targets["modulus_2d"] - 1
-        if abs(err_nu) <= TOLERANCE["poisson"] and abs(err_e) <= TOLERANCE["modulus_2d"]:
+        t = run("tension", micro, f"it{it}")
+        err = {"poisson": t["poisson"] / targets["poisson"] - 1, "modulus_2d": t["modulus_2d"] / targets["modulus_2d"] - 1,
+               "tensile_strength": t["peak_stress"] / targets["tensile_strength"] - 1}
+        if all(abs(err[k]) <= TOLERANCE[k] for k in err):
             break
         a = micro["shear_ratio"]
-        if prev is None or prev[1] == m["poisson"]:
-            new_a = a * (1 + 2.0 * err_nu)                  # nu falls as ks/kn rises
+        if prev is None or prev[1] == t["poisson"]:
+            new_a = a * (1 + 2.0 * err["poisson"])          # nu falls as ks/kn rises
         else:
             a0, nu0 = prev
-            new_a = a + (targets["poisson"] - m["poisson"]) * (a - a0) / (m["poisson"] - nu0)
-        prev = (a, m["poisson"])
+            new_a = a + (targets["poisson"] - t["poisson"]) * (a - a0) / (t["poisson"] - nu0)
+        prev = (a, t["poisson"])
         micro["shear_ratio"] = float(min(1.0, max(0.01, new_a)))
-        micro["bond_modulus"] *= targets["modulus_2d"] / m["modulus_2d"]
-    elastic = m
-    # 3. joint tensile strength for the direct tensile strength
-    for it in range(max_iter):
-        t = run("tension", micro, f"t{it}")
-        err_t = t["peak_stress"] / targets["tensile_strength"] - 1
-        if abs(err_t) <= TOLERANCE["tensile_strength"]:
-            break
+        micro["bond_modulus"] *= targets["modulus_2d"] / t["modulus_2d"]
         micro["joint_tensile_strength"] *= targets["tensile_strength"] / t["peak_stress"]
-    achieved = {"modulus_2d": elastic["modulus_2d"], "poisson": elastic["poisson"], "tensile_strength": t["peak_stress"]}
+    achieved = {"modulus_2d": t["modulus_2d"], "poisson": t["poisson"], "tensile_strength": t["peak_stress"]}
     errors = {k: achieved[k] / targets[k] - 1 for k in targets}
     path = Path(out) if out else data_dir("materials") / "calibrated.toml"
     lines = [f"# Calibrated bond micro-parameters, written by `rockdyn calibrate {targets_file}`",
-             f"# on {datetime.date.today().isoformat()} from {len(log)} YADE runs ({tension_case}, {compression_case}).",
+             f"# on {datetime.date.today().isoformat()} from {len(log)} YADE runs of {tension_case}.",
              "# Not matched by fitting: the Mohr-Coulomb envelope (see the triaxial sweep in the report).", "", "[micro]"]
     lines += [f"{k} = {toml_value(v)}" for k, v in micro.items()]
     lines += ["", "[targets]"] + [f"{k} = {toml_value(v)}" for k, v in targets.items()]

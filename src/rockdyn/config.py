@@ -154,7 +154,35 @@ STATIC = {
     }),
 }
 
-SCHEMAS = {"wave1d": WAVE1D, "static": STATIC}
+BAR2D = {
+    "kind": Field("str", choices=("bar2d",), doc="case kind"),
+    "name": Field("str", doc="case name"),
+    "description": Field("str", "", doc="free text"),
+    "sample": Field("table", table=SAMPLE_FIELDS, doc="the bar: width = its length (x), height = the y period"),
+    "material": STATIC["material"],
+    "input": Field("table", table={
+        "wave": Field("str", "P", choices=("P", "S"), doc="P: axial pulse; S: transverse pulse (y)"),
+        "frequency": _f(lo=0, lo_open=True, unit="Hz", doc="single pulse v = 0.5 PPV (1 - cos 2 pi f t) (Eq. 10)"),
+        "ppv": _f(lo=0, lo_open=True, unit="m/s", doc="peak particle velocity of the incident wave"),
+    }),
+    "bar": Field("table", {}, table={
+        "right_end": Field("str", "viscous", choices=("viscous", "free"), doc="right boundary"),
+        "gauges": Field("gauges", {"near": 2.0, "far": 6.0}, doc="name = x position (m) of a velocity gauge slab"),
+        "band": _f(None, lo=0, lo_open=True, unit="m", doc="depth of the boundary bands (default 2.5 mean radii)"),
+    }),
+    "run": Field("table", {}, table={
+        "duration": _f(lo=0, lo_open=True, unit="s", doc="simulated time"),
+        "dt_safety": _f(0.3, lo=0, hi=1, lo_open=True, doc="time step / critical time step"),
+        "samples_per_period": Field("int", 100, lo=10, hi=10000, doc="history samples per input period"),
+        "frames": Field("int", 8, lo=0, hi=1000, doc="ParaView frames over the run"),
+        "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "timeout": _f(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
+        "spectrum_threshold": _f(0.01, lo=0, hi=1, lo_open=True, hi_open=True, doc="as for wave1d (Eq. 1 check)"),
+        "allow_coarse": Field("bool", False, doc="run even if the particle diameter > lambda/10 (Eq. 1)"),
+    }),
+}
+
+SCHEMAS = {"wave1d": WAVE1D, "static": STATIC, "bar2d": BAR2D}
 
 
 @dataclass
@@ -381,7 +409,14 @@ def _check_static(p: dict) -> None:
         raise ConfigError("test.confinement", "must be 0 for a direct tension test")
 
 
-_CROSS_CHECKS = {"wave1d": _check_wave1d, "static": _check_static}
+def _check_bar2d(p: dict) -> None:
+    _check_sample(p)
+    for g, x in p["bar"]["gauges"].items():
+        if not 0 < x < p["sample"]["width"]:
+            raise ConfigError(f"bar.gauges.{g}", f"must be inside the bar (0, {p['sample']['width']:g}) m, got {x}")
+
+
+_CROSS_CHECKS = {"wave1d": _check_wave1d, "static": _check_static, "bar2d": _check_bar2d}
 
 
 def field_reference(kind: str) -> str:

@@ -61,3 +61,23 @@ def static_final_frame(run_dir) -> Path:
     import json
     t = json.loads((run_dir / "done.json").read_text())["simulated_time"]
     return write_pvd(run_dir / "frames.pvd", [(t, "frames/final.vtu")])
+
+
+def dynamic_frames(run_dir, setup: dict) -> Path:
+    """frames_raw/*.csv of a dynamic bar run -> frames/fNNN.vtu and frames.pvd (velocity, cell, fragment, bonds)."""
+    import pandas as pd
+
+    run_dir = Path(run_dir)
+    index = pd.read_csv(run_dir / "frames_raw" / "index.csv")
+    (run_dir / "frames").mkdir(exist_ok=True)
+    bonds = np.column_stack([setup["bonds"]["i"], setup["bonds"]["j"]]).astype(int)
+    joint = np.asarray(setup["bonds"]["joint"], int)
+    listed = []
+    for t, k in zip(index.time, index.frame.astype(int)):
+        tag = f"f{k:03d}"
+        p = pd.read_csv(run_dir / "frames_raw" / f"{tag}.csv")
+        intact = pd.read_csv(run_dir / "frames_raw" / f"{tag}-bonds.csv").intact.to_numpy(int)
+        write_frame(run_dir / "frames" / f"{tag}.vtu", p.x.to_numpy(), p.y.to_numpy(), np.asarray(setup["r"]),
+                    p[["vx", "vy"]].to_numpy(), np.asarray(setup["cell"], int), bonds, 1 - intact, joint)
+        listed.append((float(t), f"frames/{tag}.vtu"))
+    return write_pvd(run_dir / "frames.pvd", listed)

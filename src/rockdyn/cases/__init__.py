@@ -1,7 +1,7 @@
 """One module per test family; each turns a validated Case into a run spec for YADE."""
-from . import static, wave1d
+from . import bar2d, static, wave1d
 
-BUILDERS = {"wave1d": wave1d, "static": static}
+BUILDERS = {"wave1d": wave1d, "static": static, "bar2d": bar2d}
 
 
 def builder(kind: str):

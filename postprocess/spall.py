@@ -1,0 +1,80 @@
+"""Spall of the bar end (paper Sec. 5.5, Fig 21): ejected length against lambda/2, peak ejection
+velocity against 2 PPV, ejection velocity against depth, fragment table.
+
+Usage: python postprocess/spall.py --runs runs --out results --cases spall spall-t0.1MPa ...
+Writes results/spall.csv, spall.md, fragments.csv, fig21_spall.png.
+"""
+import argparse
+from pathlib import Path
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+
+from rockdyn.tables import deviation, load_metrics, markdown  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--runs", default="runs")
+    ap.add_argument("--out", default="results")
+    ap.add_argument("--cases", nargs="+", default=["spall"])
+    args = ap.parse_args()
+    runs, out = Path(args.runs) / "yade", Path(args.out)
+    rows = []
+    for name in args.cases:
+        m = load_metrics(runs / name)
+        cp = m["wave_speed"] if np.isfinite(m["wave_speed"]) else m["expected"]["cp"]
+        half = 0.5 * cp / m["frequency"]
+        rows.append([name, m["micro"]["joint_tensile_strength"], m["ejected_length"], half, deviation(m["ejected_length"], half),
+                     m["peak_ejection_velocity"], 2 * m["ppv"], deviation(m["peak_ejection_velocity"], 2 * m["ppv"]),
+                     m["ejected_fragments"], m["ejected_mass"]])
+    cols = ["case", "joint tensile strength (Pa)", "ejected length (m)", "lambda/2 (m)", "vs lambda/2",
+            "peak ejection velocity (m/s)", "2 PPV (m/s)", "vs 2 PPV", "ejected fragments", "ejected mass (kg)"]
+    pd.DataFrame(rows, columns=cols).to_csv(out / "spall.csv", index=False)
+    frags = pd.read_csv(runs / args.cases[0] / "fragments.csv")
+    frags.to_csv(out / "fragments.csv", index=False)
+    shown = frags[frags.ejected].sort_values("depth")
+    (out / "spall.md").write_text(
+        "## Spall of the bar end (Sec. 5.5, Fig 21)\n\n"
+        + markdown(cols, [r[:4] + [f"{100 * r[4]:+.1f} %", r[5], r[6], f"{100 * r[7]:+.1f} %", r[8], r[9]] for r in rows])
+        + "\nlambda = Cp / f with the measured P-wave speed. Ejected fragments: connected components over intact bonds "
+          "that move away from the bar faster than 5 % of the PPV.\n\n"
+        + f"### Ejected fragments of `{args.cases[0]}` (depth from the free end)\n\n"
+        + markdown(["fragment", "particles", "mass (kg)", "velocity (m/s)", "kinetic energy (J)", "depth (m)"],
+                   shown[["fragment", "particles", "mass", "velocity", "kinetic_energy", "depth"]].values.tolist()))
+    figure(runs / args.cases[0], frags, out / "fig21_spall.png")
+
+
+def figure(run, frags, path):
+    final = pd.read_csv(run / "final.csv")
+    bonds = pd.read_csv(run / "bonds.csv")
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(11, 6.5), gridspec_kw={"height_ratios": [1.3, 1]})
+    length = final.x.max()
+    near = final.x > length - 3.0
+    speed = np.hypot(final.vx, final.vy)
+    q = ax.quiver(final.x[near], final.y[near], final.vx[near], final.vy[near], speed[near], scale=150, width=0.0015)
+    fig.colorbar(q, ax=ax, label="speed (m/s)")
+    xy = final[["x", "y"]].to_numpy()
+    sel = (bonds.state > 0) & (bonds.joint == 1)
+    segs = np.stack([xy[bonds.i[sel].to_numpy(int)], xy[bonds.j[sel].to_numpy(int)]], axis=1)
+    segs = segs[np.abs(segs[:, 0, 1] - segs[:, 1, 1]) < 0.25]          # not across the y period
+    ax.add_collection(LineCollection(segs, colors="tab:red", linewidths=1.5, label="opened joints"))
+    ax.set_xlim(length - 3.0, length + 0.2)
+    ax.set_aspect("equal")
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title("Fig 21 equivalent: velocity vectors and opened joints near the free end")
+    e = frags[frags.ejected]
+    ax2.plot(e.depth, e.velocity, "o")
+    ax2.set_xlabel("depth of the fragment's centre of mass below the free surface (m)")
+    ax2.set_ylabel("ejection velocity (m/s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()

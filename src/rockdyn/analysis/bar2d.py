@@ -1,0 +1,94 @@
+"""Metrics of a 2D dynamic bar: wave speed between two gauges (cross-correlation, checked against
+first-arrival picking), amplitude decay and damping ratio; for a free end, fragments and spall."""
+import math
+
+import numpy as np
+import pandas as pd
+from scipy import signal
+
+
+def lag(t, a, b) -> float:
+    """Delay (s) of b behind a from the peak of their cross-correlation, refined by a parabola."""
+    dt = float(np.median(np.diff(t)))
+    c = signal.correlate(b - b.mean(), a - a.mean(), mode="full")
+    k = int(np.argmax(c))
+    if 0 < k < c.size - 1:
+        den = c[k - 1] - 2 * c[k] + c[k + 1]
+        shift = 0.5 * (c[k - 1] - c[k + 1]) / den if den else 0.0
+    else:
+        shift = 0.0
+    return (k - (a.size - 1) + shift) * dt
+
+
+def first_arrival(t, v, fraction: float = 0.1) -> float:
+    """First time |v| exceeds `fraction` of its peak, interpolated between samples (s)."""
+    v = np.abs(v)
+    level = fraction * v.max()
+    k = int(np.argmax(v > level))
+    if k == 0:
+        return float(t[0])
+    return float(t[k - 1] + (level - v[k - 1]) / (v[k] - v[k - 1]) * (t[k] - t[k - 1]))
+
+
+def metrics(run_dir, params, hist: pd.DataFrame) -> dict:
+    s = params["setup"]
+    comp = "vx" if s["wave"] == "P" else "vy"
+    t = hist["t"].to_numpy()
+    names = sorted(s["gauge_positions"], key=lambda g: s["gauge_positions"][g])
+    near, far = names[0], names[-1]
+    distance = s["gauge_positions"][far] - s["gauge_positions"][near]
+    f = params["case"]["input"]["frequency"]
+    a, b = hist[f"{near}_{comp}"].to_numpy(), hist[f"{far}_{comp}"].to_numpy()
+    if s["right_end"] == "free":    # keep only the incident pulse at the far gauge, before the reflection returns
+        t_end = first_arrival(t, b) + 1.0 / f
+        cut = t <= t_end
+        a, b, t = a[cut], b[cut], t[cut]
+    delay = lag(t, a, b)
+    fa = first_arrival(t, b) - first_arrival(t, a)
+    speed = distance / delay
+    amp_near, amp_far = float(np.max(np.abs(a))), float(np.max(np.abs(b)))
+    omega = 2 * math.pi * f
+    damping = speed * math.log(amp_near / amp_far) / (omega * distance) if amp_far > 0 else float("nan")
+    m = {"wave": s["wave"], "frequency": f, "gauge_distance": distance, "delay": delay, "wave_speed": speed,
+         "wave_speed_first_arrival": distance / fa if fa > 0 else float("nan"),
+         "amplitude_near": amp_near, "amplitude_far": amp_far, "damping_ratio": damping,
+         "ppv": params["case"]["input"]["ppv"]}
+    if s["right_end"] == "free":
+        m.update(spall(run_dir, params, hist))
+    return m
+
+
+def spall(run_dir, params, hist) -> dict:
+    """Fragments (connected components over intact bonds) and the ejected part at the free end."""
+    from ..frames import fragments
+
+    s = params["setup"]
+    final = pd.read_csv(f"{run_dir}/final.csv")
+    bonds = pd.read_csv(f"{run_dir}/bonds.csv")
+    n = len(final)
+    frag = fragments(n, bonds[["i", "j"]].to_numpy(int), bonds.state.to_numpy() == 0)
+    mass = final["mass"].to_numpy()
+    vx = final["vx"].to_numpy()
+    x0 = np.asarray(s["x"])
+    length = s["width"]
+    ppv = params["case"]["input"]["ppv"]
+    rows = []
+    for k in range(frag.max() + 1):
+        sel = frag == k
+        mk = mass[sel].sum()
+        v = float(np.dot(mass[sel], vx[sel]) / mk)
+        rows.append({"fragment": k, "particles": int(sel.sum()), "mass": float(mk), "velocity": v,
+                     "kinetic_energy": 0.5 * float(np.dot(mass[sel], vx[sel] ** 2)),
+                     "depth": float(length - np.dot(mass[sel], x0[sel]) / mk),
+                     "depth_max": float(length - x0[sel].min())})
+    table = pd.DataFrame(rows)
+    main = int(frag[np.argmin(x0)])                     # the fragment holding the loaded end
+    # ejected: detached from the bar and moving away from it faster than 5 % of the PPV
+    ejected = table[(table.fragment != main) & (table.velocity > table.velocity[main] + 0.05 * ppv)]
+    table["ejected"] = table.fragment.isin(ejected.fragment)
+    table.to_csv(f"{run_dir}/fragments.csv", index=False)
+    return {"fragments": int(len(table)), "ejected_fragments": int(len(ejected)),
+            "ejected_length": float(ejected.depth_max.max()) if len(ejected) else 0.0,
+            "ejected_mass": float(ejected.mass.sum()),
+            "peak_ejection_velocity": float(ejected.velocity.max()) if len(ejected) else 0.0,
+            "free_end_peak_velocity": float(hist["end_vx"].max())}

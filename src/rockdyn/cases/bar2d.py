@@ -1,0 +1,103 @@
+"""2D dynamic bars of the Voronoi rock (paper Sec. 5.3 wave speeds, Sec. 5.5 spall).
+
+A Voronoi-clustered bonded sample periodic in y (plane-wave conditions: fixing the axial motion of
+a random packing would stiffen it in shear), a single pulse applied across a viscous boundary on
+the left band, the right band viscous or free; velocity gauges are thin slabs across the bar.
+"""
+import math
+
+import numpy as np
+
+from .. import materials, pulse
+from ..samples import make_sample
+
+SCRIPT = "dyn2d.py"
+
+
+def spec(case) -> dict:
+    p = case.params
+    sp, inp, bar, run = p["sample"], p["input"], p["bar"], p["run"]
+    micro = materials.micro(p["material"]["micro"], p["material"]["override"])
+    rock = materials.elastic(p["material"]["rock"], "material.rock")
+    expected = static_wave_speeds(micro, rock)
+    speed = expected["cp"] if inp["wave"] == "P" else expected["cs"]
+    # Eq. 1: the particle diameter is the element size; the slowest wave of the rock is S
+    adequacy = pulse.adequacy(2 * sp["mean_radius"], expected["cs"], inp["frequency"], run["spectrum_threshold"], run["allow_coarse"])
+    sample = make_sample(sp, periodic_y=True)
+    T = sp["thickness"]
+    bonds = materials.bond_table(sample, micro, T)
+    mass = rock["density"] / (1 - sample.stats["porosity"]) * np.pi * sample.r ** 2 * T
+    band = bar["band"] or 2.5 * sp["mean_radius"]
+    left = np.nonzero(sample.x - sample.r < band)[0]
+    right = np.nonzero(sample.x + sample.r > sp["width"] - band)[0]
+    area = sp["height"] * T
+    z = rock["density"] * speed
+    f = inp["frequency"]
+    t_tab = np.linspace(0.0, 1.0 / f, 401)
+    force = 2.0 * z * area * pulse.velocity(t_tab, inp["ppv"], f) / left.size      # Eq. 7, per band particle
+    t_tab, force = np.append(t_tab, 1.0 / f * (1 + 1e-6)), np.append(force, 0.0)
+    n = sample.x.size
+    kt = np.bincount(sample.bonds[:, 0], bonds["kn"], n) + np.bincount(sample.bonds[:, 1], bonds["kn"], n)
+    kr = np.bincount(sample.bonds[:, 0], bonds["ks"], n) + np.bincount(sample.bonds[:, 1], bonds["ks"], n)
+    dt_crit = 2 / math.sqrt(float(np.max(np.maximum(2 * kt / mass, 4 * kr / mass))))
+    dt = run["dt_safety"] * dt_crit
+    steps = int(math.ceil(run["duration"] / dt))
+    gauges = {g: np.nonzero(np.abs(sample.x - x) < 2.5 * sp["mean_radius"])[0].tolist() for g, x in bar["gauges"].items()}
+    setup = {
+        "wave": inp["wave"], "right_end": bar["right_end"], "height": sp["height"], "width": sp["width"],
+        "cell_length": sp["width"] + 40 * sp["mean_radius"], "thickness": T,
+        "x": sample.x.tolist(), "y": sample.y.tolist(), "r": sample.r.tolist(), "mass": mass.tolist(), "cell": sample.cell.tolist(),
+        "bonds": {"i": sample.bonds[:, 0].tolist(), "j": sample.bonds[:, 1].tolist(), "joint": sample.joint.astype(int).tolist(),
+                  **{k: bonds[k].tolist() for k in ("kn", "ks", "tensile", "cohesion", "tan_friction")}},
+        "left_band": left.tolist(), "right_band": right.tolist(),
+        "dashpot_left": z * area / left.size, "dashpot_right": z * area / right.size,
+        "input_times": t_tab.tolist(), "input_forces": force.tolist(),
+        "gauges": gauges, "gauge_positions": bar["gauges"],
+        "detect": 1.0 + sp["bond_gap"] + 0.05, "contact_young": micro["bond_modulus"],
+        "dt": dt, "dt_critical": dt_crit, "dt_safety": run["dt_safety"], "steps": steps,
+        "record_every": max(1, int(1.0 / f / run["samples_per_period"] / dt)),
+        "frame_times": ((np.arange(run["frames"]) + 0.5) * steps * dt / max(1, run["frames"])).tolist(),
+    }
+    return {"case": p, "setup": setup, "micro": micro, "expected": expected, "adequacy": adequacy,
+            "sample_stats": sample.stats, "_sample": sample}
+
+
+def static_wave_speeds(micro: dict, rock: dict) -> dict:
+    """Wave speeds implied by the static macro properties the micro-parameters were calibrated to
+    (calibrated.toml [achieved]: slope E' and nu of the plane-strain model), density of the rock."""
+    import tomllib
+
+    from .._paths import data_dir
+
+    achieved = {}
+    path = data_dir("materials") / "calibrated.toml"
+    if path.exists():
+        achieved = tomllib.loads(path.read_text()).get("achieved", {})
+    if "modulus_2d" in achieved and "poisson" in achieved:
+        nu = achieved["poisson"]
+        young = achieved["modulus_2d"] * (1 - nu ** 2)
+    else:                  # no calibration yet: the intact rock of Table 2
+        young, nu = rock["young"], rock["poisson"]
+    shear = young / (2 * (1 + nu))
+    m = young * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
+    rho = rock["density"]
+    return {"young": young, "poisson": nu, "shear": shear, "constrained": m,
+            "cp": math.sqrt(m / rho), "cs": math.sqrt(shear / rho),
+            "source": "calibrated.toml [achieved]" if "modulus_2d" in achieved else "Table 2 (intact; not calibrated)"}
+
+
+def metrics(run_dir, params: dict) -> dict:
+    import pandas as pd
+
+    from ..analysis import bar2d
+
+    from ..frames import dynamic_frames
+
+    hist = pd.read_csv(f"{run_dir}/histories.csv")
+    m = bar2d.metrics(run_dir, params, hist)
+    if params["setup"]["frame_times"]:
+        dynamic_frames(run_dir, params["setup"])      # ParaView: frames.pvd -> frames/fNNN.vtu
+    s = params["setup"]
+    m.update(adequacy=params["adequacy"], expected=params["expected"], sample=params["sample_stats"], micro=params["micro"],
+             dt=s["dt"], dt_critical=s["dt_critical"], dt_safety=s["dt_safety"], particles=len(s["x"]), bonds=len(s["bonds"]["i"]))
+    return m

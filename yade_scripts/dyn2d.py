@@ -1,0 +1,159 @@
+"""rockdyn 2D dynamic bar of the Voronoi rock (paper Sec. 5.3 and 5.5): a plane P or S wave.
+
+Periodic in y (plane-wave conditions), stress input across a viscous boundary on the left band
+(F = 2 Z A v(t), Eq. 7) with Lysmer dashpots, the right band viscous or free. Zero damping.
+Rerun by hand in this folder:  yade -n -x run.py
+Reads params.json, writes histories.csv, frames_raw/*.csv, final.csv, bonds.csv and, last, done.json.
+"""
+import math
+import os
+import sys
+
+from yade import O, Matrix3, utils
+from yade.wrapper import (CohFrictMat, ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, InteractionLoop,
+                          Ig2_Sphere_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
+                          Law2_ScGeom6D_CohFrictPhys_CohesionMoment, InterpolatingDirectedForceEngine,
+                          LinearDragEngine, NewtonIntegrator, PyRunner)
+
+sys.path.insert(0, os.getcwd())   # rdyade.py sits beside this script in the run directory
+import rdyade  # noqa: E402
+
+P = rdyade.load_params()
+S = P["setup"]
+N = len(S["x"])
+rmax = max(S["r"])
+
+# ------------------------------------------------------------------ periodic cell, bodies
+O.periodic = True
+zc = 6.0 * rmax                      # the z period must exceed twice any enlarged bounding box
+O.cell.hSize = Matrix3(S["cell_length"], 0, 0, 0, S["height"], 0, 0, 0, 2 * zc)
+rock = O.materials.append(CohFrictMat(young=S["contact_young"], poisson=0.25, density=1000.0, frictionAngle=math.radians(30),
+                                      isCohesive=True, normalCohesion=1e30, shearCohesion=1e30,
+                                      momentRotationLaw=False, label="rock"))
+for x, y, r, m in zip(S["x"], S["y"], S["r"], S["mass"]):
+    b = utils.sphere((x, y, zc), radius=r, material=rock)
+    b.state.blockedDOFs = "zXY"
+    b.state.mass = m
+    b.state.inertia = (0.5 * m * r * r,) * 3
+    O.bodies.append(b)
+
+# ------------------------------------------------------------------ engines
+detect = S["detect"]
+direction = (1.0, 0.0, 0.0) if S["wave"] == "P" else (0.0, 1.0, 0.0)
+left, right = S["left_band"], S["right_band"]
+# Lysmer dashpots, one per band particle: LinearDragEngine's force is -6 pi nu r v, so
+# nu = (Z A / n) / (6 pi r) gives each of the n band particles its share of Z A.
+dashpots = [LinearDragEngine(ids=[i], nu=S["dashpot_left"] / (6 * math.pi * S["r"][i])) for i in left]
+if S["right_end"] == "viscous":
+    dashpots += [LinearDragEngine(ids=[i], nu=S["dashpot_right"] / (6 * math.pi * S["r"][i])) for i in right]
+O.engines = [
+    ForceResetter(),
+    InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=detect, label="aabb")]),
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=detect, label="ig2")],
+                    [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, label="ip2")],
+                    [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="law")]),
+    # stress input across the viscous boundary, F = 2 Z A v(t) (Eq. 7), shared by the band particles
+    InterpolatingDirectedForceEngine(ids=left, times=S["input_times"], magnitudes=S["input_forces"], direction=direction),
+] + dashpots + [
+    NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
+    PyRunner(iterPeriod=S["record_every"], command="record()"),
+    PyRunner(iterPeriod=200, command="progress()"),
+]
+
+# ------------------------------------------------------------------ bonds
+O.dt = 1e-12
+O.step()
+B = S["bonds"]
+index = {(i, j): k for k, (i, j) in enumerate(zip(B["i"], B["j"]))}
+made = 0
+for inter in O.interactions:
+    key = (min(inter.id1, inter.id2), max(inter.id1, inter.id2))
+    k = index.get(key)
+    if k is None:
+        O.interactions.erase(inter.id1, inter.id2)
+        continue
+    ph = inter.phys
+    ph.kn, ph.ks = B["kn"][k], B["ks"][k]
+    ph.normalAdhesion, ph.shearAdhesion = B["tensile"][k], B["cohesion"][k]
+    ph.tangensOfFrictionAngle = B["tan_friction"][k]
+    ph.fragile = True
+    ph.unpMax = -1.0
+    ph.unp = inter.geom.penetrationDepth
+    made += 1
+if made != len(B["i"]):
+    raise RuntimeError("made %d bonds, expected %d" % (made, len(B["i"])))
+ip2.setCohesionNow = False
+ig2.interactionDetectionFactor = 1.0
+aabb.aabbEnlargeFactor = 1.0
+O.dt = S["dt"]
+
+# ------------------------------------------------------------------ histories and frames
+gauges = S["gauges"]          # name -> particle ids of a thin slab
+hist = {"t": []}
+for name in gauges:
+    hist[name + "_vx"], hist[name + "_vy"] = [], []
+hist["end_vx"] = []
+frame_times = list(S["frame_times"])
+os.makedirs("frames_raw", exist_ok=True)
+frames_written = []
+
+
+def slab_velocity(ids):
+    m = sum(O.bodies[i].state.mass for i in ids)
+    vx = sum(O.bodies[i].state.mass * O.bodies[i].state.vel[0] for i in ids) / m
+    vy = sum(O.bodies[i].state.mass * O.bodies[i].state.vel[1] for i in ids) / m
+    return vx, vy
+
+
+def bond_states():
+    out = []
+    for i, j in zip(B["i"], B["j"]):
+        inter = O.interactions[i, j] if O.interactions.has(i, j) else None
+        out.append(0 if inter is not None and inter.isReal and not inter.phys.cohesionBroken else 1)
+    return out
+
+
+def write_frame(tag):
+    cols = {"x": [], "y": [], "vx": [], "vy": []}
+    for k in range(N):
+        st = O.bodies[k].state
+        cols["x"].append(st.refPos[0] + st.displ()[0])
+        cols["y"].append(st.refPos[1] + st.displ()[1])
+        cols["vx"].append(st.vel[0])
+        cols["vy"].append(st.vel[1])
+    rdyade.save_table("frames_raw/%s.csv" % tag, cols)
+    rdyade.save_table("frames_raw/%s-bonds.csv" % tag, {"intact": [1 - s for s in bond_states()]})
+    frames_written.append((O.time, tag))
+
+
+def record():
+    hist["t"].append(O.time)
+    for name, ids in gauges.items():
+        vx, vy = slab_velocity(ids)
+        hist[name + "_vx"].append(vx)
+        hist[name + "_vy"].append(vy)
+    hist["end_vx"].append(slab_velocity(right)[0])
+    rdyade.check_finite([hist["end_vx"][-1]], "free-end velocity")
+    while frame_times and O.time >= frame_times[0]:
+        frame_times.pop(0)
+        write_frame("f%03d" % len(frames_written))
+
+
+progress = rdyade.Progress(S["steps"])
+O.run(S["steps"], True)
+
+rdyade.save_table("histories.csv", hist)
+rdyade.save_table("frames_raw/index.csv", {"time": [f[0] for f in frames_written], "frame": list(range(len(frames_written)))})
+final = {k: [] for k in ("x", "y", "vx", "vy", "r", "cell", "mass")}
+for k in range(N):
+    st = O.bodies[k].state
+    final["x"].append(st.refPos[0] + st.displ()[0])
+    final["y"].append(st.refPos[1] + st.displ()[1])
+    final["vx"].append(st.vel[0])
+    final["vy"].append(st.vel[1])
+    final["r"].append(S["r"][k])
+    final["cell"].append(S["cell"][k])
+    final["mass"].append(S["mass"][k])
+rdyade.save_table("final.csv", final)
+rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_states()})
+rdyade.finish()
