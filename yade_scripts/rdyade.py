@@ -78,3 +78,39 @@ def finish(extra=None):
     info.update(extra or {})
     write_atomic("done.json", json.dumps(info, indent=2))
     print("rockdyn-done steps=%d time=%.6g s wall=%.2f s" % (O.iter, O.time, info["wall_time"]), flush=True)
+
+
+def bond_sample(B, skip=()):
+    """Make the bonds of a bonded-particle sample in one step at a tiny time step, then set each
+    bond's stiffness and strengths (B: lists i, j, kn, ks, tensile, cohesion, tan_friction).
+
+    Needs labelled engines ip2 (setCohesionNow=True), ig2 and aabb with equal, enlarged detection
+    factors; pairs that touched but are not in B are erased; bonds start force-free (unp = pen).
+    Resets the factors to 1 and returns the number of bonds made.
+    """
+    import builtins
+    index = {(i, j): k for k, (i, j) in enumerate(zip(B["i"], B["j"]))}
+    O.dt = 1e-12
+    O.step()
+    made = 0
+    for inter in O.interactions:
+        if inter.id1 in skip or inter.id2 in skip:
+            continue
+        k = index.get((min(inter.id1, inter.id2), max(inter.id1, inter.id2)))
+        if k is None:                  # a neighbour pair beyond the bond gap: no bond
+            O.interactions.erase(inter.id1, inter.id2)
+            continue
+        ph = inter.phys
+        ph.kn, ph.ks = B["kn"][k], B["ks"][k]
+        ph.normalAdhesion, ph.shearAdhesion = B["tensile"][k], B["cohesion"][k]
+        ph.tangensOfFrictionAngle = B["tan_friction"][k]
+        ph.fragile = True              # brittle: cohesion and tension lost at strength, friction kept
+        ph.unpMax = -1.0               # no limit on plastic normal displacement
+        ph.unp = inter.geom.penetrationDepth
+        made += 1
+    if made != len(B["i"]):
+        raise RuntimeError("made %d bonds, expected %d (raise the detection factor)" % (made, len(B["i"])))
+    builtins.ip2.setCohesionNow = False
+    builtins.ig2.interactionDetectionFactor = 1.0
+    builtins.aabb.aabbEnlargeFactor = 1.0
+    return made

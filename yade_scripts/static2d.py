@@ -59,34 +59,8 @@ O.engines = [
 ]
 
 # ------------------------------------------------------------------ bonds
-O.dt = 1e-12
-O.step()
 B = S["bonds"]
-index = {}
-for k, (i, j) in enumerate(zip(B["i"], B["j"])):
-    index[(i, j)] = k
-made = 0
-for inter in O.interactions:
-    if inter.id1 in walls or inter.id2 in walls:
-        continue
-    key = (min(inter.id1, inter.id2), max(inter.id1, inter.id2))
-    k = index.get(key)
-    if k is None:                  # a neighbour pair beyond the bond gap: no bond
-        O.interactions.erase(inter.id1, inter.id2)
-        continue
-    ph = inter.phys
-    ph.kn, ph.ks = B["kn"][k], B["ks"][k]
-    ph.normalAdhesion, ph.shearAdhesion = B["tensile"][k], B["cohesion"][k]
-    ph.tangensOfFrictionAngle = B["tan_friction"][k]
-    ph.fragile = True
-    ph.unpMax = -1.0
-    ph.unp = inter.geom.penetrationDepth   # bonds start force-free
-    made += 1
-if made != len(B["i"]):
-    raise RuntimeError("made %d bonds, expected %d (raise the detection factor)" % (made, len(B["i"])))
-ip2.setCohesionNow = False
-ig2.interactionDetectionFactor = 1.0
-aabb.aabbEnlargeFactor = 1.0
+rdyade.bond_sample(B, skip=walls)
 O.dt = S["dt"]
 
 # ------------------------------------------------------------------ measurements
