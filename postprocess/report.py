@@ -71,6 +71,7 @@ def main():
     body = [header]
     for name, figs in (("static.md", ["fig03_sample.png", "fig04_tension.png", "fig05_compression.png", "fig06_failure.png",
                                       "fig07_velocity.png"]),
+                       ("ratecheck.md", []),
                        ("seeds.md", ["fig_seeds.png"]),
                        ("table5.md", ["fig09_table5.png"]),
                        ("joints.md", ["fig11_joints.png", "fig13_shear_failure.png", "fig_soft_joint.png", "fig_joint_tension.png"]),
