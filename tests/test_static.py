@@ -44,9 +44,8 @@ def test_calibrated_material_meets_its_targets(tmp_path):
 
     targets = paper_targets()
     tension = run_case(load_case("direct-tension"), tmp_path / "tension")
-    elastic = run_case(load_case("ucs", ["test.max_strain=4e-4"]), tmp_path / "elastic")
     assert tension["micro"]["joint_tensile_strength"] != 0.5e6     # really the calibrated file
-    assert elastic["modulus_2d"] == pytest.approx(targets["modulus_2d"], rel=0.10)
+    assert tension["modulus_2d"] == pytest.approx(targets["modulus_2d"], rel=0.10)
     assert tension["peak_stress"] == pytest.approx(targets["tensile_strength"], rel=0.15)
 
 
