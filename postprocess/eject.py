@@ -35,15 +35,10 @@ def load(runs, engine):
     return pd.DataFrame(rows)
 
 
-def threshold(group):
-    """Midpoint between the strongest joint that let the block go and the weakest that held it."""
-    finite = group[np.isfinite(group.tensile_strength)]
-    went = finite[finite.ejected].tensile_strength
-    held = group[~group.ejected].tensile_strength
-    if went.empty or held.empty:
-        return float("nan")
-    lo, hi = went.max(), held.min()
-    return 0.5 * (lo + hi) if lo < hi else float("nan")
+def threshold(runs, engine, f, ppv):
+    """The bisected threshold (rockdyn.sweeps.ejection_threshold, 0.5 % bracket) of one (f, PPV)."""
+    path = runs / engine / "eject-threshold" / f"f{f:g}-ppv{ppv:g}" / "threshold.json"
+    return json.loads(path.read_text())["threshold"] if path.exists() else float("nan")
 
 
 def main():
@@ -58,7 +53,7 @@ def main():
     for (f, ppv), g in data.groupby(["frequency", "ppv"]):
         m, a = g.block_mass.iloc[0], g.joint_area.iloc[0]
         closed = ejection(f, ppv, 0.0, m, a)["threshold"]
-        ty, tc = threshold(g[g.engine == "yade"]), threshold(g[g.engine == "checker"])
+        ty, tc = threshold(runs, "yade", f, ppv), threshold(runs, "checker", f, ppv)
         thr[(f, ppv)] = (ty, tc, closed)
         v0 = g[(g.engine == "yade") & (g.fraction == "0")].ejection_velocity
         rows.append([f, ppv, closed, ty, tc, (ty - closed) / closed, float(v0.iloc[0]) / (2 * ppv) if len(v0) else float("nan")])
@@ -79,8 +74,8 @@ def main():
     force_slope = float(np.sum(y.block_mass * y.acceleration * y.tensile_strength * y.joint_area)
                         / np.sum((y.tensile_strength * y.joint_area) ** 2)) if len(y) else float("nan")
     text = ("## Ejecting block (Sec. 5.4, Figs 17-20)\n\n"
-            "Threshold: midpoint between the strongest joint that released the block and the weakest that held it "
-            "(grid at 0.97 and 1.03 of the closed form, so +-3 %).\n\n" + markdown(cols, [r[:5] + [f"{100 * r[5]:+.1f} %", r[6]] for r in rows])
+            "Threshold: bisection on the joint tensile strength to a 0.5 % bracket, in YADE and on the checker "
+            "(rockdyn.sweeps.ejection_threshold); the closed form only sets the first upper bracket.\n\n" + markdown(cols, [r[:5] + [f"{100 * r[5]:+.1f} %", r[6]] for r in rows])
             + "\n" + markdown(["PPV (m/s)", "slope d(threshold)/df (Pa s)", "intercept (Pa)", "R^2", "slope / PPV"], fit_rows)
             + f"\nm a at failure against sigma_t A (YADE, through the origin): slope {force_slope:.4f} (paper Fig 20: 1).\n\n"
             + DERIVATION)

@@ -58,13 +58,9 @@ def test_threshold_within_five_percent_of_closed_form(runs):
 
 
 def checker_threshold(f, ppv, tmp_path):
-    """Bisection on the checker (strength in Pa) to 0.5 %."""
-    lo, hi = 0.0, 2 * closed(f, ppv, 0)["threshold"]
-    while hi - lo > 0.005 * hi:
-        mid = 0.5 * (lo + hi)
-        m = check_case(load_case("eject", overrides(f, ppv, mid)), tmp_path / "bisect")
-        lo, hi = (mid, hi) if m["ejected"] else (lo, mid)
-    return 0.5 * (lo + hi)
+    """Bisection on the checker to 0.5 % (rockdyn.sweeps)."""
+    from rockdyn.sweeps import ejection_threshold
+    return ejection_threshold("eject", f, ppv, tmp_path / f"f{f:g}-ppv{ppv:g}", engine="checker", start=1e5)["threshold"]
 
 
 def test_checker_threshold_linear_in_frequency_and_proportional_to_ppv(tmp_path):
@@ -75,3 +71,5 @@ def test_checker_threshold_linear_in_frequency_and_proportional_to_ppv(tmp_path)
         r2 = 1 - np.sum((t - (slope * fs + icpt)) ** 2) / np.sum((t - t.mean()) ** 2)
         assert r2 >= 0.99
     assert thr[3.0] / thr[1.0] == pytest.approx(np.full(3, 3.0), rel=0.02)
+    for f, t in zip(fs, thr[3.0]):            # and the rigid-block closed form holds for this 0.225 m block
+        assert t == pytest.approx(closed(f, 3.0, 0.0)["threshold"], rel=0.05)
