@@ -39,6 +39,16 @@ wave a slipping joint would rotate its own normal; rockdyn lays the far node of 
 would soften such bonds; rockdyn switches it off (rotations are blocked, so no ratcheting can occur).
 The transmitted peak after a plastic cap carries the chain's own ringing (about 1 %); the filtered
 value uses a Gaussian low-pass with -3 dB at 5 f, which cannot overshoot.
+
+**What the bonded-particle model does not reproduce (yet).**
+- Intact softening (cohesion 16 -> 1.6 MPa over 4 % plastic strain, Table 2) has no counterpart in
+  CohFrictMat: intact bonds lose their cohesion at strength and keep their friction. The Mohr-Coulomb
+  fit of the peaks therefore gives a lower cohesion than the intact input, with a similar friction angle.
+- A joint of zero tensile strength (Fig 21) opens already under the 24 MPa compression pulse: a random
+  packing carries local tension across grain contacts, whereas UDEC's blocks are in area contact. The
+  spalled length then exceeds lambda/2; with a small tensile strength several spalls form.
+- Table 6: the wave speeds in the periodic Voronoi bar are 5-8 % below those implied by the static
+  (direct tension) modulus and Poisson's ratio; the paper reports agreement within 5 %.
 """
 
 
