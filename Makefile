@@ -24,10 +24,16 @@ $(VENV)/.installed: pyproject.toml
 	$(BIN)/pip install -q -e '.[test,workflow]'
 	@touch $@
 
+# A killed run (SIGKILL, power loss) leaves Snakemake's lock behind: lift it when no Snakemake runs here;
+# the profile's rerun-incomplete then redoes whatever was interrupted (no done.json / metrics.json, no result).
+SNAKE_UNLOCK = pgrep -f "snakemake -s workflows/Snakefile" >/dev/null || $(BIN)/snakemake -s workflows/Snakefile --unlock >/dev/null 2>&1 || true
+
 paper: setup
+	@$(SNAKE_UNLOCK)
 	$(BIN)/snakemake -s workflows/Snakefile --cores $(CORES) --workflow-profile workflows/profiles/local
 
 paper-dry: setup
+	@$(SNAKE_UNLOCK)
 	$(BIN)/snakemake -s workflows/Snakefile --cores $(CORES) --workflow-profile workflows/profiles/local --dry-run
 
 # pytest exits 5 when it collected no test: that is a failure here, never a pass.
