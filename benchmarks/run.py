@@ -4,7 +4,9 @@
 1. throughput of the bonded Voronoi sample (particle-steps per second), N ~ 2k and 10k (50k with
    --large), 1 and 2 YADE threads: a direct-tension run with a fixed number of steps;
 2. overhead: rockdyn's run of the same model (recorders, bond scans, progress) against a bare
-   YADE script (benchmarks/bare_static.py), same steps, same machine, one after the other;
+   YADE script (benchmarks/bare_static.py), same steps, same machine, one after the other:
+   overhead_ratio counts all of `rockdyn run` (sample generation, post-processing), yade_overhead_ratio
+   only the YADE process (both include YADE's start-up and the bonding step);
 3. the checker's ejection sweep (90 runs) wall time, and the YADE/checker time ratio of one case;
 4. with --paper: wall time of the paper workflow (snakemake --forceall, all cores).
 """
@@ -37,7 +39,9 @@ def rockdyn_run(n, threads, steps):
     spec = static.spec(case)
     rate = case.params["test"]["strain_rate"]
     # a fixed step count: max_strain such that the run lasts `steps` steps
-    case = load_case("direct-tension", sample_for(n) + ["test.stop_drop=0", f"test.max_strain={steps * spec['setup']['dt'] * rate!r}"])
+    # records every 100 steps, as the paper's static runs do (40k-80k steps, 400 records)
+    case = load_case("direct-tension", sample_for(n) + ["test.stop_drop=0", f"test.max_strain={steps * spec['setup']['dt'] * rate!r}",
+                                                        f"run.records={max(10, steps // 100)}"])
     out = WORK / f"n{n}-j{threads}"
     t0 = time.time()
     m = run_case(case, out, threads=threads)
@@ -74,7 +78,8 @@ def main():
                          "rockdyn_wall": total, "rockdyn_yade_wall": loop, "bare_loop_wall": bare_loop, "bare_total_wall": bare_total,
                          "particle_steps_per_s_rockdyn": m["particles"] * steps_done / loop,
                          "particle_steps_per_s_bare": m["particles"] * steps_done / bare_loop,
-                         "overhead_ratio": total / bare_total})
+                         "overhead_ratio": total / bare_total,                 # incl. sample generation and post-processing
+                         "yade_overhead_ratio": loop / bare_total})            # the YADE run alone, same model
             print(rows[-1], flush=True)
     # checker sweep and one case on both engines
     t0 = time.time()

@@ -168,7 +168,7 @@ def record():
     hist["broken_shear"].append(sum(1 for s in bond_state if s == 2))
     hist["broken_joint"].append(sum(1 for s, jt in zip(bond_state, joint) if s and jt))
     hist["broken_intra"].append(sum(1 for s, jt in zip(bond_state, joint) if s and not jt))
-    ke = sum(0.5 * O.bodies[i].state.mass * O.bodies[i].state.vel.squaredNorm() for i in range(len(S["x"])))
+    ke = utils.kineticEnergy()
     hist["kinetic_energy"].append(ke)
     rdyade.check_finite([sa, ea, ke], "axial stress / strain / kinetic energy")
     if state["phase"] != "load":
