@@ -44,3 +44,12 @@ def adequacy(spacing: float, wave_speed: float, frequency: float, threshold: flo
             f"(> {threshold:g} of peak), wavelength {wavelength:.3g} m at C = {wave_speed:.0f} m/s, "
             f"so Eq. 1 needs spacing <= {needed:.3g} m (or set run.allow_coarse = true)")
     return record
+
+
+def force_table(frequency: float, ppv: float, force_per_velocity: float, points: int = 401):
+    """Times (s) and forces (N) for YADE's InterpolatingDirectedForceEngine: F(t) = c v(t) over the
+    pulse (c = 2 Z A for a stress input across a viscous boundary, Eq. 7), then zero: the engine
+    holds its last value after the table ends."""
+    t = np.linspace(0.0, 1.0 / frequency, points)
+    force = force_per_velocity * velocity(t, ppv, frequency)
+    return np.append(t, 1.0 / frequency * (1 + 1e-6)), np.append(force, 0.0)

@@ -87,7 +87,7 @@ def _joint_metrics(lat, hist, bonds, w):
         broken = bonds.index[bonds["intact"] < 0.5].tolist()
         out["broken_bonds"] = [int(b) for b in broken]
         out["split_at_joint"] = bool(broken == [lat["joint"]["bond"]] and out["joint_final_opening"] > 0)
-    if lat["reflectors"] and lat["reflectors"][-1] == len(lat["bond_speed"]) * lat["spacing"]:
+    if lat["right_end"] == "free":                  # a block beyond the joint at a free end (Sec. 5.4)
         out.update(_ejection(lat, hist, t_fail))
     freqs = np.array([0.25, 0.5, 1.0, 1.5]) * f   # the pulse's spectrum vanishes at 2f
     ratio = signals.spectral_ratio(t, hist["transmitted_v"], hist["incident_v"], freqs,

@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import materials, pulse
 from ..samples import make_sample
+from ._bonded import bond_lists, critical_dt, particle_mass
 
 SCRIPT = "dyn2d.py"
 
@@ -26,20 +27,15 @@ def spec(case) -> dict:
     sample = make_sample(sp, periodic_y=True)
     T = sp["thickness"]
     bonds = materials.bond_table(sample, micro, T)
-    mass = rock["density"] / (1 - sample.stats["porosity"]) * np.pi * sample.r ** 2 * T
+    mass = particle_mass(sample, rock["density"], T)
     band = bar["band"] or 2.5 * sp["mean_radius"]
     left = np.nonzero(sample.x - sample.r < band)[0]
     right = np.nonzero(sample.x + sample.r > sp["width"] - band)[0]
     area = sp["height"] * T
     z = rock["density"] * speed
     f = inp["frequency"]
-    t_tab = np.linspace(0.0, 1.0 / f, 401)
-    force = 2.0 * z * area * pulse.velocity(t_tab, inp["ppv"], f) / left.size      # Eq. 7, per band particle
-    t_tab, force = np.append(t_tab, 1.0 / f * (1 + 1e-6)), np.append(force, 0.0)
-    n = sample.x.size
-    kt = np.bincount(sample.bonds[:, 0], bonds["kn"], n) + np.bincount(sample.bonds[:, 1], bonds["kn"], n)
-    kr = np.bincount(sample.bonds[:, 0], bonds["ks"], n) + np.bincount(sample.bonds[:, 1], bonds["ks"], n)
-    dt_crit = 2 / math.sqrt(float(np.max(np.maximum(2 * kt / mass, 4 * kr / mass))))
+    t_tab, force = pulse.force_table(f, inp["ppv"], 2.0 * z * area / left.size)    # Eq. 7, per band particle
+    dt_crit = critical_dt(sample, bonds, mass)
     dt = run["dt_safety"] * dt_crit
     steps = int(math.ceil(run["duration"] / dt))
     gauges = {g: np.nonzero(np.abs(sample.x - x) < 2.5 * sp["mean_radius"])[0].tolist() for g, x in bar["gauges"].items()}
@@ -47,8 +43,7 @@ def spec(case) -> dict:
         "wave": inp["wave"], "right_end": bar["right_end"], "height": sp["height"], "width": sp["width"],
         "cell_length": sp["width"] + 40 * sp["mean_radius"], "thickness": T,
         "x": sample.x.tolist(), "y": sample.y.tolist(), "r": sample.r.tolist(), "mass": mass.tolist(), "cell": sample.cell.tolist(),
-        "bonds": {"i": sample.bonds[:, 0].tolist(), "j": sample.bonds[:, 1].tolist(), "joint": sample.joint.astype(int).tolist(),
-                  **{k: bonds[k].tolist() for k in ("kn", "ks", "tensile", "cohesion", "tan_friction")}},
+        "bonds": bond_lists(sample, bonds),
         "left_band": left.tolist(), "right_band": right.tolist(),
         "dashpot_left": z * area / left.size, "dashpot_right": z * area / right.size,
         "input_times": t_tab.tolist(), "input_forces": force.tolist(),

@@ -11,6 +11,7 @@ import numpy as np
 
 from .. import materials
 from ..samples import make_sample
+from ._bonded import bond_lists, critical_dt, particle_mass
 
 SCRIPT = "static2d.py"
 
@@ -23,8 +24,7 @@ def spec(case) -> dict:
     rock = materials.elastic(p["material"]["rock"], "material.rock")
     T = sp["thickness"]
     bonds = materials.bond_table(sample, micro, T)
-    solid = 1 - sample.stats["porosity"]
-    mass = rock["density"] / solid * np.pi * sample.r ** 2 * T * test["density_scale"]
+    mass = particle_mass(sample, rock["density"], T, test["density_scale"])
     grip = test["grip_depth"] or 2.5 * sp["mean_radius"]
     bottom = np.nonzero(sample.y - sample.r < grip)[0]
     top = np.nonzero(sample.y + sample.r > sp["height"] - grip)[0]
@@ -32,12 +32,7 @@ def spec(case) -> dict:
     edge = 2.5 * sp["mean_radius"]
     left = np.nonzero(mid & (sample.x - sample.r < edge))[0]
     right = np.nonzero(mid & (sample.x + sample.r > sp["width"] - edge))[0]
-    # critical time step: Gershgorin bound on translations and rotations of every particle
-    n = sample.x.size
-    kt = np.bincount(sample.bonds[:, 0], bonds["kn"], n) + np.bincount(sample.bonds[:, 1], bonds["kn"], n)
-    kr = np.bincount(sample.bonds[:, 0], bonds["ks"], n) + np.bincount(sample.bonds[:, 1], bonds["ks"], n)
-    omega2 = np.maximum(2 * kt / mass, 4 * kr / mass)
-    dt_crit = 2 / math.sqrt(float(omega2.max()))
+    dt_crit = critical_dt(sample, bonds, mass)
     dt = run["dt_safety"] * dt_crit
     rate = test["strain_rate"]
     sign = 1.0 if test["type"] == "tension" else -1.0
@@ -52,8 +47,7 @@ def spec(case) -> dict:
         "width": sp["width"], "height": sp["height"],
         "x": sample.x.tolist(), "y": sample.y.tolist(), "r": sample.r.tolist(), "mass": mass.tolist(),
         "cell": sample.cell.tolist(),
-        "bonds": {"i": sample.bonds[:, 0].tolist(), "j": sample.bonds[:, 1].tolist(), "joint": sample.joint.astype(int).tolist(),
-                  **{k: bonds[k].tolist() for k in ("kn", "ks", "tensile", "cohesion", "tan_friction")}},
+        "bonds": bond_lists(sample, bonds),
         "bottom_grip": bottom.tolist(), "top_grip": top.tolist(), "left_edge": left.tolist(), "right_edge": right.tolist(),
         "x_min": float(np.min(sample.x - sample.r)), "x_max": float(np.max(sample.x + sample.r)),
         "detect": 1.0 + sp["bond_gap"] + 0.05,

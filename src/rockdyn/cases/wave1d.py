@@ -82,12 +82,9 @@ def lattice(case) -> dict:
             x[k + 1:] += S_JOINT_GAP
             bonds[k].update(kn=0.0, remote=True)
         joint = {"bond": k, "area": joint_area, "normal": [c, s, 0.0], **props,
-                 "block_mass": None, "block_length": None,
+                 "block_mass": float(mass[k + 1:].sum()), "block_length": n_bonds * dx - jp["position"],
                  "behaviour": jp["behaviour"], "angle": jp["angle"], "position": jp["position"]}
 
-    if joint is not None:
-        joint["block_mass"] = float(mass[joint["bond"] + 1:].sum())
-        joint["block_length"] = n_bonds * dx - joint["position"]
     left, right = bond_mat[0], bond_mat[-1]
     c_in = left[speed_key]
     if inp["ppv"] is not None:
@@ -98,10 +95,7 @@ def lattice(case) -> dict:
         ppv = inp["stress"] / left[z_key]
     sign = -1.0 if (wave == "P" and inp["polarity"] == "tension") else 1.0
     f = inp["frequency"]
-    t_tab = np.linspace(0.0, 1.0 / f, 401)
-    force = sign * 2.0 * left[z_key] * area * pulse.velocity(t_tab, ppv, f)   # Eq. 7
-    t_tab = np.append(t_tab, 1.0 / f * (1 + 1e-6))
-    force = np.append(force, 0.0)
+    t_tab, force = pulse.force_table(f, ppv, sign * 2.0 * left[z_key] * area)   # Eq. 7
 
     slowest = min(m[speed_key] for m in mats)
     adequacy = pulse.adequacy(dx, slowest, f, p["run"]["spectrum_threshold"], p["run"]["allow_coarse"])
@@ -134,7 +128,7 @@ def lattice(case) -> dict:
 
     reflectors = _reflectors(bar, nb, dx, joint, n_bonds)
     return {
-        "wave": wave, "dof": 0 if wave == "P" else 1, "spacing": dx, "area": area,
+        "wave": wave, "dof": 0 if wave == "P" else 1, "spacing": dx, "area": area, "right_end": bar["right_end"],
         "nodes": {"x": x.tolist(), "y": y.tolist(), "mass": mass.tolist(), "radius": 0.5 * dx},
         "bonds": bonds, "joint": joint, "dashpots": dashpots, "gauges": gauges,
         "input": {"node": 0, "times": t_tab.tolist(), "forces": force.tolist(),
