@@ -91,15 +91,15 @@ def bond_states():
     return out
 
 
+def particle_state():
+    """Positions (m) and velocities (m/s) of the particles, as columns."""
+    states = [O.bodies[k].state for k in range(N)]
+    return {"x": [st.pos[0] for st in states], "y": [st.pos[1] for st in states],
+            "vx": [st.vel[0] for st in states], "vy": [st.vel[1] for st in states]}
+
+
 def write_frame(tag):
-    cols = {"x": [], "y": [], "vx": [], "vy": []}
-    for k in range(N):
-        st = O.bodies[k].state
-        cols["x"].append(st.refPos[0] + st.displ()[0])
-        cols["y"].append(st.refPos[1] + st.displ()[1])
-        cols["vx"].append(st.vel[0])
-        cols["vy"].append(st.vel[1])
-    rdyade.save_table("frames_raw/%s.csv" % tag, cols)
+    rdyade.save_table("frames_raw/%s.csv" % tag, particle_state())
     rdyade.save_table("frames_raw/%s-bonds.csv" % tag, {"intact": [1 - s for s in bond_states()]})
     frames_written.append((O.time, tag))
 
@@ -122,16 +122,6 @@ O.run(S["steps"], True)
 
 rdyade.save_table("histories.csv", hist)
 rdyade.save_table("frames_raw/index.csv", {"time": [f[0] for f in frames_written], "frame": list(range(len(frames_written)))})
-final = {k: [] for k in ("x", "y", "vx", "vy", "r", "cell", "mass")}
-for k in range(N):
-    st = O.bodies[k].state
-    final["x"].append(st.refPos[0] + st.displ()[0])
-    final["y"].append(st.refPos[1] + st.displ()[1])
-    final["vx"].append(st.vel[0])
-    final["vy"].append(st.vel[1])
-    final["r"].append(S["r"][k])
-    final["cell"].append(S["cell"][k])
-    final["mass"].append(S["mass"][k])
-rdyade.save_table("final.csv", final)
+rdyade.save_table("final.csv", dict(particle_state(), r=S["r"], cell=S["cell"], mass=S["mass"]))
 rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_states()})
 rdyade.finish()
