@@ -24,17 +24,16 @@ $(VENV)/.installed: pyproject.toml
 	$(BIN)/pip install -q -e '.[test,workflow]'
 	@touch $@
 
-# A killed run (SIGKILL, power loss) leaves Snakemake's lock behind: lift it when no Snakemake runs here;
-# the profile's rerun-incomplete then redoes whatever was interrupted (no done.json / metrics.json, no result).
-SNAKE_UNLOCK = pgrep -f "snakemake -s workflows/Snakefile" >/dev/null || $(BIN)/snakemake -s workflows/Snakefile --unlock >/dev/null 2>&1 || true
+# `rockdyn paper` runs Snakemake with the local profile (keep going past a failed case, rerun whatever a
+# killed run left incomplete), lifts a stale lock left by a SIGKILL when no Snakemake runs here, and after
+# failed jobs still writes the report, marking them FAILED.  FIDELITY=paper for paper-size samples.
+FIDELITY ?= default
 
 paper: setup
-	@$(SNAKE_UNLOCK)
-	$(BIN)/snakemake -s workflows/Snakefile --cores $(CORES) --workflow-profile workflows/profiles/local
+	$(BIN)/rockdyn paper --cores $(CORES) --fidelity $(FIDELITY)
 
 paper-dry: setup
-	@$(SNAKE_UNLOCK)
-	$(BIN)/snakemake -s workflows/Snakefile --cores $(CORES) --workflow-profile workflows/profiles/local --dry-run
+	$(BIN)/rockdyn paper --cores $(CORES) --fidelity $(FIDELITY) --dry-run
 
 # pytest exits 5 when it collected no test: that is a failure here, never a pass.
 test: setup

@@ -14,12 +14,13 @@ from yade.wrapper import (CohFrictMat, ForceResetter, InsertionSortCollider, Bo1
 
 steps = int(sys.argv[1])
 S = json.load(open("params.json"))["setup"]
-mat = O.materials.append(CohFrictMat(young=S["contact_young"], poisson=0.25, density=1000.0, frictionAngle=0.5,
+mat = O.materials.append(CohFrictMat(young=S["contact_young"], poisson=0.25, density=1000.0, frictionAngle=math.radians(30),
                                      isCohesive=True, normalCohesion=1e30, shearCohesion=1e30))
 for x, y, r, m in zip(S["x"], S["y"], S["r"], S["mass"]):
     b = utils.sphere((x, y, 0), radius=r, material=mat)
     b.state.blockedDOFs = "zXY"
     b.state.mass = m
+    b.state.inertia = (0.5 * m * r * r,) * 3     # a disc, as rockdyn's: without it the sample spins apart
     O.bodies.append(b)
 for i in S["top_grip"] + S["bottom_grip"]:
     O.bodies[i].state.blockedDOFs = "xyzXYZ"

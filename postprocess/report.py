@@ -1,6 +1,10 @@
 """The paper report: results/report.md and results/report.html from the tables and figures.
 
-Usage: python postprocess/report.py --runs runs --out results --fidelity default
+Usage: python postprocess/report.py --runs runs --out results --fidelity default [--partial]
+
+Every run folder holding failed.json (a YADE crash, timeout or blow-up, or a failed read-out) is listed
+as FAILED with its reason. With --partial (after a workflow with failed jobs) a table that could not be
+made is marked as not produced instead of stopping the report.
 """
 import argparse
 import datetime
@@ -59,13 +63,26 @@ def git_commit():
         return "unknown"
 
 
+def failed_runs(runs: Path) -> list[dict]:
+    """The content of every failed.json under `runs`, with the run folder."""
+    found = []
+    for p in sorted(runs.rglob("failed.json")):
+        info = json.loads(p.read_text())
+        info["run"] = str(p.parent)
+        found.append(info)
+    return found
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--runs", default="runs")
     ap.add_argument("--out", default="results")
     ap.add_argument("--fidelity", default="default")
+    ap.add_argument("--partial", action="store_true", help="mark missing tables instead of failing")
     args = ap.parse_args()
     runs, out = Path(args.runs), Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    failed = failed_runs(runs)
     metrics = {p.parent.name + "/" + p.parent.parent.name: json.loads(p.read_text()) for p in sorted(runs.glob("*/*/metrics.json"))}
     sweeps = sorted(runs.glob("*/eject/*/metrics.json"))
     eject_wall = {e: sum(json.loads(p.read_text()).get("wall_time", 0.0) for p in sweeps if p.parts[-4] == e) for e in ("yade", "checker")}
@@ -78,6 +95,8 @@ def main():
               f"fidelity `{args.fidelity}`, made {datetime.datetime.now().isoformat(timespec='seconds')}.\n\n"
               f"Every row gives the paper's value (references/paper.toml), the analytic value, rockdyn's YADE "
               f"value and the independent numpy checker's, the deviation and a pass/fail mark with its tolerance.\n")
+    if failed:
+        header += f"\n**{len(failed)} run(s) FAILED**: see the section Failed runs at the end; tables that needed them are missing.\n"
     body = [header]
     for name, figs in (("static.md", ["fig03_sample.png", "fig04_tension.png", "fig05_compression.png", "fig06_failure.png",
                                       "fig07_velocity.png"]),
@@ -88,9 +107,16 @@ def main():
                        ("table6.md", ["fig14_wavespeed.png"]),
                        ("eject.md", ["fig17_threshold.png", "fig18_velocity.png", "fig19_acceleration.png", "fig20_force.png"]),
                        ("spall.md", ["fig21_spall.png"])):
+        if not (out / name).exists() and args.partial:
+            body.append(f"## {name[:-3]}: not produced\n\nThis table was not made: a run it needs failed or did not run "
+                        f"(see Failed runs below and runs/logs/).\n")
+            continue
         body.append((out / name).read_text())
-        body += [f"![{f}]({f})\n" for f in figs]
+        body += [f"![{f}]({f})\n" for f in figs if (out / f).exists() or not args.partial]
     body.append(DERIVATION)
+    if failed:
+        body.append("## Failed runs\n\n| run | status | reason | log |\n|---|---|---|---|\n" + "\n".join(
+            f"| {f['run']} | FAIL | {f['reason'].replace('|', '/')} | {f['run']}/{f.get('log', 'yade.log')} |" for f in failed) + "\n")
     body.append("## Run times (wall, s)\n\n| case | engine | wall time |\n|---|---|---|\n" + rows + "\n")
     text = "\n".join(body)
     (out / "report.md").write_text(text)

@@ -135,22 +135,35 @@ def servo():
             print("rockdyn: confinement %.4g Pa reached after %d steps" % (sl, O.iter), flush=True)
 
 
+bond_index = {(i, j): k for k, (i, j) in enumerate(zip(B["i"], B["j"]))}
+
+
 def scan_bonds():
-    for k, (i, j) in enumerate(zip(B["i"], B["j"])):
-        if bond_state[k]:
-            continue
-        inter = O.interactions[i, j] if O.interactions.has(i, j) else None
-        if inter is None or not inter.isReal or inter.phys.cohesionBroken:
-            tension, shear = last_ratio[k]
-            bond_state[k] = 1 if tension >= shear else 2
-            bond_time[k] = O.time
+    """Mark the bonds broken since the last scan, in tension (1) or shear (2).
+
+    A bond is broken when its interaction is gone (the law erases a bond that fails in tension,
+    and one that lost cohesion in shear as soon as it is pulled) or has lost cohesion. Its mode is
+    the larger of its tension and shear ratios (force / strength) at the previous scan.
+    """
+    alive = [False] * len(bond_state)
+    for inter in O.interactions:            # one pass over the real interactions, bonds and contacts
+        k = bond_index.get((min(inter.id1, inter.id2), max(inter.id1, inter.id2)))
+        if k is None or bond_state[k]:
             continue
         ph = inter.phys
+        if ph.cohesionBroken:
+            continue
+        alive[k] = True
         fn = ph.normalForce.dot(inter.geom.normal)
         t_ratio = -fn / ph.normalAdhesion if ph.normalAdhesion > 0 and fn < 0 else 0.0
         cap = ph.shearAdhesion + max(fn, 0.0) * ph.tangensOfFrictionAngle
         s_ratio = ph.shearForce.norm() / cap if cap > 0 else 0.0
         last_ratio[k] = (t_ratio, s_ratio)
+    for k, ok in enumerate(alive):
+        if not ok and not bond_state[k]:
+            tension, shear = last_ratio[k]
+            bond_state[k] = 1 if tension >= shear else 2
+            bond_time[k] = O.time
 
 
 def record():
@@ -173,11 +186,12 @@ def record():
     rdyade.check_finite([sa, ea, ke], "axial stress / strain / kinetic energy")
     if state["phase"] != "load":
         return
-    s = sa if S["test"] == "compression" else -sa
+    sense = 1.0 if S["test"] == "compression" else -1.0     # stress and strain along the loading, positive
+    s, e = sense * sa, sense * hist["axial_strain"][-1]
     state["peak"] = max(state["peak"], s)
-    if hist["axial_strain"][-1] >= S["max_strain"]:
+    if e >= S["max_strain"]:
         state["stop"] = True
-    if S["stop_drop"] > 0 and state["peak"] > 0 and s < S["stop_drop"] * state["peak"] and hist["axial_strain"][-1] > 0:
+    if S["stop_drop"] > 0 and state["peak"] > 0 and s < S["stop_drop"] * state["peak"] and e > 0:
         state["stop"] = True
     if state["stop"]:
         O.pause()

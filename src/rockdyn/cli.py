@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -34,9 +35,12 @@ def main(argv: list[str] | None = None) -> int:
     sub.add_parser("cases", help="list the paper cases")
     sub.add_parser("fields", help="print every field of every case kind, with units and ranges")
     p = sub.add_parser("paper", help="run the whole paper workflow with Snakemake")
+    p.add_argument("targets", nargs="*", help="Snakemake targets (default: the report)")
     p.add_argument("--dry-run", action="store_true", help="print what would run")
     p.add_argument("--cores", default="all")
-    p.add_argument("--profile", help="Snakemake profile folder (workflows/profiles/local or .../slurm)")
+    p.add_argument("--fidelity", default="default", help="default | paper (workflows/fidelity/*.toml)")
+    p.add_argument("--profile", help="Snakemake profile folder (default workflows/profiles/local; or .../slurm)")
+    p.add_argument("--directory", help="source checkout to run in (default: the one rockdyn is installed from)")
     args = ap.parse_args(argv)
     try:
         return _COMMANDS[args.command](args)
@@ -126,17 +130,41 @@ def _fields(args) -> int:
 
 
 def _paper(args) -> int:
-    root = Path(__file__).resolve().parents[2]
+    """Snakemake on workflows/Snakefile. A lock left by a killed run is lifted when no Snakemake runs
+    there; after failed jobs (the others went on) the report is still written, marking them FAILED."""
+    root = Path(args.directory or Path(__file__).resolve().parents[2]).resolve()
     snakefile = root / "workflows" / "Snakefile"
     if not snakefile.exists():
-        print("rockdyn: error: `rockdyn paper` needs a source checkout (workflows/Snakefile)", file=sys.stderr)
+        print(f"rockdyn: error: `rockdyn paper` needs a source checkout ({snakefile} not found)", file=sys.stderr)
         return 2
-    cmd = [sys.executable, "-m", "snakemake", "-s", str(snakefile), "--directory", str(root), "--cores", str(args.cores)]
-    if args.profile:
-        cmd += ["--workflow-profile", args.profile]
-    if args.dry_run:
-        cmd.append("--dry-run")
-    return subprocess.call(cmd)
+    base = [sys.executable, "-m", "snakemake", "-s", str(snakefile), "--directory", str(root)]
+    if not args.dry_run and not _snakemake_running(snakefile):
+        subprocess.call(base + ["--unlock"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    profile = args.profile or str(root / "workflows" / "profiles" / "local")
+    cmd = base + args.targets + ["--cores", str(args.cores), "--workflow-profile", profile]
+    cmd += (["--dry-run"] if args.dry_run else []) + ["--config", f"fidelity={args.fidelity}"]   # --config takes all that follows
+    code = subprocess.call(cmd)
+    if code and not args.dry_run and not args.targets:
+        report = [sys.executable, "postprocess/report.py", "--runs", "runs", "--out", "results",
+                  "--fidelity", args.fidelity, "--partial"]
+        if subprocess.call(report, cwd=root) == 0:
+            print(f"rockdyn: some jobs failed; {root / 'results' / 'report.html'} marks them", file=sys.stderr)
+    return code
+
+
+def _snakemake_running(snakefile: Path) -> bool:
+    """True when a Snakemake process runs this Snakefile (its lock is then no stale lock)."""
+    for proc in Path("/proc").glob("[0-9]*"):
+        try:
+            argv = [a.decode(errors="replace") for a in (proc / "cmdline").read_bytes().split(b"\0")]
+            cwd = Path(os.readlink(proc / "cwd"))
+        except OSError:
+            continue
+        if not any("snakemake" in a for a in argv[:3]) or "--unlock" in argv:
+            continue
+        if any(a.endswith("Snakefile") and (cwd / a).resolve() == snakefile for a in argv):
+            return True
+    return False
 
 
 _COMMANDS = {"run": _run, "check": _check, "sample": _sample, "calibrate": _calibrate, "cases": _cases,

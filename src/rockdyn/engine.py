@@ -49,7 +49,7 @@ def prepare(run_dir: Path, script: str, params: dict) -> Path:
     """
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    for stale in ("done.json", "metrics.json", "histories.csv", "final.csv", "bonds.csv", "yade.log"):
+    for stale in ("done.json", "metrics.json", "failed.json", "histories.csv", "final.csv", "bonds.csv", "yade.log"):
         (run_dir / stale).unlink(missing_ok=True)
     src = data_dir("yade_scripts")
     shutil.copyfile(src / script, run_dir / "run.py")

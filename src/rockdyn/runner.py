@@ -24,8 +24,12 @@ def run_case(case: Case, out: str | Path, threads: int | None = None, echo: bool
     out = engine.prepare(Path(out), b.SCRIPT, params)
     if "_sample" in params:                # the Voronoi-clustered sample, for plots and frames
         params["_sample"].save(out / "sample.npz")
-    done = engine.run(out, threads=threads, timeout=run["timeout"], echo=echo)
-    metrics = b.metrics(out, params)
+    try:
+        done = engine.run(out, threads=threads, timeout=run["timeout"], echo=echo)
+        metrics = b.metrics(out, params)
+    except BaseException as exc:      # also Ctrl-C: the folder says why it has no metrics.json
+        mark_failed(out, case.name, exc)
+        raise
     metrics.update(case=case.name, kind=case.kind, engine="yade", yade_version=done["yade_version"],
                    steps=done["steps"], simulated_time=done["simulated_time"], wall_time=done["wall_time"],
                    threads=threads)
@@ -47,6 +51,16 @@ def check_case(case: Case, out: str | Path) -> dict:
                    wall_time=time.time() - start)
     write_metrics(out, metrics)
     return metrics
+
+
+def mark_failed(out: Path, case: str, exc: BaseException) -> None:
+    """failed.json: why the run in `out` has no result (read by the report; removed by the next run)."""
+    why = str(exc) or type(exc).__name__
+    info = {"case": case, "error": type(exc).__name__, "reason": why.splitlines()[0], "message": why,
+            "log": "yade.log", "time": time.strftime("%Y-%m-%dT%H:%M:%S")}
+    tmp = Path(out) / "failed.json.part"
+    tmp.write_text(json.dumps(info, indent=2))
+    os.replace(tmp, Path(out) / "failed.json")
 
 
 def write_metrics(out: Path, metrics: dict) -> None:
