@@ -15,7 +15,7 @@ import pandas as pd  # noqa: E402
 from rockdyn.references import paper  # noqa: E402
 from rockdyn.tables import deviation, load_metrics, markdown  # noqa: E402
 
-TOLERANCE = 0.05    # the paper's claim: within 5 % of the static values
+TOLERANCE = 0.05    # the paper's claim: within 5 % of the static values (Sec. 5.3)
 
 
 def elastic_from_speeds(cp, cs, rho):
@@ -23,6 +23,24 @@ def elastic_from_speeds(cp, cs, rho):
     g, m = rho * cs ** 2, rho * cp ** 2
     nu = (m - 2 * g) / (2 * (m - g))
     return 2 * g * (1 + nu), nu
+
+
+def tension_check(run_dir):
+    """The direct-tension slope E' (Pa) of the calibration sample: YADE's run and the network solve of the
+    same discs and bonds (from the run's params.json)."""
+    import json
+
+    import numpy as np
+
+    from rockdyn.checker import network
+
+    S = json.loads((run_dir / "params.json").read_text())["setup"]
+    B = S["bonds"]
+    arr = lambda k: np.asarray(S[k])  # noqa: E731
+    res = network.tension_test(arr("x"), arr("y"), arr("r"), np.column_stack([B["i"], B["j"]]), np.asarray(B["kn"]),
+                               np.asarray(B["ks"]), S["width"], S["thickness"], arr("bottom_grip"), arr("top_grip"),
+                               arr("left_edge"), arr("right_edge"))
+    return {"network": res["modulus_2d"], "yade": load_metrics(run_dir)["modulus_2d"]}
 
 
 def main():
@@ -35,31 +53,49 @@ def main():
     rho = paper()["materials"]["rock"]["density"]
     t6 = paper()["table6"]
     st = p["expected"]
+    net = p["network_static"]
     cp, cs = p["wave_speed"], s["wave_speed"]
     e, nu = elastic_from_speeds(cp, cs, rho)
+    e_net, nu_net = elastic_from_speeds(net["cp"], net["cs"], rho)
     e_paper, nu_paper = elastic_from_speeds(t6["cp"], t6["cs"], rho)
     rows = [
-        ["p-wave speed (m/s)", t6["cp"], cp, p["wave_speed_first_arrival"], st["cp"]],
-        ["s-wave speed (m/s)", t6["cs"], cs, s["wave_speed_first_arrival"], st["cs"]],
-        ["Cp/Cs", t6["cp_over_cs"], cp / cs, p["wave_speed_first_arrival"] / s["wave_speed_first_arrival"], st["cp"] / st["cs"]],
-        ["Young's modulus (Pa)", t6["young"], e, float("nan"), st["young"]],
-        ["Poisson's ratio", t6["poisson"], nu, float("nan"), st["poisson"]],
-        ["damping ratio (P; S)", t6["damping_ratio"], p["damping_ratio"], s["damping_ratio"], 0.0],
+        ["p-wave speed (m/s)", t6["cp"], cp, p["wave_speed_first_arrival"], net["cp"], st["cp"]],
+        ["s-wave speed (m/s)", t6["cs"], cs, s["wave_speed_first_arrival"], net["cs"], st["cs"]],
+        ["Cp/Cs", t6["cp_over_cs"], cp / cs, p["wave_speed_first_arrival"] / s["wave_speed_first_arrival"], net["cp"] / net["cs"],
+         st["cp"] / st["cs"]],
+        ["Young's modulus (Pa)", t6["young"], e, float("nan"), e_net, st["young"]],
+        ["Poisson's ratio", t6["poisson"], nu, float("nan"), nu_net, st["poisson"]],
+        ["damping ratio (P; S)", t6["damping_ratio"], p["damping_ratio"], s["damping_ratio"], 0.0, 0.0],
     ]
-    table = pd.DataFrame(rows, columns=["property", "paper", "rockdyn (cross-correlation)", "rockdyn (first arrival; S damping)", "static"])
-    table["deviation_from_static"] = [deviation(r[2], r[4]) if r[4] else float("nan") for r in rows]
+    columns = ["property", "paper", "rockdyn (cross-correlation)", "rockdyn (first arrival; S damping)",
+               "static, same bar network (checker)", "static, calibration sample"]
+    table = pd.DataFrame(rows, columns=columns)
+    table["deviation_from_network"] = [deviation(r[2], r[4]) if r[4] else float("nan") for r in rows]
+    table["deviation_from_calibration"] = [deviation(r[2], r[5]) if r[5] else float("nan") for r in rows]
     table.to_csv(out / "table6.csv", index=False)
-    ok = all(abs(d) <= TOLERANCE for d in table.deviation_from_static[:2])
-    md = [r + [f"{100 * d:+.1f} %" if not math.isnan(d) else "-"] for r, d in zip(rows, table.deviation_from_static)]
+    ok_net = all(abs(d) <= TOLERANCE for d in table.deviation_from_network[:2])
+    ok_cal = all(abs(d) <= TOLERANCE for d in table.deviation_from_calibration[:2])
+    pct = lambda d: f"{100 * d:+.1f} %" if not math.isnan(d) else "-"  # noqa: E731
+    md = [r + [pct(a), pct(b)] for r, a, b in zip(rows, table.deviation_from_network, table.deviation_from_calibration)]
+    m_cal = st["constrained"]
+    check = tension_check(runs / "direct-tension")
     (out / "table6.md").write_text(
         "## Table 6: dynamic properties of the Voronoi rock (Sec. 5.3)\n\n"
-        + markdown(["property", "paper", "rockdyn (cross-correlation)", "rockdyn (first arrival; S damping)", "static (calibration)", "vs static"], md)
-        + f"\nStatic: from the calibrated slope E' and nu (plane strain) and rho = {rho:g} kg/m3. Wave speeds within "
-          f"{100 * TOLERANCE:.0f} % of the static ones: **{'pass' if ok else 'FAIL'}**. The paper's own Cp and Cs imply "
-          f"E = {e_paper / 1e9:.1f} GPa and nu = {nu_paper:.2f} (Eqs 8-9), not the printed {t6['young'] / 1e9:.1f} GPa. "
-          "The damping ratio here is the apparent one from the amplitude decay between the gauges, "
-          "zeta = C ln(A1/A2)/(omega d): with zero material damping it measures scattering and dispersion by the "
-          "random packing and the joints.\n")
+        + markdown(columns + ["vs same network", "vs calibration"], md)
+        + f"\nThe paper's claim is agreement of the wave speeds within {100 * TOLERANCE:.0f} % of the static values. "
+          f"Against the static moduli of the **same bar network** (rockdyn.checker.network: a direct sparse solve of the "
+          f"bar's discs and bonds under uniaxial strain and simple shear, no YADE; M = {net['constrained'] / 1e9:.2f} GPa, "
+          f"G = {net['shear'] / 1e9:.2f} GPa): **{'pass' if ok_net else 'FAIL'}**. Against the values implied by the "
+          f"calibration sample's E' and nu (the 1 x 2 m direct-tension sample, M = E'/(1 - nu'^2) = {m_cal / 1e9:.2f} GPa "
+          f"with nu' = nu/(1 - nu) of the plane-strain model): **{'pass' if ok_cal else 'FAIL'}**. The difference "
+          f"between the two static columns is not dynamics: the same solver gives the calibration sample's direct-tension "
+          f"slope E' = {check['network'] / 1e9:.2f} GPa against YADE's {check['yade'] / 1e9:.2f} GPa "
+          f"({pct(check['network'] / check['yade'] - 1)}), and the bar's own network is {100 * (net['constrained'] / m_cal - 1):+.1f} % in M: another "
+          f"realisation of the Voronoi joints (tests/test_bar2d.py, report: Where rockdyn departs). "
+          f"The paper's own Cp and Cs imply E = {e_paper / 1e9:.1f} GPa and nu = {nu_paper:.2f} (Eqs 8-9), not the "
+          f"printed {t6['young'] / 1e9:.1f} GPa. The damping ratio here is the apparent one from the amplitude decay "
+          "between the gauges, zeta = C ln(A1/A2)/(omega d): with zero material damping it measures scattering and "
+          "dispersion by the random packing and the joints.\n")
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     for ax, name, comp in ((axes[0], "wavespeed-p", "vx"), (axes[1], "wavespeed-s", "vy")):
         h = pd.read_csv(runs / name / "histories.csv")

@@ -23,6 +23,13 @@ def test_wave_speed_cross_correlation_agrees_with_first_arrival(runs):
     assert m["adequacy"]["adequate"]
 
 
+def test_wave_speed_within_5pc_of_the_static_speed_of_the_same_network(runs):
+    # Sec. 5.3: Cp within 5 % of the static value. "Static" here is the bar's own network solved statically
+    # (rockdyn.checker.network): another realisation of the Voronoi joints has other moduli (Table 6 notes).
+    m = runs["p"][1]
+    assert m["wave_speed"] == pytest.approx(m["network_static"]["cp"], rel=0.05)
+
+
 def test_spall_detaches_fragments_at_the_free_end(runs):
     # Sec. 5.5: the free end breaks off and flies away. (The paper's ejected length = lambda/2 is not
     # reproduced by the bonded-particle model at the paper's size; see issue notes and the report.)

@@ -54,7 +54,21 @@ def spec(case) -> dict:
         "frame_times": ((np.arange(run["frames"]) + 0.5) * steps * dt / max(1, run["frames"])).tolist(),
     }
     return {"case": p, "setup": setup, "micro": micro, "expected": expected, "adequacy": adequacy,
+            "network_static": network_wave_speeds(sample, bonds, mass, T, left, right),
             "sample_stats": sample.stats, "_sample": sample}
+
+
+def network_wave_speeds(sample, bonds: dict, mass, thickness: float, left, right) -> dict:
+    """Static constrained and shear moduli (Pa) of this very bar's bond network (rockdyn.checker.network,
+    a direct sparse solve, no YADE) and the wave speeds (m/s) they imply, sqrt(M/rho) and sqrt(G/rho)."""
+    from ..checker import network
+
+    mod = network.bar_moduli(sample.x, sample.y, sample.r, sample.bonds, bonds["kn"], bonds["ks"], sample.height,
+                             thickness, left, right)
+    rho = float(np.sum(mass)) / (sample.width * sample.height * thickness)
+    return {"constrained": float(mod["constrained"]), "shear": float(mod["shear"]), "density": rho,
+            "cp": math.sqrt(mod["constrained"] / rho), "cs": math.sqrt(mod["shear"] / rho),
+            "source": "rockdyn.checker.network (static solve of the bar's own network)"}
 
 
 def static_wave_speeds(micro: dict, rock: dict) -> dict:
@@ -93,6 +107,7 @@ def metrics(run_dir, params: dict) -> dict:
     if params["setup"]["frame_times"]:
         dynamic_frames(run_dir, params["setup"])      # ParaView: frames.pvd -> frames/fNNN.vtu
     s = params["setup"]
-    m.update(adequacy=params["adequacy"], expected=params["expected"], sample=params["sample_stats"], micro=params["micro"],
+    m.update(adequacy=params["adequacy"], expected=params["expected"], network_static=params["network_static"],
+             sample=params["sample_stats"], micro=params["micro"],
              dt=s["dt"], dt_critical=s["dt_critical"], dt_safety=s["dt_safety"], particles=len(s["x"]), bonds=len(s["bonds"]["i"]))
     return m

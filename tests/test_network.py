@@ -1,0 +1,53 @@
+"""rockdyn.checker.network, the static sparse solve of a bond network: rigid motions load no bond, and
+a hexagonal lattice (where the affine field is exact) gives its closed-form moduli."""
+import math
+
+import numpy as np
+import pytest
+
+from rockdyn.checker import network
+from rockdyn.config import load_case
+from rockdyn.cases import static
+
+
+def _hex_bar(columns=40, rows=4, d=0.04):
+    """Touching discs of diameter d on a triangular lattice, rows along x, periodic in y (rows even)."""
+    h = math.sqrt(3) / 2 * d
+    x = np.array([c * d + (k % 2) * d / 2 for k in range(rows) for c in range(columns)])
+    y = np.array([k * h for k in range(rows) for c in range(columns)])
+    period = rows * h
+    i, j = np.triu_indices(x.size, 1)
+    dy = y[j] - y[i]
+    dy -= period * np.round(dy / period)
+    near = np.hypot(x[j] - x[i], dy) < 1.01 * d
+    return x, y, np.full(x.size, d / 2), np.column_stack([i[near], j[near]]), period
+
+
+@pytest.mark.parametrize("ratchet", [True, False])
+def test_rigid_motions_load_no_bond(ratchet):
+    S = static.spec(load_case("direct-tension", ["sample.width=0.4", "sample.height=0.8"]))["setup"]
+    x, y, r = (np.asarray(S[k]) for k in ("x", "y", "r"))
+    B = S["bonds"]
+    kn, ks = np.asarray(B["kn"]), np.asarray(B["ks"])
+    K = network.stiffness(x, y, r, np.column_stack([B["i"], B["j"]]), kn, ks, ratchet=ratchet)
+    w = 1e-3
+    rotation = np.column_stack([-w * y, w * x, np.full(x.size, w)]).ravel()
+    translation = np.column_stack([np.full(x.size, 1e-3), np.full(x.size, -2e-3), np.zeros(x.size)]).ravel()
+    scale = np.max(kn) * 1e-3 * np.max(np.hypot(x, y))   # a bond force at that motion, for scale
+    for u in (rotation, translation):
+        assert np.max(np.abs(K @ u)) < 1e-9 * scale
+
+
+def test_hexagonal_lattice_moduli_match_the_closed_form():
+    # Triangular lattice, spacing d, normal and shear springs kn, ks (N/m), thickness T; the affine field is
+    # exact (every disc is a centre of symmetry). references/analytic.md, "Hexagonal bond lattice":
+    #   M = (9 kn + 3 ks) / (4 sqrt(3) T),   G = sqrt(3) (kn + ks) / (4 T)
+    # Uniaxial strain is exact to round-off. In shear the discs of the end bands, bonded on one side only,
+    # rotate freely and leave a boundary layer of relative size ~ d/L: measured 3.5e-4, 1.6e-4, 7.9e-5 at
+    # 20, 40, 80 columns, hence 2e-4 at 80.
+    x, y, r, bonds, period = _hex_bar(columns=80)
+    kn, ks, T = 2.0e9, 0.4e9, 1.0
+    left, right = np.nonzero(x < 0.05)[0], np.nonzero(x > x.max() - 0.05)[0]
+    mod = network.bar_moduli(x, y, r, bonds, np.full(len(bonds), kn), np.full(len(bonds), ks), period, T, left, right)
+    assert mod["constrained"] == pytest.approx((9 * kn + 3 * ks) / (4 * math.sqrt(3) * T), rel=1e-9)
+    assert mod["shear"] == pytest.approx(math.sqrt(3) * (kn + ks) / (4 * T), rel=2e-4)
