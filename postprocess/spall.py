@@ -27,8 +27,7 @@ def main():
     rows = []
     for name in args.cases:
         m = load_metrics(runs / name)
-        cp = m["wave_speed"] if np.isfinite(m["wave_speed"]) else m["expected"]["cp"]
-        half = 0.5 * cp / m["frequency"]
+        half = m["half_wavelength"]
         rows.append([name, m["micro"]["joint_tensile_strength"], m["ejected_length"], half, deviation(m["ejected_length"], half),
                      m["peak_ejection_velocity"], 2 * m["ppv"], deviation(m["peak_ejection_velocity"], 2 * m["ppv"]),
                      m["ejected_fragments"], m["ejected_mass"]])
@@ -41,11 +40,15 @@ def main():
     (out / "spall.md").write_text(
         "## Spall of the bar end (Sec. 5.5, Fig 21)\n\n"
         + markdown(cols, [r[:4] + [f"{100 * r[4]:+.1f} %", r[5], r[6], f"{100 * r[7]:+.1f} %", r[8], r[9]] for r in rows])
-        + "\nlambda = Cp / f with the measured P-wave speed. Ejected fragments: connected components over intact bonds "
-          "that move away from the bar faster than 5 % of the PPV.\n\n"
+        + "\nlambda = Cp / f with Cp of the bar's own network (rockdyn.checker.network, static; Table 6). Joints open per "
+          "Voronoi face (bar.joint_criterion = \"face\"): all bonds of a face go when the net normal force across it exceeds "
+          "its strength. Fragments: connected components over intact bonds; ejected: from the free end inwards, those "
+          "moving away from the bar faster than 5 % of the PPV, up to the first that does not. Theory (joints of no "
+          "tensile strength, 1D): every joint within lambda/2 opens when the peak reaches the free surface and a slab at "
+          "depth d leaves with PPV (1 + cos 2 pi d / lambda).\n\n"
         + f"### Ejected fragments of `{args.cases[0]}` (depth from the free end)\n\n"
-        + markdown(["fragment", "particles", "mass (kg)", "velocity (m/s)", "kinetic energy (J)", "depth (m)"],
-                   shown[["fragment", "particles", "mass", "velocity", "kinetic_energy", "depth"]].values.tolist()))
+        + markdown(["fragment", "particles", "mass (kg)", "velocity (m/s)", "theory, sigma_t = 0 (m/s)", "kinetic energy (J)", "depth (m)"],
+                   shown[["fragment", "particles", "mass", "velocity", "theory_velocity", "kinetic_energy", "depth"]].values.tolist()))
     figure(runs / args.cases[0], frags, out / "fig21_spall.png")
 
 
@@ -67,8 +70,12 @@ def figure(run, frags, path):
     ax.set_aspect("equal")
     ax.legend(loc="upper left", fontsize=8)
     ax.set_title("Fig 21 equivalent: velocity vectors and opened joints near the free end")
+    ax2.plot(frags.depth, frags.velocity, "o", mfc="none", color="0.6", label="all fragments")
     e = frags[frags.ejected]
-    ax2.plot(e.depth, e.velocity, "o")
+    ax2.plot(e.depth, e.velocity, "o", label="ejected")
+    ax2.plot(frags.depth, frags.theory_velocity, "k_", ms=12, label="1D theory, sigma_t = 0")
+    ax2.set_xlim(0, 3.0)
+    ax2.legend(fontsize=8)
     ax2.set_xlabel("depth of the fragment's centre of mass below the free surface (m)")
     ax2.set_ylabel("ejection velocity (m/s)")
     fig.tight_layout()

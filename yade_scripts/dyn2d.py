@@ -59,6 +59,8 @@ O.engines = [
     PyRunner(iterPeriod=S["record_every"], command="record()"),
     PyRunner(iterPeriod=200, command="progress()"),
 ]
+if S["joint_criterion"] == "face":
+    O.engines = O.engines + [PyRunner(iterPeriod=S["face_check_every"], command="check_faces()")]
 
 # ------------------------------------------------------------------ bonds
 B = S["bonds"]
@@ -81,6 +83,39 @@ def slab_velocity(ids):
     vx = sum(O.bodies[i].state.mass * O.bodies[i].state.vel[0] for i in ids) / m
     vy = sum(O.bodies[i].state.mass * O.bodies[i].state.vel[1] for i in ids) / m
     return vx, vy
+
+
+# ------------------------------------------------------------------ joint faces (joint_criterion = "face")
+# A Voronoi face opens as a whole: when the net normal force its bonds carry across it is tensile beyond
+# its strength, every bond of the face is removed (touching particles meet again as frictional contacts).
+# A random packing carries local tension at single contacts under a compression wave; a face does not.
+F = S["faces"] or {"bonds": [], "face": [], "nx": [], "ny": [], "strength": []}
+face_open_time = [-1.0] * len(F["strength"])
+face_members = [[] for _ in F["strength"]]
+for k, f in zip(F["bonds"], F["face"]):
+    face_members[f].append(k)
+
+
+def check_faces():
+    total = [0.0] * len(F["strength"])
+    for k, f, nx, ny in zip(F["bonds"], F["face"], F["nx"], F["ny"]):
+        if face_open_time[f] >= 0:
+            continue
+        i, j = B["i"][k], B["j"][k]
+        if not O.interactions.has(i, j):
+            continue
+        inter = O.interactions[i, j]
+        if not inter.isReal:
+            continue
+        force = inter.phys.normalForce + inter.phys.shearForce     # on body id2; compression pushes it away
+        sign = 1.0 if inter.id1 == i else -1.0
+        total[f] += sign * (force[0] * nx + force[1] * ny)          # > 0: compression across the face
+    for f, strength in enumerate(F["strength"]):
+        if face_open_time[f] < 0 and total[f] < -strength:
+            face_open_time[f] = O.time
+            for k in face_members[f]:
+                if O.interactions.has(B["i"][k], B["j"][k]):
+                    O.interactions.erase(B["i"][k], B["j"][k])
 
 
 def bond_states():
@@ -124,4 +159,6 @@ rdyade.save_table("histories.csv", hist)
 rdyade.save_table("frames_raw/index.csv", {"time": [f[0] for f in frames_written], "frame": list(range(len(frames_written)))})
 rdyade.save_table("final.csv", dict(particle_state(), r=S["r"], cell=S["cell"], mass=S["mass"]))
 rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_states()})
+if S["joint_criterion"] == "face":
+    rdyade.save_table("faces.csv", {"strength": F["strength"], "open_time": face_open_time})
 rdyade.finish()

@@ -1,4 +1,4 @@
-"""Command line: rockdyn run | check | sample | calibrate | cases | fields | paper."""
+"""Command line: rockdyn run | check | sweep | sample | calibrate | cases | fields | paper."""
 from __future__ import annotations
 
 import argparse
@@ -24,6 +24,15 @@ def main(argv: list[str] | None = None) -> int:
                        help="override a field for this run, dotted keys (input.frequency=200); repeatable")
         if name == "run":
             p.add_argument("--threads", type=int, help="YADE threads (default run.threads)")
+    p = sub.add_parser("sweep", help="ejecting-block sweeps of one (f, PPV): strength grid or threshold by bisection")
+    p.add_argument("sweep", choices=["eject-grid", "eject-threshold"])
+    p.add_argument("--engine", choices=["yade", "checker"], default="yade")
+    p.add_argument("--frequency", required=True, help="Hz")
+    p.add_argument("--ppv", required=True, help="m/s")
+    p.add_argument("--fractions", default="0,0.2,0.4,0.6,0.8,0.9,0.97,inf",
+                   help="eject-grid: joint strengths as fractions of the rigid-block threshold, comma separated")
+    p.add_argument("--case", default="eject", help="the ejecting-block case (default: eject)")
+    p.add_argument("--out", required=True, help="eject-grid: parent folder of the runs; eject-threshold: folder of the bisection")
     p = sub.add_parser("sample", help="build and plot the Voronoi-clustered sample of a static case")
     p.add_argument("case")
     p.add_argument("--out", help="output folder (default runs/samples/<name>)")
@@ -121,6 +130,26 @@ def _cases(args) -> int:
     return 0
 
 
+def _sweep(args) -> int:
+    from . import sweeps
+    from .checker.analytic import ejection
+    from .cases.wave1d import lattice
+    from .config import load_case
+
+    if args.sweep == "eject-grid":
+        runs = sweeps.ejection_grid(args.case, args.frequency, args.ppv, args.fractions.split(","), args.out, args.engine)
+        for frac, m in zip(args.fractions.split(","), runs):
+            print(f"rockdyn: {args.engine} f={args.frequency} Hz PPV={args.ppv} m/s strength {frac} x threshold: "
+                  f"ejected={m['ejected']} v={m['ejection_velocity']:.4g} m/s")
+        return 0
+    f, ppv = float(args.frequency), float(args.ppv)
+    joint = lattice(load_case(args.case, [f"input.frequency={f!r}", f"input.ppv={ppv!r}"]))["joint"]
+    guess = 1.5 * ejection(f, ppv, 0.0, joint["block_mass"], joint["area"])["threshold"]     # first bracket only
+    res = sweeps.ejection_threshold(args.case, f, ppv, args.out, engine=args.engine, start=guess)
+    print(f"rockdyn: {args.engine} threshold {res['threshold']:.6g} Pa after {len(res['runs'])} runs")
+    return 0
+
+
 def _fields(args) -> int:
     from .config import SCHEMAS, field_reference
 
@@ -167,7 +196,7 @@ def _snakemake_running(snakefile: Path) -> bool:
     return False
 
 
-_COMMANDS = {"run": _run, "check": _check, "sample": _sample, "calibrate": _calibrate, "cases": _cases,
+_COMMANDS = {"run": _run, "check": _check, "sweep": _sweep, "sample": _sample, "calibrate": _calibrate, "cases": _cases,
              "fields": _fields, "paper": _paper}
 
 if __name__ == "__main__":

@@ -169,6 +169,9 @@ BAR2D = {
         "right_end": Field("str", "viscous", choices=("viscous", "free"), doc="right boundary"),
         "gauges": Field("gauges", {"near": 2.0, "far": 6.0}, doc="name = x position (m) of a velocity gauge slab"),
         "band": _f(None, lo=0, lo_open=True, unit="m", doc="depth of the boundary bands (default 2.5 mean radii)"),
+        "joint_criterion": Field("str", "bond", choices=("bond", "face"),
+                                 doc="joint tensile failure per bond, or per Voronoi face: all bonds of a face open when the net normal force across it exceeds its strength"),
+        "face_check_every": Field("int", 10, lo=1, hi=100000, doc="steps between face checks (joint_criterion = face)"),
     }),
     "run": Field("table", {}, table={
         "duration": _f(lo=0, lo_open=True, unit="s", doc="simulated time"),

@@ -1,4 +1,5 @@
-"""Sweeps that need the answer of one run to choose the next: the ejection threshold by bisection."""
+"""Sweeps of the ejecting block (paper Sec. 5.4): the grid of joint strengths behind Figs 18-20, and the
+threshold by bisection (Fig 17), each run in its own folder, all in one process (one job per f, PPV)."""
 from __future__ import annotations
 
 import json
@@ -22,9 +23,7 @@ def ejection_threshold(case_name, frequency: float, ppv: float, out, engine: str
     log = []
 
     def ejected(sigma):
-        sets = [f"input.frequency={frequency!r}", f"input.ppv={ppv!r}", f"joint.tensile_strength={float(sigma)!r}",
-                f"run.duration={0.01 + 1.3 / frequency!r}"]
-        m = runner(load_case(case_name, sets), out / f"run{len(log):02d}")
+        m = runner(load_case(case_name, _eject_sets(frequency, ppv, sigma)), out / f"run{len(log):02d}")
         log.append({"tensile_strength": float(sigma), "ejected": bool(m["ejected"]), "ejection_velocity": m["ejection_velocity"]})
         return m["ejected"]
 
@@ -40,3 +39,28 @@ def ejection_threshold(case_name, frequency: float, ppv: float, out, engine: str
               "bracket": [lo, hi], "rel_tol": rel_tol, "runs": log}
     (out / "threshold.json").write_text(json.dumps(result, indent=1))
     return result
+
+
+def ejection_grid(case_name, frequency: str, ppv: str, fractions: list[str], out, engine: str = "yade") -> list[dict]:
+    """Runs at joint tensile strengths = each fraction of the rigid-block threshold 2 pi f PPV m / A ("inf":
+    unbreakable). The closed form only says where to sample; ejection is read off each run. Run k goes to
+    out/f{frequency}-ppv{ppv}-s{fraction}; returns their metrics."""
+    from .cases.wave1d import lattice
+    from .checker.analytic import ejection
+
+    f, v = float(frequency), float(ppv)
+    runner = run_case if engine == "yade" else check_case
+    joint = lattice(load_case(case_name, [f"input.frequency={f!r}", f"input.ppv={v!r}"]))["joint"]
+    star = ejection(f, v, 0.0, joint["block_mass"], joint["area"])["threshold"]
+    results = []
+    for frac in fractions:
+        sigma = math.inf if frac == "inf" else float(frac) * star
+        results.append(runner(load_case(case_name, _eject_sets(f, v, sigma)), Path(out) / f"f{frequency}-ppv{ppv}-s{frac}"))
+    return results
+
+
+def _eject_sets(frequency: float, ppv: float, sigma: float) -> list[str]:
+    """--set overrides of one ejection run; it lasts the pulse (1/f) and the flight after it."""
+    strength = "inf" if math.isinf(sigma) else repr(float(sigma))
+    return [f"input.frequency={float(frequency)!r}", f"input.ppv={float(ppv)!r}", f"joint.tensile_strength={strength}",
+            f"run.duration={0.01 + 1.3 / frequency!r}"]

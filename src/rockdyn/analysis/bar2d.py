@@ -83,12 +83,25 @@ def spall(run_dir, params, hist) -> dict:
                      "depth_max": float(length - x0[sel].min())})
     table = pd.DataFrame(rows)
     main = int(frag[np.argmin(x0)])                     # the fragment holding the loaded end
-    # ejected: detached from the bar and moving away from it faster than 5 % of the PPV
-    ejected = table[(table.fragment != main) & (table.velocity > table.velocity[main] + 0.05 * ppv)]
-    table["ejected"] = table.fragment.isin(ejected.fragment)
+    # ejected: from the free end inwards, every fragment that moves away from the bar faster than 5 % of
+    # the PPV, up to the first that does not (joints opened elsewhere, e.g. by the coda, eject nothing)
+    ejected = []
+    for _, row in table.sort_values("depth").iterrows():
+        if row.fragment == main or row.velocity <= table.velocity[main] + 0.05 * ppv:
+            break
+        ejected.append(int(row.fragment))
+    table["ejected"] = table.fragment.isin(ejected)
+    # 1D theory, joints of no tensile strength: the net stress turns tensile over the whole depth lambda/2 when
+    # the peak reaches the free surface, and a slab at depth d leaves with PPV (1 + cos 2 pi d / lambda)
+    wavelength = params["network_static"]["cp"] / params["case"]["input"]["frequency"]
+    depth = length - x0
+    theory = np.where(depth < wavelength / 2, ppv * (1 + np.cos(2 * np.pi * depth / wavelength)), 0.0)
+    table["theory_velocity"] = [float(np.dot(mass[frag == k], theory[frag == k]) / mass[frag == k].sum()) for k in table.fragment]
     table.to_csv(f"{run_dir}/fragments.csv", index=False)
-    return {"fragments": int(len(table)), "ejected_fragments": int(len(ejected)),
-            "ejected_length": float(ejected.depth_max.max()) if len(ejected) else 0.0,
-            "ejected_mass": float(ejected.mass.sum()),
-            "peak_ejection_velocity": float(ejected.velocity.max()) if len(ejected) else 0.0,
+    ej = table[table.ejected]
+    return {"fragments": int(len(table)), "ejected_fragments": int(len(ej)),
+            "ejected_length": float(ej.depth_max.max()) if len(ej) else 0.0,
+            "half_wavelength": 0.5 * wavelength,
+            "ejected_mass": float(ej.mass.sum()),
+            "peak_ejection_velocity": float(ej.velocity.max()) if len(ej) else 0.0,
             "free_end_peak_velocity": float(hist["end_vx"].max())}

@@ -27,6 +27,12 @@ def spec(case) -> dict:
     sample = make_sample(sp, periodic_y=True)
     T = sp["thickness"]
     bonds = materials.bond_table(sample, micro, T)
+    faces = None
+    if bar["joint_criterion"] == "face":
+        # floor: a face carries 1e-4 of the incident stress in tension before it opens, else the round-off of
+        # force-free bonds (1e-17 m of overlap) opens zero-strength faces before the wave arrives
+        faces = joint_faces(sample, bonds, floor=1e-4 * rock["density"] * speed * inp["ppv"])
+        bonds = dict(bonds, tensile=np.where(sample.joint, 1e30, bonds["tensile"]))   # no joint bond opens on its own
     mass = particle_mass(sample, rock["density"], T)
     band = bar["band"] or 2.5 * sp["mean_radius"]
     left = np.nonzero(sample.x - sample.r < band)[0]
@@ -48,6 +54,7 @@ def spec(case) -> dict:
         "dashpot_left": z * area / left.size, "dashpot_right": z * area / right.size,
         "input_times": t_tab.tolist(), "input_forces": force.tolist(),
         "gauges": gauges, "gauge_positions": bar["gauges"],
+        "joint_criterion": bar["joint_criterion"], "faces": faces, "face_check_every": bar["face_check_every"],
         "detect": 1.0 + sp["bond_gap"] + 0.05, "contact_young": micro["bond_modulus"],
         "dt": dt, "dt_critical": dt_crit, "dt_safety": run["dt_safety"], "steps": steps,
         "record_every": max(1, int(1.0 / f / run["samples_per_period"] / dt)),
@@ -56,6 +63,20 @@ def spec(case) -> dict:
     return {"case": p, "setup": setup, "micro": micro, "expected": expected, "adequacy": adequacy,
             "network_static": network_wave_speeds(sample, bonds, mass, T, left, right),
             "sample_stats": sample.stats, "_sample": sample}
+
+
+def joint_faces(sample, bonds: dict, floor: float = 0.0) -> dict:
+    """The Voronoi faces the joint bonds cross, for the face criterion: per joint bond its index k, its face and
+    the face normal (from bond particle i's side to j's); per face its strength (N), the joint tensile strength
+    times the summed bond areas, at least `floor` (Pa) times them. Faces are keyed by their two cells (in a narrow periodic bar the two faces
+    two cells may share count as one)."""
+    jk = np.nonzero(sample.joint)[0]
+    keys, face_of = np.unique(np.sort(sample.face[jk], axis=1), axis=0, return_inverse=True)
+    face_of = face_of.ravel()
+    return {"bonds": jk.tolist(), "face": face_of.tolist(), "nx": sample.normal[jk, 0].tolist(),
+            "ny": sample.normal[jk, 1].tolist(),
+            "strength": np.bincount(face_of, np.maximum(bonds["tensile"][jk], floor * bonds["area"][jk]), len(keys)).tolist(),
+            "cells": keys.tolist()}
 
 
 def network_wave_speeds(sample, bonds: dict, mass, thickness: float, left, right) -> dict:
