@@ -48,9 +48,15 @@ value uses a Gaussian low-pass with -3 dB at 5 f, which cannot overshoot.
 - Intact softening (cohesion 16 -> 1.6 MPa over 4 % plastic strain, Table 2) has no counterpart in
   CohFrictMat: intact bonds lose their cohesion at strength and keep their friction. The Mohr-Coulomb
   fit of the peaks therefore gives a lower cohesion than the intact input, with a similar friction angle.
-- A joint of zero tensile strength (Fig 21) opens already under the 24 MPa compression pulse: a random
-  packing carries local tension across grain contacts, whereas UDEC's blocks are in area contact. The
-  spalled length then exceeds lambda/2; with a small tensile strength several spalls form.
+- Spall (Fig 21). Judged bond by bond, a joint of zero tensile strength opens already under the 24 MPa
+  compression pulse: a random packing carries local tension across single grain contacts, whereas UDEC's
+  blocks meet in area contact. rockdyn therefore opens a joint per Voronoi face (bar.joint_criterion =
+  "face"): all bonds of a face go when the net normal force across the face is tensile beyond its
+  strength. Then only the reflected tension opens joints, the free end flies off in cell-sized slabs
+  whose velocity falls with depth as the 1D theory PPV (1 + cos 2 pi d / lambda) says near the surface,
+  but the 2D bar still sets slabs below lambda/2 moving (see the spall table): inclined faces open later
+  than the plane-wave picture assumes and the waves trapped in the first slabs keep loading the next
+  faces. The checker's 1D chain with joints at the cell spacing meets lambda/2 and 2 PPV.
 - Table 6 compares the wave speeds with two static references. The paper compares its dynamic model with
   the static properties it calibrated. In a Voronoi BPM the static moduli belong to a realisation: the
   8 x 0.5 m periodic bar and the 1 x 2 m calibration sample have different joint networks, and a static
@@ -112,6 +118,7 @@ def main():
                        ("joints.md", ["fig11_joints.png", "fig13_shear_failure.png", "fig_soft_joint.png", "fig_joint_tension.png"]),
                        ("table6.md", ["fig14_wavespeed.png"]),
                        ("eject.md", ["fig17_threshold.png", "fig18_velocity.png", "fig19_acceleration.png", "fig20_force.png"]),
+                       ("eject_length.md", ["fig_eject_length.png"]),
                        ("spall.md", ["fig21_spall.png"])):
         if not (out / name).exists() and args.partial:
             body.append(f"## {name[:-3]}: not produced\n\nThis table was not made: a run it needs failed or did not run "

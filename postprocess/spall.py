@@ -25,34 +25,45 @@ def main():
     args = ap.parse_args()
     runs, out = Path(args.runs) / "yade", Path(args.out)
     rows = []
+    checker = {}
     for name in args.cases:
         m = load_metrics(runs / name)
+        c = checker[name] = _checker(Path(args.runs) / "checker" / name)
         half = m["half_wavelength"]
-        rows.append([name, m["micro"]["joint_tensile_strength"], m["ejected_length"], half, deviation(m["ejected_length"], half),
-                     m["peak_ejection_velocity"], 2 * m["ppv"], deviation(m["peak_ejection_velocity"], 2 * m["ppv"]),
-                     m["ejected_fragments"], m["ejected_mass"]])
-    cols = ["case", "joint tensile strength (Pa)", "ejected length (m)", "lambda/2 (m)", "vs lambda/2",
-            "peak ejection velocity (m/s)", "2 PPV (m/s)", "vs 2 PPV", "ejected fragments", "ejected mass (kg)"]
+        rows.append([name, m["micro"]["joint_tensile_strength"], m["ejected_length"], c.get("ejected_length", np.nan), half,
+                     deviation(m["ejected_length"], half), m["peak_ejection_velocity"], c.get("peak_ejection_velocity", np.nan),
+                     2 * m["ppv"], deviation(m["peak_ejection_velocity"], 2 * m["ppv"]), m["ejected_fragments"], m["ejected_mass"]])
+    cols = ["case", "joint tensile strength (Pa)", "ejected length (m)", "checker 1D (m)", "lambda/2 (m)", "vs lambda/2",
+            "peak ejection velocity (m/s)", "checker 1D (m/s)", "2 PPV (m/s)", "vs 2 PPV", "ejected fragments", "ejected mass (kg)"]
     pd.DataFrame(rows, columns=cols).to_csv(out / "spall.csv", index=False)
     frags = pd.read_csv(runs / args.cases[0] / "fragments.csv")
     frags.to_csv(out / "fragments.csv", index=False)
     shown = frags[frags.ejected].sort_values("depth")
     (out / "spall.md").write_text(
         "## Spall of the bar end (Sec. 5.5, Fig 21)\n\n"
-        + markdown(cols, [r[:4] + [f"{100 * r[4]:+.1f} %", r[5], r[6], f"{100 * r[7]:+.1f} %", r[8], r[9]] for r in rows])
+        + markdown(cols, [r[:5] + [f"{100 * r[5]:+.1f} %"] + r[6:9] + [f"{100 * r[9]:+.1f} %"] + r[10:] for r in rows])
         + "\nlambda = Cp / f with Cp of the bar's own network (rockdyn.checker.network, static; Table 6). Joints open per "
           "Voronoi face (bar.joint_criterion = \"face\"): all bonds of a face go when the net normal force across it exceeds "
           "its strength. Fragments: connected components over intact bonds; ejected: from the free end inwards, those "
           "moving away from the bar faster than 5 % of the PPV, up to the first that does not. Theory (joints of no "
           "tensile strength, 1D): every joint within lambda/2 opens when the peak reaches the free surface and a slab at "
-          "depth d leaves with PPV (1 + cos 2 pi d / lambda).\n\n"
+          "depth d leaves with PPV (1 + cos 2 pi d / lambda). Checker 1D: rockdyn.checker.spall, a chain with the "
+          "calibrated static modulus and joints at the mean chord of hexagonal cells of the case's edge length "
+          f"({checker[args.cases[0]].get('joint_spacing', float('nan')):.3g} m); its own lambda/2 is "
+          f"{checker[args.cases[0]].get('half_wavelength', float('nan')):.3g} m.\n\n"
         + f"### Ejected fragments of `{args.cases[0]}` (depth from the free end)\n\n"
         + markdown(["fragment", "particles", "mass (kg)", "velocity (m/s)", "theory, sigma_t = 0 (m/s)", "kinetic energy (J)", "depth (m)"],
                    shown[["fragment", "particles", "mass", "velocity", "theory_velocity", "kinetic_energy", "depth"]].values.tolist()))
-    figure(runs / args.cases[0], frags, out / "fig21_spall.png")
+    figure(runs / args.cases[0], frags, checker[args.cases[0]], out / "fig21_spall.png")
 
 
-def figure(run, frags, path):
+def _checker(run_dir) -> dict:
+    """The checker's 1D spall analogue of a case, if it ran (else empty: its columns show nan)."""
+    path = run_dir / "metrics.json"
+    return load_metrics(run_dir) if path.exists() else {}
+
+
+def figure(run, frags, checker, path):
     final = pd.read_csv(run / "final.csv")
     bonds = pd.read_csv(run / "bonds.csv")
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(11, 6.5), gridspec_kw={"height_ratios": [1.3, 1]})
@@ -74,6 +85,10 @@ def figure(run, frags, path):
     e = frags[frags.ejected]
     ax2.plot(e.depth, e.velocity, "o", label="ejected")
     ax2.plot(frags.depth, frags.theory_velocity, "k_", ms=12, label="1D theory, sigma_t = 0")
+    if checker:
+        slabs = pd.DataFrame(checker["slabs"])
+        ax2.step(np.r_[slabs.depth_min, slabs.depth_max.iloc[-1]], np.r_[slabs.velocity, slabs.velocity.iloc[-1]],
+                 where="post", color="tab:green", lw=1, label="checker 1D slabs")
     ax2.set_xlim(0, 3.0)
     ax2.legend(fontsize=8)
     ax2.set_xlabel("depth of the fragment's centre of mass below the free surface (m)")

@@ -73,3 +73,19 @@ def test_checker_threshold_linear_in_frequency_and_proportional_to_ppv(tmp_path)
     assert thr[3.0] / thr[1.0] == pytest.approx(np.full(3, 3.0), rel=0.02)
     for f, t in zip(fs, thr[3.0]):            # and the rigid-block closed form holds for this 0.225 m block
         assert t == pytest.approx(closed(f, 3.0, 0.0)["threshold"], rel=0.05)
+
+
+@pytest.mark.parametrize("length, joint, tol", [(2.025, [], 0.01), (0.225, ["joint.kn=1e16"], 0.005)])
+def test_checker_threshold_meets_the_1d_wave_limit(tmp_path, length, joint, tol):
+    # references/analytic.md: sigma* = rho C PPV sin(min(2 pi L / lambda, pi/2)); a block longer than lambda/4
+    # (2.025 m at 500 Hz) saturates at rho C PPV, far below the rigid block's 2 pi f PPV m / A. The 0.225 m
+    # block with a stiff joint: no joint compliance, only the chain's discretisation (measured 0.06 %).
+    import math
+
+    from rockdyn.sweeps import ejection_threshold
+
+    t = ejection_threshold("eject", 500.0, 3.0, tmp_path, engine="checker", sets=[f"joint.position={20 - length:.3f}"] + joint)
+    limit = t["incident_stress"] * math.sin(min(2 * math.pi * t["block_length"] / t["wavelength"], math.pi / 2))
+    assert t["threshold"] == pytest.approx(limit, rel=tol)
+    if length > t["wavelength"] / 4:
+        assert t["threshold"] < 0.7 * t["rigid_block_threshold"]

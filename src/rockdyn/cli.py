@@ -33,6 +33,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="eject-grid: joint strengths as fractions of the rigid-block threshold, comma separated")
     p.add_argument("--case", default="eject", help="the ejecting-block case (default: eject)")
     p.add_argument("--out", required=True, help="eject-grid: parent folder of the runs; eject-threshold: folder of the bisection")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="eject-threshold: further overrides of the case, e.g. joint.position=18 (a 2 m block)")
     p = sub.add_parser("sample", help="build and plot the Voronoi-clustered sample of a static case")
     p.add_argument("case")
     p.add_argument("--out", help="output folder (default runs/samples/<name>)")
@@ -143,9 +145,9 @@ def _sweep(args) -> int:
                   f"ejected={m['ejected']} v={m['ejection_velocity']:.4g} m/s")
         return 0
     f, ppv = float(args.frequency), float(args.ppv)
-    joint = lattice(load_case(args.case, [f"input.frequency={f!r}", f"input.ppv={ppv!r}"]))["joint"]
+    joint = lattice(load_case(args.case, args.overrides + [f"input.frequency={f!r}", f"input.ppv={ppv!r}"]))["joint"]
     guess = 1.5 * ejection(f, ppv, 0.0, joint["block_mass"], joint["area"])["threshold"]     # first bracket only
-    res = sweeps.ejection_threshold(args.case, f, ppv, args.out, engine=args.engine, start=guess)
+    res = sweeps.ejection_threshold(args.case, f, ppv, args.out, engine=args.engine, start=guess, sets=args.overrides)
     print(f"rockdyn: {args.engine} threshold {res['threshold']:.6g} Pa after {len(res['runs'])} runs")
     return 0
 

@@ -11,19 +11,24 @@ from .runner import check_case, run_case
 
 
 def ejection_threshold(case_name, frequency: float, ppv: float, out, engine: str = "yade",
-                       rel_tol: float = 0.005, start: float | None = None) -> dict:
+                       rel_tol: float = 0.005, start: float | None = None, sets: list[str] = ()) -> dict:
     """Smallest joint tensile strength (Pa) that holds the block, to `rel_tol`, by bisection.
 
     `start` is a first guess for the upper end of the bracket (doubled until the block holds);
-    it only saves runs: the answer comes from the runs. Each run is kept in out/runNN.
+    it only saves runs: the answer comes from the runs. `sets`: further overrides of the case
+    (e.g. joint.position for another block length). Each run is kept in out/runNN; threshold.json
+    also records the block and the rigid-block closed form beside the answer.
     """
+    from .cases.wave1d import lattice
+    from .checker.analytic import ejection
+
     out = Path(out)
     frequency, ppv = float(frequency), float(ppv)
     runner = run_case if engine == "yade" else check_case
     log = []
 
     def ejected(sigma):
-        m = runner(load_case(case_name, _eject_sets(frequency, ppv, sigma)), out / f"run{len(log):02d}")
+        m = runner(load_case(case_name, list(sets) + _eject_sets(frequency, ppv, sigma)), out / f"run{len(log):02d}")
         log.append({"tensile_strength": float(sigma), "ejected": bool(m["ejected"]), "ejection_velocity": m["ejection_velocity"]})
         return m["ejected"]
 
@@ -35,8 +40,14 @@ def ejection_threshold(case_name, frequency: float, ppv: float, out, engine: str
     while hi - lo > rel_tol * hi:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if ejected(mid) else (lo, mid)
+    lat = lattice(load_case(case_name, list(sets) + _eject_sets(frequency, ppv, lo)))
+    joint = lat["joint"]
     result = {"engine": engine, "frequency": frequency, "ppv": ppv, "threshold": 0.5 * (lo + hi),
-              "bracket": [lo, hi], "rel_tol": rel_tol, "runs": log}
+              "bracket": [lo, hi], "rel_tol": rel_tol, "sets": list(sets), "block_length": joint["block_length"],
+              "wavelength": lat["input"]["speed"] / frequency, "incident_stress": lat["input"]["impedance"] * ppv,
+              "block_mass": joint["block_mass"], "joint_area": joint["area"],
+              "rigid_block_threshold": ejection(frequency, ppv, 0.0, joint["block_mass"], joint["area"])["threshold"],
+              "runs": log}
     (out / "threshold.json").write_text(json.dumps(result, indent=1))
     return result
 

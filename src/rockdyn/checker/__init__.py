@@ -1,8 +1,15 @@
-"""The independent numpy checker: its own 1D lattice solver (lattice.py) and closed forms (analytic.py).
+"""The independent numpy checker: its own 1D lattice solver (lattice.py), the 1D spall analogue of a
+bar2d case (spall.py), the static solve of a bond network (network.py) and closed forms (analytic.py).
 
 It shares no code with the YADE path (cases, engine, analysis); it reads only the case file.
 """
-from . import analytic
-from .lattice import CheckResult, run
+from . import analytic, lattice, spall
+from .lattice import CheckResult
+
+
+def run(case) -> CheckResult:
+    """A wave1d case on the 1D lattice; a bar2d case (P wave, free end) as its 1D spall analogue."""
+    return spall.run(case) if case.kind == "bar2d" else lattice.run(case)
+
 
 __all__ = ["analytic", "run", "CheckResult"]
