@@ -46,3 +46,23 @@ def test_dynamic_frames_read_back(runs):
     assert mesh.point_data["fragment_id"].max() >= 1              # the end has broken off
     assert {c.type for c in mesh.cells} == {"vertex", "line"}
     assert (run_dir / "fragments.csv").exists()
+
+
+def test_checker_1d_spall_meets_the_theory(tmp_path):
+    # rockdyn.checker.spall, joints of no tensile strength at the cell spacing s: every joint within lambda/2 opens
+    # when the peak reaches the free end, and a slab between depths d1, d2 leaves with the mean of
+    # PPV (1 + cos 2 pi d / lambda) over it (references/analytic.md, "Spall"); the ejected length can only be a
+    # multiple of s, so it is held to lambda/2 within one s, the slab velocities to 5 %.
+    import numpy as np
+    import pandas as pd
+
+    from rockdyn import check_case
+
+    m = check_case(load_case("spall"), tmp_path / "spall")
+    lam, ppv, s = 2 * m["half_wavelength"], m["ppv"], m["joint_spacing"]
+    assert abs(m["ejected_length"] - lam / 2) <= s
+    slabs = pd.DataFrame(m["slabs"])
+    for row in slabs[slabs.ejected].itertuples():
+        d = np.linspace(row.depth_min, row.depth_max, 201)
+        theory = np.mean(np.where(d < lam / 2, ppv * (1 + np.cos(2 * np.pi * d / lam)), 0.0))
+        assert row.velocity == pytest.approx(theory, rel=0.05, abs=0.05 * ppv)

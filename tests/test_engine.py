@@ -41,6 +41,18 @@ def test_blow_up_stops_the_run(tmp_path):
     assert not (d / "done.json").exists()
 
 
+def test_energy_growing_without_input_stops_the_run(tmp_path):
+    # rdyade.EnergyGuard as the wave scripts use it: input over at 1 ms, then the energy runs away
+    body = ("from yade import utils\nfrom yade.wrapper import NewtonIntegrator\n"
+            "O.bodies.append(utils.sphere((0, 0, 0), 0.1))\nO.engines = [NewtonIntegrator()]\n"
+            "guard = rdyade.EnergyGuard(1e-3)\nO.dt = 1e-4\n"
+            "for k in range(40):\n    O.step()\n    guard(1.0 if O.time <= 1e-3 else 1.5 ** k)\nrdyade.finish()\n")
+    d = _rundir(tmp_path, body)
+    with pytest.raises(RunFailed, match="kinetic energy .* times its peak while the input lasted"):
+        engine.run(d, timeout=120)
+    assert not (d / "done.json").exists()
+
+
 def test_timeout_kills_the_process_group(tmp_path):
     d = _rundir(tmp_path, "import time\ntime.sleep(60)\nrdyade.finish()\n")
     with pytest.raises(RunFailed, match="timed out"):

@@ -147,11 +147,13 @@ def record():
         hist[name + "_vy"].append(vy)
     hist["end_vx"].append(slab_velocity(right)[0])
     rdyade.check_finite([hist["end_vx"][-1]], "free-end velocity")
+    energy_guard(utils.kineticEnergy())
     while frame_times and O.time >= frame_times[0]:
         frame_times.pop(0)
         write_frame("f%03d" % len(frames_written))
 
 
+energy_guard = rdyade.EnergyGuard(S["input_times"][-1])
 progress = rdyade.Progress(S["steps"])
 O.run(S["steps"], True)
 

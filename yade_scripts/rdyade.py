@@ -71,6 +71,22 @@ def check_finite(values, what):
             raise RuntimeError("numerical blow-up: %s is %r at iter %d, time %g s" % (what, v, O.iter, O.time))
 
 
+class EnergyGuard:
+    """Stop the run (no done.json) when the kinetic energy grows without input: once the input is over
+    (time > input_end, s) the energy of an undamped or viscous-bounded body can only stay or fall, so
+    more than `factor` times the largest energy seen while the input lasted is a numerical blow-up."""
+
+    def __init__(self, input_end, factor=10.0):
+        self.input_end, self.factor, self.peak = input_end, factor, 0.0
+
+    def __call__(self, ke):
+        if O.time <= self.input_end:
+            self.peak = max(self.peak, ke)
+        elif self.peak > 0 and ke > self.factor * self.peak:
+            raise RuntimeError("numerical blow-up: kinetic energy %.4g J at time %g s is %.1f times its peak while the "
+                               "input lasted (%.4g J), with no input since %g s" % (ke, O.time, ke / self.peak, self.peak, self.input_end))
+
+
 def finish(extra=None):
     """Write done.json last: YADE version, steps, simulated time, wall time."""
     info = {"yade_version": yade.config.version, "steps": O.iter, "simulated_time": O.time,

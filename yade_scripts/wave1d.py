@@ -139,8 +139,10 @@ def record():
         hist["block_v"].append(sum(b.state.mass * b.state.vel[dof] for b in block) / block_mass)
     hist["end_v"].append(O.bodies[len(O.bodies) - 1].state.vel[dof])
     rdyade.check_finite([hist["end_v"][-1]] + [hist[name + "_v"][-1] for name, _ in gauges], "gauge velocity")
+    energy_guard(utils.kineticEnergy())
 
 
+energy_guard = rdyade.EnergyGuard(lat["input"]["times"][-1])
 progress = rdyade.Progress(lat["steps"])
 
 O.run(lat["steps"], True)

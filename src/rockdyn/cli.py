@@ -146,7 +146,7 @@ def _sweep(args) -> int:
         return 0
     f, ppv = float(args.frequency), float(args.ppv)
     joint = lattice(load_case(args.case, args.overrides + [f"input.frequency={f!r}", f"input.ppv={ppv!r}"]))["joint"]
-    guess = 1.5 * ejection(f, ppv, 0.0, joint["block_mass"], joint["area"])["threshold"]     # first bracket only
+    guess = ejection(f, ppv, 0.0, joint["block_mass"], joint["area"])["threshold"]     # where to bracket, no more
     res = sweeps.ejection_threshold(args.case, f, ppv, args.out, engine=args.engine, start=guess, sets=args.overrides)
     print(f"rockdyn: {args.engine} threshold {res['threshold']:.6g} Pa after {len(res['runs'])} runs")
     return 0

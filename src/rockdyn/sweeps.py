@@ -14,10 +14,10 @@ def ejection_threshold(case_name, frequency: float, ppv: float, out, engine: str
                        rel_tol: float = 0.005, start: float | None = None, sets: list[str] = ()) -> dict:
     """Smallest joint tensile strength (Pa) that holds the block, to `rel_tol`, by bisection.
 
-    `start` is a first guess for the upper end of the bracket (doubled until the block holds);
-    it only saves runs: the answer comes from the runs. `sets`: further overrides of the case
-    (e.g. joint.position for another block length). Each run is kept in out/runNN; threshold.json
-    also records the block and the rigid-block closed form beside the answer.
+    `start` is a first guess of the threshold: the bracket starts at start +- 5 % and widens (the upper
+    end doubled until the block holds) if the runs say so; it only saves runs: the answer comes from the
+    runs. `sets`: further overrides of the case (e.g. joint.position for another block length). Each run
+    is kept in out/runNN; threshold.json also records the block and the rigid-block closed form.
     """
     from .cases.wave1d import lattice
     from .checker.analytic import ejection
@@ -32,11 +32,20 @@ def ejection_threshold(case_name, frequency: float, ppv: float, out, engine: str
         log.append({"tensile_strength": float(sigma), "ejected": bool(m["ejected"]), "ejection_velocity": m["ejection_velocity"]})
         return m["ejected"]
 
-    lo, hi = 0.0, float(start or 1e6)
-    while ejected(hi):
-        lo, hi = hi, 2 * hi
-        if hi > 1e12:
-            raise RuntimeError("no joint strength up to 1e12 Pa holds the block")
+    def bracket():
+        if start:                  # a guess near the answer: try start +- 5 % first
+            if not ejected(0.95 * start):
+                return 0.0, 0.95 * start
+            lo, hi = 0.95 * start, 1.05 * start
+        else:
+            lo, hi = 0.0, 1e6
+        while ejected(hi):         # widen until the block holds
+            lo, hi = hi, 2 * hi
+            if hi > 1e12:
+                raise RuntimeError("no joint strength up to 1e12 Pa holds the block")
+        return lo, hi
+
+    lo, hi = bracket()
     while hi - lo > rel_tol * hi:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if ejected(mid) else (lo, mid)
