@@ -1,6 +1,6 @@
 """rockdyn benchmarks, printed as ratios measured in one run (results/bench.csv).
 
-  python benchmarks/run.py [--large] [--paper]
+  python benchmarks/run.py [--large] [--sizes 50000] [--paper]
 1. throughput of the bonded Voronoi sample (particle-steps per second), N ~ 2k and 10k (50k with
    --large), 1 and 2 YADE threads: a direct-tension run with a fixed number of steps;
 2. overhead: rockdyn's run of the same model (recorders, bond scans, progress) against a bare
@@ -63,10 +63,12 @@ def bare_run(run_dir, steps, threads):
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--large", action="store_true", help="also N ~ 50k")
+    ap.add_argument("--out", default=str(ROOT / "results" / "bench.csv"), help="CSV to write (default results/bench.csv)")
+    ap.add_argument("--sizes", help="particle counts to run, comma separated (default 2000,10000; --large adds 50000)")
     ap.add_argument("--paper", action="store_true", help="also time the whole paper workflow")
     args = ap.parse_args()
     rows = []
-    sizes = [2000, 10000] + ([50000] if args.large else [])
+    sizes = [int(n) for n in args.sizes.split(",")] if args.sizes else [2000, 10000] + ([50000] if args.large else [])
     for n in sizes:
         steps = 3000 if n <= 10000 else 1000
         for threads in (1, 2):
@@ -102,8 +104,8 @@ def main():
         subprocess.run([sys.executable, "-m", "snakemake", "-s", "workflows/Snakefile", "--cores", "all", "--forceall", "-q"],
                        cwd=ROOT, check=True)
         rows.append({"benchmark": "paper workflow (default fidelity, all cores)", "rockdyn_wall": time.time() - t0})
-    (ROOT / "results").mkdir(exist_ok=True)
-    pd.DataFrame(rows).to_csv(ROOT / "results" / "bench.csv", index=False)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(rows).to_csv(args.out, index=False)
     print(pd.DataFrame(rows).to_string())
 
 

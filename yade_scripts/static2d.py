@@ -154,9 +154,10 @@ def scan_bonds():
         if ph.cohesionBroken:
             continue
         alive[k] = True
-        fn = ph.normalForce.dot(inter.geom.normal)
-        t_ratio = -fn / ph.normalAdhesion if ph.normalAdhesion > 0 and fn < 0 else 0.0
-        cap = ph.shearAdhesion + max(fn, 0.0) * ph.tangensOfFrictionAngle
+        # an intact bond keeps the stiffness and strengths it was given: take them from B, not from YADE
+        fn = B["kn"][k] * (inter.geom.penetrationDepth - ph.unp)        # the law's normal force, compression > 0
+        t_ratio = -fn / B["tensile"][k] if B["tensile"][k] > 0 and fn < 0 else 0.0
+        cap = B["cohesion"][k] + max(fn, 0.0) * B["tan_friction"][k]
         s_ratio = ph.shearForce.norm() / cap if cap > 0 else 0.0
         last_ratio[k] = (t_ratio, s_ratio)
     for k, ok in enumerate(alive):
