@@ -66,10 +66,10 @@ def spec(case) -> dict:
 
 
 def joint_faces(sample, bonds: dict, floor: float = 0.0) -> dict:
-    """The Voronoi faces the joint bonds cross, for the face criterion: per joint bond its index k, its face and
-    the face normal (from bond particle i's side to j's); per face its strength (N), the joint tensile strength
-    times the summed bond areas, at least `floor` (Pa) times them. Faces are keyed by their two cells (in a narrow periodic bar the two faces
-    two cells may share count as one)."""
+    """The Voronoi faces the joint bonds cross, for the face criterion: per joint bond its index k, its
+    face and the face normal (from bond particle i's side to j's); per face its strength (N), the joint
+    tensile strength times the summed bond areas, at least `floor` (Pa) times them. Faces are keyed by
+    their two cells (in a narrow periodic bar the two faces two cells may share count as one)."""
     jk = np.nonzero(sample.joint)[0]
     keys, face_of = np.unique(np.sort(sample.face[jk], axis=1), axis=0, return_inverse=True)
     face_of = face_of.ravel()
