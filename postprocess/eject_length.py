@@ -71,7 +71,6 @@ def main():
     ref = table[(table.engine == "checker") & (table.joint == "voronoi")]
     ax.plot(ref.ratio, 100 * (ref.wave_limit / ref.rigid_block - 1), "k--", label="1D wave limit vs rigid block")
     ax.axhline(0, color="k", lw=0.8)
-    ax.set_xscale("log")
     ax.set_xlabel("block length / wavelength")
     ax.set_ylabel("threshold: model / rigid block - 1 (%)")
     ax.set_title(f"Rigid-block closed form vs model, {f:g} Hz, PPV {ppv:g} m/s")
