@@ -21,22 +21,25 @@ def spec(case) -> dict:
     micro = materials.micro(p["material"]["micro"], p["material"]["override"])
     rock = materials.elastic(p["material"]["rock"], "material.rock")
     expected = static_wave_speeds(micro, rock)
-    speed = expected["cp"] if inp["wave"] == "P" else expected["cs"]
     # Eq. 1: the particle diameter is the element size; the slowest wave of the rock is S
     adequacy = pulse.adequacy(2 * sp["mean_radius"], expected["cs"], inp["frequency"], run["spectrum_threshold"], run["allow_coarse"])
     sample = make_sample(sp, periodic_y=True)
     T = sp["thickness"]
     bonds = materials.bond_table(sample, micro, T)
+    mass = particle_mass(sample, rock["density"], T)
+    band = bar["band"] or 2.5 * sp["mean_radius"]
+    left = np.nonzero(sample.x - sample.r < band)[0]
+    right = np.nonzero(sample.x + sample.r > sp["width"] - band)[0]
+    # the impedance of the input and of the dashpots is the bar's own (its network's static moduli): with the
+    # calibration sample's, the input would give 2 Z_in/(Z_in + Z_bar) = 1.04 PPV and the ends would reflect
+    network = network_wave_speeds(sample, bonds, mass, T, left, right)
+    speed = network["cp"] if inp["wave"] == "P" else network["cs"]
     faces = None
     if bar["joint_criterion"] == "face":
         # floor: a face carries 1e-4 of the incident stress in tension before it opens, else the round-off of
         # force-free bonds (1e-17 m of overlap) opens zero-strength faces before the wave arrives
         faces = joint_faces(sample, bonds, floor=1e-4 * rock["density"] * speed * inp["ppv"])
         bonds = dict(bonds, tensile=np.where(sample.joint, 1e30, bonds["tensile"]))   # no joint bond opens on its own
-    mass = particle_mass(sample, rock["density"], T)
-    band = bar["band"] or 2.5 * sp["mean_radius"]
-    left = np.nonzero(sample.x - sample.r < band)[0]
-    right = np.nonzero(sample.x + sample.r > sp["width"] - band)[0]
     area = sp["height"] * T
     z = rock["density"] * speed
     f = inp["frequency"]
@@ -61,7 +64,7 @@ def spec(case) -> dict:
         "frame_times": ((np.arange(run["frames"]) + 0.5) * steps * dt / max(1, run["frames"])).tolist(),
     }
     return {"case": p, "setup": setup, "micro": micro, "expected": expected, "adequacy": adequacy,
-            "network_static": network_wave_speeds(sample, bonds, mass, T, left, right),
+            "network_static": network,
             "sample_stats": sample.stats, "_sample": sample}
 
 
