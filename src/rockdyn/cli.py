@@ -134,9 +134,6 @@ def _cases(args) -> int:
 
 def _sweep(args) -> int:
     from . import sweeps
-    from .checker.analytic import ejection
-    from .cases.wave1d import lattice
-    from .config import load_case
 
     if args.sweep == "eject-grid":
         runs = sweeps.ejection_grid(args.case, args.frequency, args.ppv, args.fractions.split(","), args.out, args.engine)
@@ -145,8 +142,7 @@ def _sweep(args) -> int:
                   f"ejected={m['ejected']} v={m['ejection_velocity']:.4g} m/s")
         return 0
     f, ppv = float(args.frequency), float(args.ppv)
-    joint = lattice(load_case(args.case, args.overrides + [f"input.frequency={f!r}", f"input.ppv={ppv!r}"]))["joint"]
-    guess = ejection(f, ppv, 0.0, joint["block_mass"], joint["area"])["threshold"]     # where to bracket, no more
+    guess = sweeps.rigid_block_threshold(args.case, f, ppv, args.overrides)     # where to bracket, no more
     res = sweeps.ejection_threshold(args.case, f, ppv, args.out, engine=args.engine, start=guess, sets=args.overrides)
     print(f"rockdyn: {args.engine} threshold {res['threshold']:.6g} Pa after {len(res['runs'])} runs")
     return 0

@@ -65,18 +65,23 @@ def ejection_grid(case_name, frequency: str, ppv: str, fractions: list[str], out
     """Runs at joint tensile strengths = each fraction of the rigid-block threshold 2 pi f PPV m / A ("inf":
     unbreakable). The closed form only says where to sample; ejection is read off each run. Run k goes to
     out/f{frequency}-ppv{ppv}-s{fraction}; returns their metrics."""
-    from .cases.wave1d import lattice
-    from .checker.analytic import ejection
-
     f, v = float(frequency), float(ppv)
     runner = run_case if engine == "yade" else check_case
-    joint = lattice(load_case(case_name, [f"input.frequency={f!r}", f"input.ppv={v!r}"]))["joint"]
-    star = ejection(f, v, 0.0, joint["block_mass"], joint["area"])["threshold"]
+    star = rigid_block_threshold(case_name, f, v)
     results = []
     for frac in fractions:
         sigma = math.inf if frac == "inf" else float(frac) * star
         results.append(runner(load_case(case_name, _eject_sets(f, v, sigma)), Path(out) / f"f{frequency}-ppv{ppv}-s{frac}"))
     return results
+
+
+def rigid_block_threshold(case_name, frequency: float, ppv: float, sets: list[str] = ()) -> float:
+    """The rigid-block closed form 2 pi f PPV m / A (Pa) for the block of the case (with `sets` applied)."""
+    from .cases.wave1d import lattice
+    from .checker.analytic import ejection
+
+    joint = lattice(load_case(case_name, list(sets) + [f"input.frequency={float(frequency)!r}", f"input.ppv={float(ppv)!r}"]))["joint"]
+    return ejection(float(frequency), float(ppv), 0.0, joint["block_mass"], joint["area"])["threshold"]
 
 
 def _eject_sets(frequency: float, ppv: float, sigma: float) -> list[str]:

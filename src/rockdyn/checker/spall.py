@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -55,7 +56,6 @@ def run(case, dx: float = 0.01) -> CheckResult:
     dt = 0.5 * dx / c                                 # chain's exact limit is dx / c
     steps = int(math.ceil((length / c + 2.5 / f) / dt))
     u, v = np.zeros(n), np.zeros(n)
-    opened = np.full(n - 1, np.nan)
     end_v = np.empty(steps)
 
     def force(u, v, t):
@@ -76,9 +76,7 @@ def run(case, dx: float = 0.01) -> CheckResult:
         acc, strain = force(u, v, t + dt)
         v += 0.5 * dt * acc
         fail = joint & intact & (modulus * strain > strength)
-        if fail.any():
-            intact &= ~fail
-            opened[fail] = t + dt
+        intact &= ~fail
         end_v[s] = v[-1]
 
     # slabs between open joints, from the free end
@@ -116,7 +114,7 @@ def _micro(name) -> dict:
     if not isinstance(name, str) or name == "table":
         raise ConfigError("material.micro", "the checker's spall analogue needs a calibrated materials file (its [achieved] E', nu)")
     path = data_dir("materials") / f"{name}.toml" if "/" not in name and not name.endswith(".toml") else name
-    d = tomllib.loads(open(path, "rb").read().decode())
+    d = tomllib.loads(Path(path).read_text())
     micro = dict(d["micro"])
     micro["_modulus_2d"], micro["_poisson"] = d["achieved"]["modulus_2d"], d["achieved"]["poisson"]
     return micro
