@@ -31,23 +31,31 @@ def main():
         c = checker[name] = _checker(Path(args.runs) / "checker" / name)
         half = m["half_wavelength"]
         rows.append([name, m["micro"]["joint_tensile_strength"], m["ejected_length"], c.get("ejected_length", np.nan), half,
-                     deviation(m["ejected_length"], half), m["peak_ejection_velocity"], c.get("peak_ejection_velocity", np.nan),
-                     2 * m["ppv"], deviation(m["peak_ejection_velocity"], 2 * m["ppv"]), m["ejected_fragments"], m["ejected_mass"]])
-    cols = ["case", "joint tensile strength (Pa)", "ejected length (m)", "checker 1D (m)", "lambda/2 (m)", "vs lambda/2",
-            "peak ejection velocity (m/s)", "checker 1D (m/s)", "2 PPV (m/s)", "vs 2 PPV", "ejected fragments", "ejected mass (kg)"]
+                     m["theory_ejected_length"], deviation(m["ejected_length"], half), m["peak_ejection_velocity"],
+                     c.get("peak_ejection_velocity", np.nan), 2 * m["ppv"], deviation(m["peak_ejection_velocity"], 2 * m["ppv"]),
+                     m["ejected_fragments"], m["ejected_mass"], m["deep_velocity_rms"], m["tail_near"]])
+    cols = ["case", "joint tensile strength (Pa)", "ejected length (m)", "checker 1D (m)", "lambda/2 (m)",
+            "theory on these fragments (m)", "vs lambda/2", "peak ejection velocity (m/s)", "checker 1D (m/s)", "2 PPV (m/s)",
+            "vs 2 PPV", "ejected fragments", "ejected mass (kg)", "deep fragments rms (m/s)", "tail behind the pulse"]
     pd.DataFrame(rows, columns=cols).to_csv(out / "spall.csv", index=False)
     frags = pd.read_csv(runs / args.cases[0] / "fragments.csv")
     frags.to_csv(out / "fragments.csv", index=False)
     shown = frags[frags.ejected].sort_values("depth")
     (out / "spall.md").write_text(
         "## Spall of the bar end (Sec. 5.5, Fig 21)\n\n"
-        + markdown(cols, [r[:5] + [f"{100 * r[5]:+.1f} %"] + r[6:9] + [f"{100 * r[9]:+.1f} %"] + r[10:] for r in rows])
+        + markdown(cols, [r[:6] + [f"{100 * r[6]:+.1f} %"] + r[7:10] + [f"{100 * r[10]:+.1f} %"] + r[11:14] + [f"{100 * r[14]:+.1f} %"]
+                          for r in rows])
         + "\nlambda = Cp / f with Cp of the bar's own network (rockdyn.checker.network, static; Table 6). Joints open per "
           "Voronoi face (bar.joint_criterion = \"face\"): all bonds of a face go when the net normal force across it exceeds "
           "its strength. Fragments: connected components over intact bonds; ejected: from the free end inwards, those "
           "moving away from the bar faster than 5 % of the PPV, up to the first that does not. Theory (joints of no "
           "tensile strength, 1D): every joint within lambda/2 opens when the peak reaches the free surface and a slab at "
-          "depth d leaves with PPV (1 + cos 2 pi d / lambda). Checker 1D: rockdyn.checker.spall, a chain with the "
+          "depth d leaves with PPV (1 + cos 2 pi d / lambda); 'theory on these fragments' applies that velocity to the "
+          "particles of each YADE fragment and the same ejection rule: lambda/2 as the whole cells can resolve it. "
+          "Deep fragments rms: velocity scatter of the fragments deeper than one wavelength, which the theory leaves at "
+          "rest. Tail behind the pulse: the most negative velocity within one period after the pulse at the near gauge, "
+          "over its peak (tension behind a compression pulse: it opens joints of no tensile strength anywhere it passes). "
+          "Checker 1D: rockdyn.checker.spall, a chain with the "
           "calibrated static modulus and joints at the mean chord of hexagonal cells of the case's edge length "
           f"({checker[args.cases[0]].get('joint_spacing', float('nan')):.3g} m); its own lambda/2 is "
           f"{checker[args.cases[0]].get('half_wavelength', float('nan')):.3g} m.\n\n"

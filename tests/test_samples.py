@@ -30,6 +30,28 @@ def test_packing_is_dense_and_bonded(sample):
     assert np.all(sample.x - sample.r >= -1e-9) and np.all(sample.x + sample.r <= 1 + 1e-9)
 
 
+def _window_coordination_scatter(p, width, height, window=0.5):
+    """Standard deviation of the mean coordination number over window x height strips along x."""
+    from rockdyn.samples import packing
+
+    bonds = packing.neighbours(p["x"], p["y"], p["r"], 0.4, width, height, periodic_y=True)
+    degree = np.bincount(bonds.ravel(), minlength=p["x"].size)
+    strip = np.floor(p["x"] / window).astype(int)
+    return float(np.std([degree[strip == k].mean() for k in range(int(round(width / window)))]))
+
+
+def test_squeeze_evens_out_the_packing():
+    # A packing grown straight to porosity 0.18 keeps the clusters and voids of its random start: the mean
+    # coordination over 0.5 m strips of a 4 x 0.5 m bar scatters by 0.15 (seed 3; 0.23 with seed 1); squeezed
+    # past the target first it scatters by 0.08 (0.11). Uneven stiffness along a bar gives a wave a coda.
+    from rockdyn.samples import packing
+
+    plain = packing.pack(4.0, 0.5, 0.02, 0.3, 0.18, 3, periodic_y=True, squeeze=0.0)
+    squeezed = packing.pack(4.0, 0.5, 0.02, 0.3, 0.18, 3, periodic_y=True)
+    assert squeezed["max_overlap"] < 0.01 * 0.02
+    assert _window_coordination_scatter(squeezed, 4.0, 0.5) < 0.7 * _window_coordination_scatter(plain, 4.0, 0.5)
+
+
 def test_every_particle_in_exactly_one_cell(sample):
     pts = np.column_stack([sample.x, sample.y])
     d = np.linalg.norm(pts[:, None, :] - sample.seeds[None, :, :], axis=2)

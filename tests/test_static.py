@@ -12,7 +12,9 @@ SMALL = ["sample.width=0.5", "sample.height=1.0", "sample.mean_radius=0.025"]
 def static_runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("static")
     return {
-        "tension": run_case(load_case("direct-tension", SMALL), d / "tension"),
+        # to max_strain (stop_drop 0): stopped at 30 % of the peak the crack can still be bridged by one bond
+        # (this sample: 17 joint bonds broken and one fragment at the stop, 31 and three at max_strain)
+        "tension": run_case(load_case("direct-tension", SMALL + ["test.stop_drop=0.0"]), d / "tension"),
         "ucs": run_case(load_case("ucs", SMALL + ["test.max_strain=4e-3"]), d / "ucs"),
         "confined": run_case(load_case("triaxial", SMALL + ["test.confinement=4e6", "test.max_strain=4e-3"]), d / "confined"),
     }

@@ -30,6 +30,14 @@ def first_arrival(t, v, fraction: float = 0.1) -> float:
     return float(t[k - 1] + (level - v[k - 1]) / (v[k] - v[k - 1]) * (t[k] - t[k - 1]))
 
 
+def tail(t, v, frequency: float) -> float:
+    """The most negative velocity within one period after the pulse has passed the gauge (from its first
+    arrival + 1/f), over the gauge's peak: a clean pulse has none; for a P pulse it is tension behind it."""
+    start = first_arrival(t, v, 0.02) + 1.0 / frequency
+    after = (t >= start) & (t <= start + 1.0 / frequency)
+    return float(np.min(v[after]) / np.max(v)) if np.any(after) else float("nan")
+
+
 def metrics(run_dir, params, hist: pd.DataFrame) -> dict:
     s = params["setup"]
     comp = "vx" if s["wave"] == "P" else "vy"
@@ -39,6 +47,7 @@ def metrics(run_dir, params, hist: pd.DataFrame) -> dict:
     distance = s["gauge_positions"][far] - s["gauge_positions"][near]
     f = params["case"]["input"]["frequency"]
     a, b = hist[f"{near}_{comp}"].to_numpy(), hist[f"{far}_{comp}"].to_numpy()
+    tails = {"tail_near": tail(t, a, f), "tail_far": tail(t, b, f)}
     if s["right_end"] == "free":    # keep only the incident pulse at the far gauge, before the reflection returns
         t_end = first_arrival(t, b) + 1.0 / f
         cut = t <= t_end
@@ -52,7 +61,7 @@ def metrics(run_dir, params, hist: pd.DataFrame) -> dict:
     m = {"wave": s["wave"], "frequency": f, "gauge_distance": distance, "delay": delay, "wave_speed": speed,
          "wave_speed_first_arrival": distance / fa if fa > 0 else float("nan"),
          "amplitude_near": amp_near, "amplitude_far": amp_far, "damping_ratio": damping,
-         "ppv": params["case"]["input"]["ppv"]}
+         "ppv": params["case"]["input"]["ppv"], **tails}
     if s["right_end"] == "free":
         m.update(spall(run_dir, params, hist))
     return m
@@ -83,25 +92,36 @@ def spall(run_dir, params, hist) -> dict:
                      "depth_max": float(length - x0[sel].min())})
     table = pd.DataFrame(rows)
     main = int(frag[np.argmin(x0)])                     # the fragment holding the loaded end
-    # ejected: from the free end inwards, every fragment that moves away from the bar faster than 5 % of
-    # the PPV, up to the first that does not (joints opened elsewhere, e.g. by the coda, eject nothing)
-    ejected = []
-    for _, row in table.sort_values("depth").iterrows():
-        if row.fragment == main or row.velocity <= table.velocity[main] + 0.05 * ppv:
-            break
-        ejected.append(int(row.fragment))
-    table["ejected"] = table.fragment.isin(ejected)
     # 1D theory, joints of no tensile strength: the net stress turns tensile over the whole depth lambda/2 when
     # the peak reaches the free surface, and a slab at depth d leaves with PPV (1 + cos 2 pi d / lambda)
     wavelength = params["network_static"]["cp"] / params["case"]["input"]["frequency"]
     depth = length - x0
     theory = np.where(depth < wavelength / 2, ppv * (1 + np.cos(2 * np.pi * depth / wavelength)), 0.0)
     table["theory_velocity"] = [float(np.dot(mass[frag == k], theory[frag == k]) / mass[frag == k].sum()) for k in table.fragment]
+    table["ejected"] = table.fragment.isin(_ejected(table, "velocity", main, ppv))
+    theory_ejected = table[table.fragment.isin(_ejected(table, "theory_velocity", main, ppv))]
     table.to_csv(f"{run_dir}/fragments.csv", index=False)
     ej = table[table.ejected]
     return {"fragments": int(len(table)), "ejected_fragments": int(len(ej)),
             "ejected_length": float(ej.depth_max.max()) if len(ej) else 0.0,
             "half_wavelength": 0.5 * wavelength,
+            # the theory's velocities on these very fragments, judged the same way: lambda/2 as whole cells
+            "theory_ejected_length": float(theory_ejected.depth_max.max()) if len(theory_ejected) else 0.0,
             "ejected_mass": float(ej.mass.sum()),
             "peak_ejection_velocity": float(ej.velocity.max()) if len(ej) else 0.0,
-            "free_end_peak_velocity": float(hist["end_vx"].max())}
+            "free_end_peak_velocity": float(hist["end_vx"].max()),
+            # the velocity scatter of the fragments deeper than one wavelength, which the theory leaves at rest
+            "deep_velocity_rms": float(np.sqrt(np.mean(table.velocity[table.depth > wavelength] ** 2)))
+            if np.any(table.depth > wavelength) else float("nan")}
+
+
+def _ejected(table, column: str, main: int, ppv: float) -> list:
+    """Ejected fragments by `column` (m/s): from the free end inwards, every fragment that moves away from the bar
+    faster than 5 % of the PPV, up to the first that does not (joints opened elsewhere, e.g. by the coda, eject
+    nothing)."""
+    out = []
+    for _, row in table.sort_values("depth").iterrows():
+        if row.fragment == main or row[column] <= table[column][main] + 0.05 * ppv:
+            break
+        out.append(int(row.fragment))
+    return out
