@@ -52,11 +52,21 @@ value uses a Gaussian low-pass with -3 dB at 5 f, which cannot overshoot.
   compression pulse: a random packing carries local tension across single grain contacts, whereas UDEC's
   blocks meet in area contact. rockdyn therefore opens a joint per Voronoi face (bar.joint_criterion =
   "face"): all bonds of a face go when the net normal force across the face is tensile beyond its
-  strength. Then only the reflected tension opens joints, the free end flies off in cell-sized slabs
-  whose velocity falls with depth as the 1D theory PPV (1 + cos 2 pi d / lambda) says near the surface,
-  but the 2D bar still sets slabs below lambda/2 moving (see the spall table): inclined faces open later
-  than the plane-wave picture assumes and the waves trapped in the first slabs keep loading the next
-  faces. The checker's 1D chain with joints at the cell spacing meets lambda/2 and 2 PPV.
+  strength. Then only the reflected tension opens joints and the free end flies off in cell-sized slabs
+  whose velocity falls with depth as the 1D theory PPV (1 + cos 2 pi d / lambda) says. Two things the
+  paper does not meet decide how well lambda/2 shows. (1) The packing: grown straight to its porosity,
+  a random disc packing keeps the clusters and voids of its random start (coordination over 0.5 m strips
+  of the bar scattered by 0.23), and a P pulse crossing it left a coda of -10 % of its peak, whose
+  tension opened zero-strength faces everywhere; rockdyn now squeezes the packing past its porosity
+  before the final relaxation (scatter 0.07, coda -4 %; rockdyn.samples.packing). (2) The Voronoi medium
+  is dispersive: compliant joints every cell make high frequencies slower, and the trailing edge of the
+  pulse overshoots into tension (rockdyn.checker.spall with joint_springs: the Table 3 springs every
+  0.34 m give -0.5 % of the peak 3 m from the input, -0.01 % without them; the 2D bar's random cells
+  and inclined faces more, see the tail in the spall table). It opens zero-strength faces behind the pulse, so the
+  fragments deeper than lambda/2 are loose cells moving by a few % of the PPV, and a velocity threshold
+  (5 % of the PPV) counts one cell more or less. A threshold cannot measure lambda/2 anyway (on the
+  continuous theory 5 % of the PPV is reached at 0.90 lambda/2), so the spall table gives the ejection
+  depth: where the theory's velocity profile, fitted to the fragments, reaches zero (analytic.md).
 - Table 6 compares the wave speeds with two static references. The paper compares its dynamic model with
   the static properties it calibrated. In a Voronoi BPM the static moduli belong to a realisation: the
   8 x 0.5 m periodic bar and the 1 x 2 m calibration sample have different joint networks, and a static

@@ -29,26 +29,36 @@ def main():
     for name in args.cases:
         m = load_metrics(runs / name)
         c = checker[name] = _checker(Path(args.runs) / "checker" / name)
-        half = m["half_wavelength"]
-        rows.append([name, m["micro"]["joint_tensile_strength"], m["ejected_length"], c.get("ejected_length", np.nan), half,
-                     m["theory_ejected_length"], deviation(m["ejected_length"], half), m["peak_ejection_velocity"],
-                     c.get("peak_ejection_velocity", np.nan), 2 * m["ppv"], deviation(m["peak_ejection_velocity"], 2 * m["ppv"]),
-                     m["ejected_fragments"], m["ejected_mass"], m["deep_velocity_rms"], m["tail_near"]])
-    cols = ["case", "joint tensile strength (Pa)", "ejected length (m)", "checker 1D (m)", "lambda/2 (m)",
-            "theory on these fragments (m)", "vs lambda/2", "peak ejection velocity (m/s)", "checker 1D (m/s)", "2 PPV (m/s)",
-            "vs 2 PPV", "ejected fragments", "ejected mass (kg)", "deep fragments rms (m/s)", "tail behind the pulse"]
-    pd.DataFrame(rows, columns=cols).to_csv(out / "spall.csv", index=False)
+        half, v2 = m["half_wavelength"], 2 * m["ppv"]
+        rows.append({
+            "case": name, "joint tensile strength (Pa)": m["micro"]["joint_tensile_strength"], "lambda/2 (m)": half,
+            "ejection depth (m)": m["ejection_depth"], "vs lambda/2": deviation(m["ejection_depth"], half),
+            "ejected length (m)": m["ejected_length"], "ejected vs lambda/2": deviation(m["ejected_length"], half),
+            "theory on these fragments (m)": m["theory_ejected_length"], "checker 1D (m)": c.get("ejected_length", np.nan),
+            "peak ejection velocity (m/s)": m["peak_ejection_velocity"], "2 PPV (m/s)": v2,
+            "vs 2 PPV": deviation(m["peak_ejection_velocity"], v2), "checker 1D (m/s)": c.get("peak_ejection_velocity", np.nan),
+            "profile amplitude A (m/s)": m["ejection_amplitude"], "ejected fragments": m["ejected_fragments"],
+            "ejected mass (kg)": m["ejected_mass"], "deep fragments rms (m/s)": m["deep_velocity_rms"],
+            "tail behind the pulse": m["tail_near"]})
+    table = pd.DataFrame(rows)
+    table.to_csv(out / "spall.csv", index=False)
+    percent = ("vs lambda/2", "ejected vs lambda/2", "vs 2 PPV", "tail behind the pulse")
+    md_rows = [[f"{100 * v:+.1f} %" if k in percent else v for k, v in r.items()] for r in rows]
     frags = pd.read_csv(runs / args.cases[0] / "fragments.csv")
     frags.to_csv(out / "fragments.csv", index=False)
     shown = frags[frags.ejected].sort_values("depth")
     (out / "spall.md").write_text(
         "## Spall of the bar end (Sec. 5.5, Fig 21)\n\n"
-        + markdown(cols, [r[:6] + [f"{100 * r[6]:+.1f} %"] + r[7:10] + [f"{100 * r[10]:+.1f} %"] + r[11:14] + [f"{100 * r[14]:+.1f} %"]
-                          for r in rows])
+        + markdown(list(table.columns), md_rows)
         + "\nlambda = Cp / f with Cp of the bar's own network (rockdyn.checker.network, static; Table 6). Joints open per "
           "Voronoi face (bar.joint_criterion = \"face\"): all bonds of a face go when the net normal force across it exceeds "
-          "its strength. Fragments: connected components over intact bonds; ejected: from the free end inwards, those "
-          "moving away from the bar faster than 5 % of the PPV, up to the first that does not. Theory (joints of no "
+          "its strength. Fragments: connected components over intact bonds. Ejection depth: where the ejection velocity "
+          "reaches zero, from the theory's profile A (1 + cos(pi d / D)) averaged over each fragment's particles and "
+          "fitted (mass-weighted) to the velocities of the fragments within one wavelength of the free end (theory: "
+          "D = lambda/2, A = PPV). Ejected length: from the free end inwards, the fragments moving away from the bar faster "
+          "than 5 % of the PPV, up to the first that does not; a threshold cannot measure lambda/2 itself (the continuous "
+          "theory reaches 5 % of the PPV at 0.90 lambda/2, and fragments are whole cells, whose velocities near lambda/2 "
+          "scatter by a few % of the PPV), so it is held to lambda/2 within one cell. Theory (joints of no "
           "tensile strength, 1D): every joint within lambda/2 opens when the peak reaches the free surface and a slab at "
           "depth d leaves with PPV (1 + cos 2 pi d / lambda); 'theory on these fragments' applies that velocity to the "
           "particles of each YADE fragment and the same ejection rule: lambda/2 as the whole cells can resolve it. "
@@ -62,7 +72,7 @@ def main():
         + f"### Ejected fragments of `{args.cases[0]}` (depth from the free end)\n\n"
         + markdown(["fragment", "particles", "mass (kg)", "velocity (m/s)", "theory, sigma_t = 0 (m/s)", "kinetic energy (J)", "depth (m)"],
                    shown[["fragment", "particles", "mass", "velocity", "theory_velocity", "kinetic_energy", "depth"]].values.tolist()))
-    figure(runs / args.cases[0], frags, checker[args.cases[0]], out / "fig21_spall.png")
+    figure(runs / args.cases[0], frags, checker[args.cases[0]], load_metrics(runs / args.cases[0]), out / "fig21_spall.png")
 
 
 def _checker(run_dir) -> dict:
@@ -71,7 +81,7 @@ def _checker(run_dir) -> dict:
     return load_metrics(run_dir) if path.exists() else {}
 
 
-def figure(run, frags, checker, path):
+def figure(run, frags, checker, m, path):
     final = pd.read_csv(run / "final.csv")
     bonds = pd.read_csv(run / "bonds.csv")
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(11, 6.5), gridspec_kw={"height_ratios": [1.3, 1]})
@@ -97,6 +107,11 @@ def figure(run, frags, checker, path):
         slabs = pd.DataFrame(checker["slabs"])
         ax2.step(np.r_[slabs.depth_min, slabs.depth_max.iloc[-1]], np.r_[slabs.velocity, slabs.velocity.iloc[-1]],
                  where="post", color="tab:green", lw=1, label="checker 1D slabs")
+    d = np.linspace(0.0, 3.0, 301)
+    a, depth = m["ejection_amplitude"], m["ejection_depth"]
+    ax2.plot(d, np.where(d < depth, a * (1 + np.cos(np.pi * d / depth)), 0.0), color="tab:orange", lw=1,
+             label=f"fitted profile, zero at {depth:.2f} m")
+    ax2.axvline(m["half_wavelength"], color="k", ls=":", lw=1, label=f"lambda/2 = {m['half_wavelength']:.2f} m")
     ax2.set_xlim(0, 3.0)
     ax2.legend(fontsize=8)
     ax2.set_xlabel("depth of the fragment's centre of mass below the free surface (m)")

@@ -31,12 +31,36 @@ def test_wave_speed_within_5pc_of_the_static_speed_of_the_same_network(runs):
 
 
 def test_spall_detaches_fragments_at_the_free_end(runs):
-    # Sec. 5.5: the free end breaks off and flies away. (The paper's ejected length = lambda/2 is not
-    # reproduced by the bonded-particle model at the paper's size; see issue notes and the report.)
+    # Sec. 5.5 on a small bar with 1 MPa joints: the free end breaks off and flies away (lambda/2: next test).
     m = runs["spall"][1]
     assert m["ejected_fragments"] >= 1
     assert m["peak_ejection_velocity"] > m["ppv"]          # faster than the incident particle velocity
     assert m["free_end_peak_velocity"] > 1.5 * m["ppv"]    # the free surface roughly doubles the PPV
+
+
+def test_spall_of_the_paper_case_meets_the_1d_theory(tmp_path):
+    # Sec. 5.5, Fig 21 at the paper case's size (6 x 0.5 m, PPV 3 m/s, joints of no tensile strength, face
+    # criterion); theory: references/analytic.md, "Spall". Issue 4: spall length within 10 % of lambda/2: the
+    # ejection depth (where the fitted velocity profile A (1 + cos(pi d / D)) reaches zero) within 10 %, its
+    # amplitude A within 10 % of the PPV. The threshold length (fragments faster than 5 % of the PPV) is made of
+    # whole Voronoi cells: within one cell of lambda/2, the mean chord of hexagonal cells of the case's edge a,
+    # pi sqrt(3)/4 a (0.34 m). The slab at the free end leaves with the theory's velocity averaged over its
+    # particles within 5 %; fragments deeper than one wavelength, at rest in the theory, move by less than 5 % of
+    # the PPV (rms).
+    import math
+
+    import pandas as pd
+
+    case = load_case("spall", ["run.frames=0"])
+    m = run_case(case, tmp_path / "spall")
+    half, ppv = m["half_wavelength"], m["ppv"]
+    assert m["ejection_depth"] == pytest.approx(half, rel=0.10)
+    assert m["ejection_amplitude"] == pytest.approx(ppv, rel=0.10)
+    chord = math.pi * math.sqrt(3) / 4 * case.params["sample"]["edge_length"]
+    assert abs(m["ejected_length"] - half) <= chord
+    first = pd.read_csv(tmp_path / "spall" / "fragments.csv").sort_values("depth").iloc[0]
+    assert first.velocity == pytest.approx(first.theory_velocity, rel=0.05)
+    assert m["deep_velocity_rms"] < 0.05 * ppv
 
 
 def test_dynamic_frames_read_back(runs):
@@ -66,3 +90,17 @@ def test_checker_1d_spall_meets_the_theory(tmp_path):
         d = np.linspace(row.depth_min, row.depth_max, 201)
         theory = np.mean(np.where(d < lam / 2, ppv * (1 + np.cos(2 * np.pi * d / lam)), 0.0))
         assert row.velocity == pytest.approx(theory, rel=0.05, abs=0.05 * ppv)
+
+
+def test_checker_chain_with_joint_springs_is_dispersive_and_still_spalls_lambda_half():
+    # With the case's joint springs (Table 3 kn) in series every joint spacing, at the same modulus over a spacing,
+    # the chain disperses the pulse: its trailing edge overshoots into tension (at the 3 m gauge of the spall case
+    # -0.5 % of the peak, against -0.01 % without the springs). Its slabs still leave with the theory's velocities and
+    # lambda/2 within one spacing: in 1D the tail alone does not lengthen the spall.
+    from rockdyn.checker import spall
+
+    case = load_case("spall", ["bar.gauges.near=3.0"])
+    plain, jointed = spall.run(case).metrics, spall.run(case, joint_springs=True).metrics
+    assert jointed["tail_near"] < -0.003 and plain["tail_near"] > -0.001
+    assert abs(jointed["ejected_length"] - jointed["half_wavelength"]) <= jointed["joint_spacing"]
+    assert jointed["peak_ejection_velocity"] == pytest.approx(plain["peak_ejection_velocity"], rel=0.01)

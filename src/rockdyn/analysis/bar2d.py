@@ -100,6 +100,8 @@ def spall(run_dir, params, hist) -> dict:
     table["theory_velocity"] = [float(np.dot(mass[frag == k], theory[frag == k]) / mass[frag == k].sum()) for k in table.fragment]
     table["ejected"] = table.fragment.isin(_ejected(table, "velocity", main, ppv))
     theory_ejected = table[table.fragment.isin(_ejected(table, "theory_velocity", main, ppv))]
+    profile = ejection_profile(frag, depth, mass, vx, [k for k in table.fragment if k != main and table.depth[k] < wavelength],
+                               ppv, wavelength / 2)
     table.to_csv(f"{run_dir}/fragments.csv", index=False)
     ej = table[table.ejected]
     return {"fragments": int(len(table)), "ejected_fragments": int(len(ej)),
@@ -107,12 +109,37 @@ def spall(run_dir, params, hist) -> dict:
             "half_wavelength": 0.5 * wavelength,
             # the theory's velocities on these very fragments, judged the same way: lambda/2 as whole cells
             "theory_ejected_length": float(theory_ejected.depth_max.max()) if len(theory_ejected) else 0.0,
+            **profile,
             "ejected_mass": float(ej.mass.sum()),
             "peak_ejection_velocity": float(ej.velocity.max()) if len(ej) else 0.0,
             "free_end_peak_velocity": float(hist["end_vx"].max()),
             # the velocity scatter of the fragments deeper than one wavelength, which the theory leaves at rest
             "deep_velocity_rms": float(np.sqrt(np.mean(table.velocity[table.depth > wavelength] ** 2)))
             if np.any(table.depth > wavelength) else float("nan")}
+
+
+def ejection_profile(frag, depth, mass, vx, fragments: list, ppv: float, half_wavelength: float) -> dict:
+    """Where the ejection velocity reaches zero: the 1D theory's profile A (1 + cos(pi d / D)) for d < D, 0 beyond,
+    averaged over each fragment's particles (depth d from the free end, m) and fitted to the fragments' velocities
+    (mass-weighted least squares over `fragments`). Returns D (m) and A (m/s); the theory has D = lambda/2, A = PPV.
+
+    A velocity threshold cannot measure lambda/2: on the continuous theory, 5 % of the PPV is reached at 0.90 lambda/2,
+    and on cell-sized fragments it jumps by whole cells with the velocity scatter of the fragments near lambda/2."""
+    from scipy.optimize import least_squares
+
+    if len(fragments) < 2:
+        return {"ejection_depth": float("nan"), "ejection_amplitude": float("nan")}
+    members = [frag == k for k in fragments]
+    weight = np.sqrt(np.array([mass[s].sum() for s in members]))
+    measured = np.array([np.dot(mass[s], vx[s]) / mass[s].sum() for s in members])
+
+    def residual(p):
+        a, d = p
+        model = [np.dot(mass[s], np.where(depth[s] < d, a * (1 + np.cos(np.pi * depth[s] / d)), 0.0)) / mass[s].sum() for s in members]
+        return (np.array(model) - measured) * weight
+
+    fit = least_squares(residual, [ppv, half_wavelength], bounds=([0.0, 1e-3 * half_wavelength], [np.inf, np.inf]))
+    return {"ejection_depth": float(fit.x[1]), "ejection_amplitude": float(fit.x[0])}
 
 
 def _ejected(table, column: str, main: int, ppv: float) -> list:

@@ -5,7 +5,10 @@ modulus M = E'/(1 - nu'^2) (the calibrated plane-strain slope E' and nu' = nu/(1
 [achieved]) and density rho, stress input across a viscous left end (Eq. 7), a free right end. Joints
 sit at the mean chord of a hexagonal tessellation of the case's edge length a, s = (pi sqrt(3)/4) a
 (Cauchy: mean chord = pi area / perimeter), counted from the free end; a joint spring breaks for good when
-its tension exceeds the joint tensile strength. Reads the case file (and the materials file it names), no
+its tension exceeds the joint tensile strength. With `joint_springs` each joint element also carries the
+joint springs of the case (kn per unit area, in series) and the rock between joints is stiffened so the
+chain keeps the modulus M over a joint spacing, s/M = s/M_rock + 1/kn: the chain is then dispersive like the
+Voronoi rock (stiff cells, compliant faces). Reads the case file (and the materials file it names), no
 particle, no YADE.
 """
 from __future__ import annotations
@@ -22,7 +25,7 @@ from ..errors import ConfigError
 from .lattice import CheckResult, _material
 
 
-def run(case, dx: float = 0.01) -> CheckResult:
+def run(case, dx: float = 0.01, joint_springs: bool = False) -> CheckResult:
     p = case.params
     inp, bar, mat, sp = p["input"], p["bar"], p["material"], p["sample"]
     if inp["wave"] != "P" or bar["right_end"] != "free":
@@ -30,7 +33,7 @@ def run(case, dx: float = 0.01) -> CheckResult:
                           f"P wave and a free right end, got {inp['wave']!r} and {bar['right_end']!r}")
     rho = _material(mat["rock"])["rho"]
     micro = _micro(mat["micro"])
-    micro.update(mat["override"] or {})
+    micro.update({k: v for k, v in (mat["override"] or {}).items() if v is not None})
     e2d, nu = micro["_modulus_2d"], micro["_poisson"]
     nu2d = nu / (1 - nu)
     modulus = e2d / (1 - nu2d ** 2)
@@ -43,20 +46,26 @@ def run(case, dx: float = 0.01) -> CheckResult:
     x = np.linspace(0.0, length, n)
     m = np.full(n, rho * dx)
     m[[0, -1]] *= 0.5
-    k = modulus / dx                                  # per unit area
     depth_mid = length - 0.5 * (x[:-1] + x[1:])
     joint_depths = np.arange(spacing, length - 2 * spacing, spacing)
     joint = np.zeros(n - 1, bool)
     joint[np.clip(np.searchsorted(-depth_mid, -joint_depths), 0, n - 2)] = True
+    k = np.full(n - 1, modulus / dx)                  # per unit area
+    if joint_springs:
+        kn = micro["joint_kn"]
+        rock = spacing / (spacing / modulus - 1.0 / kn)
+        k[:] = rock / dx
+        k[joint] = 1.0 / (dx / rock + 1.0 / kn)
+    gauge = int(round(bar["gauges"]["near"] / dx))
     intact = np.ones(n - 1, bool)
     z = rho * c
     # a joint carries 1e-4 of the incident stress in tension before it opens, else the chain's own dispersion
     # ringing behind the pulse opens zero-strength joints (the 2D path uses the same floor)
     strength = max(sigma_t, 1e-4 * z * ppv)
-    dt = 0.5 * dx / c                                 # chain's exact limit is dx / c
+    dt = 0.5 * dx / math.sqrt(k.max() * dx / rho)    # chain's exact limit is dx / c of its stiffest element
     steps = int(math.ceil((length / c + 2.5 / f) / dt))
     u, v = np.zeros(n), np.zeros(n)
-    end_v = np.empty(steps)
+    end_v, gauge_v = np.empty(steps), np.empty(steps)
 
     def force(u, v, t):
         strain = np.diff(u) / dx
@@ -75,9 +84,9 @@ def run(case, dx: float = 0.01) -> CheckResult:
         u += dt * v
         acc, strain = force(u, v, t + dt)
         v += 0.5 * dt * acc
-        fail = joint & intact & (modulus * strain > strength)
+        fail = joint & intact & (k * dx * strain > strength)
         intact &= ~fail
-        end_v[s] = v[-1]
+        end_v[s], gauge_v[s] = v[-1], v[gauge]
 
     # slabs between open joints, from the free end
     cuts = np.nonzero(~intact)[0]
@@ -98,7 +107,12 @@ def run(case, dx: float = 0.01) -> CheckResult:
         ejected.append(i)
     slabs["ejected"] = slabs.index.isin(ejected)
     ej = slabs[slabs.ejected]
-    metrics = {"engine_model": "1D chain, joints every %.4g m" % spacing, "wave_speed": c, "constrained_modulus": modulus,
+    # the tail behind the pulse at the near gauge: the most negative velocity over the period after it, over the peak
+    t_all = (np.arange(steps) + 1) * dt
+    passed = t_all[np.argmax(gauge_v > 0.02 * gauge_v.max())] + 1.0 / f
+    behind = (t_all >= passed) & (t_all <= passed + 1.0 / f)
+    metrics = {"engine_model": "1D chain, joints every %.4g m%s" % (spacing, " with joint springs" if joint_springs else ""),
+               "tail_near": float(gauge_v[behind].min() / gauge_v.max()), "wave_speed": c, "constrained_modulus": modulus,
                "joint_spacing": spacing, "half_wavelength": 0.5 * c / f, "ppv": ppv, "frequency": f,
                "tensile_strength": sigma_t, "joints": int(joint.sum()), "opened_joints": int((~intact).sum()),
                "ejected_fragments": int(len(ej)), "ejected_length": float(ej.depth_max.max()) if len(ej) else 0.0,
