@@ -62,8 +62,8 @@ value uses a Gaussian low-pass with -3 dB at 5 f, which cannot overshoot.
   is dispersive: compliant joints every cell make high frequencies slower, and the trailing edge of the
   pulse overshoots into tension (rockdyn.checker.spall with joint_springs: the Table 3 springs every
   0.34 m give -0.5 % of the peak 3 m from the input, -0.01 % without them; the 2D bar's random cells
-  and inclined faces more, see the tail in the spall table). It opens zero-strength faces behind the pulse, so the
-  fragments deeper than lambda/2 are loose cells moving by a few % of the PPV, and a velocity threshold
+  and inclined faces more, see the tail in the spall table). It opens zero-strength faces behind the
+  pulse, so the fragments deeper than lambda/2 are loose cells moving by a few % of the PPV, and a velocity threshold
   (5 % of the PPV) counts one cell more or less. A threshold cannot measure lambda/2 anyway (on the
   continuous theory 5 % of the PPV is reached at 0.90 lambda/2), so the spall table gives the ejection
   depth: where the theory's velocity profile, fitted to the fragments, reaches zero (analytic.md).

@@ -56,7 +56,7 @@ def run(case, dx: float = 0.01, joint_springs: bool = False) -> CheckResult:
         rock = spacing / (spacing / modulus - 1.0 / kn)
         k[:] = rock / dx
         k[joint] = 1.0 / (dx / rock + 1.0 / kn)
-    gauge = int(round(bar["gauges"]["near"] / dx))
+    gauge = int(round(min(bar["gauges"].values()) / dx))   # the gauge nearest the input
     intact = np.ones(n - 1, bool)
     z = rho * c
     # a joint carries 1e-4 of the incident stress in tension before it opens, else the chain's own dispersion

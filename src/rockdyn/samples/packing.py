@@ -24,7 +24,9 @@ def pack(width: float, height: float, mean_radius: float, spread: float, porosit
 
     Radii are uniform in mean_radius * [1 - spread, 1 + spread]; `porosity` is the 2D void
     fraction of the rectangle. With `periodic_y` the packing repeats with period `height` in y
-    (plane-wave bars). Returns x, y, r and the achieved porosity and sweeps used.
+    (plane-wave bars). `squeeze`: porosity below the target at which the discs are relaxed for
+    `squeeze_sweeps` sweeps before the last step (0: grown straight to the target). Returns x, y, r and
+    the achieved porosity and sweeps used (at most `max_sweeps` in all).
     """
     rng = np.random.default_rng(seed)
     shape = rng.uniform(1 - spread, 1 + spread, size=1_000_000)
