@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def _checkout(tmp_path):
     """The parts of the source tree the workflow reads, in a fresh folder (runs/ and results/ empty)."""
     root = tmp_path / "checkout"
-    for part in ("workflows", "yade_scripts", "postprocess", "references"):
+    for part in ("workflows", "yade_scripts", "postprocess", "references", "src"):     # src: the rules' code inputs
         shutil.copytree(ROOT / part, root / part)
     return root
 
