@@ -52,6 +52,13 @@ def test_squeeze_evens_out_the_packing():
     assert _window_coordination_scatter(squeezed, 4.0, 0.5) < 0.7 * _window_coordination_scatter(plain, 4.0, 0.5)
 
 
+def test_a_packing_that_does_not_relax_is_refused():
+    # seed 2 of a 6 x 0.5 m periodic bar needs more than the 20000 sweeps (largest overlap 0.2 r, peak ejection
+    # 7.2 m/s in spall); here a budget of 200 sweeps, which no packing of this size meets
+    with pytest.raises(ConfigError, match="sample.packing_seed"):
+        make_sample(PARAMS, max_sweeps=200)
+
+
 def test_every_particle_in_exactly_one_cell(sample):
     pts = np.column_stack([sample.x, sample.y])
     d = np.linalg.norm(pts[:, None, :] - sample.seeds[None, :, :], axis=2)

@@ -15,6 +15,7 @@ import numpy as np
 
 from scipy.spatial import cKDTree
 
+from ..errors import ConfigError
 from . import packing, voronoi
 
 
@@ -50,11 +51,17 @@ class Sample:
                    d["bonds"], d["joint"], d["normal"], d["face"], json.loads(str(d["stats"])))
 
 
-def make_sample(p: dict, periodic_y: bool = False) -> Sample:
+def make_sample(p: dict, periodic_y: bool = False, max_sweeps: int = 20000) -> Sample:
     """Build a sample from validated [sample] parameters (see config.SAMPLE_FIELDS); with `periodic_y`
-    the packing, the cells and the bonds repeat with period `height` in y (plane-wave bars)."""
+    the packing, the cells and the bonds repeat with period `height` in y (plane-wave bars). A packing
+    that does not relax within `max_sweeps` is a ConfigError naming sample.packing_seed, before any run."""
     w, h = p["width"], p["height"]
-    pk = packing.pack(w, h, p["mean_radius"], p["radius_spread"], p["porosity"], p["packing_seed"], periodic_y=periodic_y)
+    pk = packing.pack(w, h, p["mean_radius"], p["radius_spread"], p["porosity"], p["packing_seed"], periodic_y=periodic_y,
+                      max_sweeps=max_sweeps)
+    if not pk["converged"]:
+        raise ConfigError("sample.packing_seed", f"the packing of seed {p['packing_seed']} did not relax in {pk['sweeps']} "
+                          f"sweeps (largest overlap {pk['max_overlap'] / p['mean_radius']:.2g} of the mean radius, "
+                          f"allowed 0.005): try another packing_seed, or a porosity above {p['porosity']:g}")
     x, y, r = pk["x"], pk["y"], pk["r"]
     seeds = voronoi.tessellate(w, h, p["edge_length"], p["voronoi_seed"], p["lloyd"], periodic_y=periodic_y)
     cell = voronoi.cells_of(np.column_stack([x, y]), seeds, w, h, periodic_y)

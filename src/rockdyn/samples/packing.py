@@ -26,7 +26,8 @@ def pack(width: float, height: float, mean_radius: float, spread: float, porosit
     fraction of the rectangle. With `periodic_y` the packing repeats with period `height` in y
     (plane-wave bars). `squeeze`: porosity below the target at which the discs are relaxed for
     `squeeze_sweeps` sweeps before the last step (0: grown straight to the target). Returns x, y, r and
-    the achieved porosity and sweeps used (at most `max_sweeps` in all).
+    the achieved porosity, the sweeps used (at most `max_sweeps` in all) and whether the final relaxation
+    converged (largest overlap below `tolerance` of the mean radius).
     """
     rng = np.random.default_rng(seed)
     shape = rng.uniform(1 - spread, 1 + spread, size=1_000_000)
@@ -44,18 +45,20 @@ def pack(width: float, height: float, mean_radius: float, spread: float, porosit
     steps = [(s, max_sweeps) for s in np.linspace(0.6, 0.95, 8)] + [(squeezed, squeeze_sweeps), (1.0, max_sweeps)]
     for scale, limit in steps:
         r = base * scale
+        converged = False
         for _ in range(min(limit, max_sweeps - sweeps)):
             if pairs is None or np.max(np.abs(pts - anchor)) > 0.5 * skin:   # Verlet list with a skin
                 pairs = _tree(pts, width, height, periodic_y).query_pairs(2 * r.max() + skin, output_type="ndarray")
                 anchor = pts.copy()
             sweeps += 1
             if _relax(pts, r, pairs, width, height, periodic_y) < tolerance * mean_radius:
+                converged = True
                 break
     r = base
     x, y = pts[:, 0], pts[:, 1]
     achieved = 1 - np.sum(np.pi * r ** 2) / (width * height)
     order = np.lexsort((x, np.floor(y / (2 * mean_radius))))   # spatial order: row bands, then x
-    return {"x": x[order], "y": y[order], "r": r[order], "porosity": float(achieved), "sweeps": sweeps,
+    return {"x": x[order], "y": y[order], "r": r[order], "porosity": float(achieved), "sweeps": sweeps, "converged": converged,
             "max_overlap": float(_max_overlap(x, y, r, width, height, periodic_y))}
 
 
