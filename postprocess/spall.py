@@ -5,6 +5,7 @@ Usage: python postprocess/spall.py --runs runs --out results --cases spall spall
 Writes results/spall.csv, spall.md, fragments.csv, fig21_spall.png.
 """
 import argparse
+import json
 from pathlib import Path
 
 import matplotlib
@@ -30,8 +31,10 @@ def main():
         m = load_metrics(runs / name)
         c = checker[name] = _checker(Path(args.runs) / "checker" / name)
         half, v2 = m["half_wavelength"], 2 * m["ppv"]
+        seed = json.loads((runs / name / "params.json").read_text())["case"]["sample"]["voronoi_seed"]
         rows.append({
-            "case": name, "joint tensile strength (Pa)": m["micro"]["joint_tensile_strength"], "lambda/2 (m)": half,
+            "case": name, "Voronoi seed": seed, "joint tensile strength (Pa)": m["micro"]["joint_tensile_strength"],
+            "lambda/2 (m)": half,
             "ejection depth (m)": m["ejection_depth"], "vs lambda/2": deviation(m["ejection_depth"], half),
             "ejected length (m)": m["ejected_length"], "ejected vs lambda/2": deviation(m["ejected_length"], half),
             "theory on these fragments (m)": m["theory_ejected_length"], "checker 1D (m)": c.get("ejected_length", np.nan),
@@ -44,12 +47,19 @@ def main():
     table.to_csv(out / "spall.csv", index=False)
     percent = ("vs lambda/2", "ejected vs lambda/2", "vs 2 PPV", "tail behind the pulse")
     md_rows = [[f"{100 * v:+.1f} %" if k in percent else v for k, v in r.items()] for r in rows]
+    free = table[table["joint tensile strength (Pa)"] == 0]          # joints of no tensile strength, every seed
+    spread = (f"Joints of no tensile strength over Voronoi seeds {', '.join(str(x) for x in free['Voronoi seed'])}: "
+              f"ejection depth vs lambda/2 {100 * free['vs lambda/2'].mean():+.1f} % on average (sd "
+              f"{100 * free['vs lambda/2'].std():.1f} %, {100 * free['vs lambda/2'].min():+.1f} to "
+              f"{100 * free['vs lambda/2'].max():+.1f} %); ejected length {100 * free['ejected vs lambda/2'].mean():+.1f} % "
+              f"(sd {100 * free['ejected vs lambda/2'].std():.1f} %).\n") if len(free) > 1 else ""
     frags = pd.read_csv(runs / args.cases[0] / "fragments.csv")
     frags.to_csv(out / "fragments.csv", index=False)
     shown = frags[frags.ejected].sort_values("depth")
     (out / "spall.md").write_text(
         "## Spall of the bar end (Sec. 5.5, Fig 21)\n\n"
         + markdown(list(table.columns), md_rows)
+        + "\n" + spread
         + "\nlambda = Cp / f with Cp of the bar's own network (rockdyn.checker.network, static; Table 6). Joints open per "
           "Voronoi face (bar.joint_criterion = \"face\"): all bonds of a face go when the net normal force across it exceeds "
           "its strength. Fragments: connected components over intact bonds. Ejection depth: where the ejection velocity "
