@@ -25,7 +25,7 @@ def _hex_bar(columns=40, rows=4, d=0.04):
 
 @pytest.mark.parametrize("ratchet", [True, False])
 def test_rigid_motions_load_no_bond(ratchet):
-    S = static.spec(load_case("direct-tension", ["sample.width=0.4", "sample.height=0.8"]))["setup"]
+    S = static.spec(load_case("direct-tension", ["sample.width=0.4", "sample.height=0.8", "sample.porosity=0.19"]))["setup"]
     x, y, r = (np.asarray(S[k]) for k in ("x", "y", "r"))
     B = S["bonds"]
     kn, ks = np.asarray(B["kn"]), np.asarray(B["ks"])
