@@ -47,6 +47,17 @@ def main():
     table.to_csv(out / "spall.csv", index=False)
     percent = ("vs lambda/2", "ejected vs lambda/2", "vs 2 PPV", "tail behind the pulse")
     md_rows = [[f"{100 * v:+.1f} %" if k in percent else v for k, v in r.items()] for r in rows]
+    paper_case = rows[0]
+    first = pd.read_csv(runs / args.cases[0] / "fragments.csv").sort_values("depth").iloc[0]
+    slab = first.velocity / first.theory_velocity - 1
+    chord = np.pi * np.sqrt(3) / 4 * json.loads((runs / args.cases[0] / "params.json").read_text())["case"]["sample"]["edge_length"]
+    mark = lambda ok: "**pass**" if ok else "**FAIL**"  # noqa: E731
+    verdict = (f"`{args.cases[0]}` against the paper (ejected width = lambda/2, peak = 2 PPV): ejection depth "
+               f"{100 * paper_case['vs lambda/2']:+.1f} % of lambda/2, tolerance 10 % (issue 4): "
+               f"{mark(abs(paper_case['vs lambda/2']) <= 0.10)}; ejected length within one cell ({chord:.2f} m) of "
+               f"lambda/2: {mark(abs(paper_case['ejected length (m)'] - paper_case['lambda/2 (m)']) <= chord)}; "
+               f"free-end slab {first.velocity:.2f} m/s against the theory on its particles {first.theory_velocity:.2f} m/s "
+               f"({100 * slab:+.1f} %, tolerance 5 %): {mark(abs(slab) <= 0.05)}.\n")
     free = table[table["joint tensile strength (Pa)"] == 0]          # joints of no tensile strength, every seed
     spread = (f"Joints of no tensile strength over Voronoi seeds {', '.join(str(x) for x in free['Voronoi seed'])}: "
               f"ejection depth vs lambda/2 {100 * free['vs lambda/2'].mean():+.1f} % on average (sd "
@@ -59,7 +70,7 @@ def main():
     (out / "spall.md").write_text(
         "## Spall of the bar end (Sec. 5.5, Fig 21)\n\n"
         + markdown(list(table.columns), md_rows)
-        + "\n" + spread
+        + "\n" + verdict + "\n" + spread
         + "\nlambda = Cp / f with Cp of the bar's own network (rockdyn.checker.network, static; Table 6). Joints open per "
           "Voronoi face (bar.joint_criterion = \"face\"): all bonds of a face go when the net normal force across it exceeds "
           "its strength. Fragments: connected components over intact bonds. Ejection depth: where the ejection velocity "
