@@ -25,13 +25,13 @@ def main():
     ap.add_argument("--cases", nargs="+", default=["spall"])
     args = ap.parse_args()
     runs, out = Path(args.runs) / "yade", Path(args.out)
-    rows = []
-    checker = {}
+    rows, checker, metrics, samples = [], {}, {}, {}
     for name in args.cases:
-        m = load_metrics(runs / name)
+        m = metrics[name] = load_metrics(runs / name)
         c = checker[name] = _checker(Path(args.runs) / "checker" / name)
         half, v2 = m["half_wavelength"], 2 * m["ppv"]
-        seed = json.loads((runs / name / "params.json").read_text())["case"]["sample"]["voronoi_seed"]
+        samples[name] = json.loads((runs / name / "params.json").read_text())["case"]["sample"]
+        seed = samples[name]["voronoi_seed"]
         rows.append({
             "case": name, "Voronoi seed": seed, "joint tensile strength (Pa)": m["micro"]["joint_tensile_strength"],
             "lambda/2 (m)": half,
@@ -48,9 +48,10 @@ def main():
     percent = ("vs lambda/2", "ejected vs lambda/2", "vs 2 PPV", "tail behind the pulse")
     md_rows = [[f"{100 * v:+.1f} %" if k in percent else v for k, v in r.items()] for r in rows]
     paper_case = rows[0]
-    first = pd.read_csv(runs / args.cases[0] / "fragments.csv").sort_values("depth").iloc[0]
+    frags = pd.read_csv(runs / args.cases[0] / "fragments.csv")
+    first = frags.sort_values("depth").iloc[0]
     slab = first.velocity / first.theory_velocity - 1
-    chord = np.pi * np.sqrt(3) / 4 * json.loads((runs / args.cases[0] / "params.json").read_text())["case"]["sample"]["edge_length"]
+    chord = np.pi * np.sqrt(3) / 4 * samples[args.cases[0]]["edge_length"]
     mark = lambda ok: "**pass**" if ok else "**FAIL**"  # noqa: E731
     verdict = (f"`{args.cases[0]}` against the paper (ejected width = lambda/2, peak = 2 PPV): ejection depth "
                f"{100 * paper_case['vs lambda/2']:+.1f} % of lambda/2, tolerance 10 % (issue 4): "
@@ -64,7 +65,6 @@ def main():
               f"{100 * free['vs lambda/2'].std():.1f} %, {100 * free['vs lambda/2'].min():+.1f} to "
               f"{100 * free['vs lambda/2'].max():+.1f} %); ejected length {100 * free['ejected vs lambda/2'].mean():+.1f} % "
               f"(sd {100 * free['ejected vs lambda/2'].std():.1f} %).\n") if len(free) > 1 else ""
-    frags = pd.read_csv(runs / args.cases[0] / "fragments.csv")
     frags.to_csv(out / "fragments.csv", index=False)
     shown = frags[frags.ejected].sort_values("depth")
     (out / "spall.md").write_text(
@@ -93,7 +93,7 @@ def main():
         + f"### Ejected fragments of `{args.cases[0]}` (depth from the free end)\n\n"
         + markdown(["fragment", "particles", "mass (kg)", "velocity (m/s)", "theory, sigma_t = 0 (m/s)", "kinetic energy (J)", "depth (m)"],
                    shown[["fragment", "particles", "mass", "velocity", "theory_velocity", "kinetic_energy", "depth"]].values.tolist()))
-    figure(runs / args.cases[0], frags, checker[args.cases[0]], load_metrics(runs / args.cases[0]), out / "fig21_spall.png")
+    figure(runs / args.cases[0], frags, checker[args.cases[0]], metrics[args.cases[0]], out / "fig21_spall.png")
 
 
 def _checker(run_dir) -> dict:

@@ -97,11 +97,11 @@ def spall(run_dir, params, hist) -> dict:
     wavelength = params["network_static"]["cp"] / params["case"]["input"]["frequency"]
     depth = length - x0
     theory = np.where(depth < wavelength / 2, ppv * (1 + np.cos(2 * np.pi * depth / wavelength)), 0.0)
-    table["theory_velocity"] = [float(np.dot(mass[frag == k], theory[frag == k]) / mass[frag == k].sum()) for k in table.fragment]
+    table["theory_velocity"] = _mass_mean(frag, mass, theory)[table.fragment]
     table["ejected"] = table.fragment.isin(_ejected(table, "velocity", main, ppv))
     theory_ejected = table[table.fragment.isin(_ejected(table, "theory_velocity", main, ppv))]
-    profile = ejection_profile(frag, depth, mass, vx, [k for k in table.fragment if k != main and table.depth[k] < wavelength],
-                               ppv, wavelength / 2)
+    near = table[(table.fragment != main) & (table.depth < wavelength)]
+    profile = ejection_profile(frag, depth, mass, near.fragment.to_numpy(), near.velocity.to_numpy(), ppv, wavelength / 2)
     table.to_csv(f"{run_dir}/fragments.csv", index=False)
     ej = table[table.ejected]
     return {"fragments": int(len(table)), "ejected_fragments": int(len(ej)),
@@ -118,10 +118,10 @@ def spall(run_dir, params, hist) -> dict:
             if np.any(table.depth > wavelength) else float("nan")}
 
 
-def ejection_profile(frag, depth, mass, vx, fragments: list, ppv: float, half_wavelength: float) -> dict:
+def ejection_profile(frag, depth, mass, fragments, velocities, ppv: float, half_wavelength: float) -> dict:
     """Where the ejection velocity reaches zero: the 1D theory's profile A (1 + cos(pi d / D)) for d < D, 0 beyond,
-    averaged over each fragment's particles (depth d from the free end, m) and fitted to the fragments' velocities
-    (mass-weighted least squares over `fragments`). Returns D (m) and A (m/s); the theory has D = lambda/2, A = PPV.
+    averaged over each fragment's particles (depth d from the free end, m) and fitted to the `velocities` (m/s) of
+    `fragments` (mass-weighted least squares). Returns D (m) and A (m/s); the theory has D = lambda/2, A = PPV.
 
     A velocity threshold cannot measure lambda/2: on the continuous theory, 5 % of the PPV is reached at 0.90 lambda/2,
     and on cell-sized fragments it jumps by whole cells with the velocity scatter of the fragments near lambda/2."""
@@ -129,17 +129,20 @@ def ejection_profile(frag, depth, mass, vx, fragments: list, ppv: float, half_wa
 
     if len(fragments) < 2:
         return {"ejection_depth": float("nan"), "ejection_amplitude": float("nan")}
-    members = [frag == k for k in fragments]
-    weight = np.sqrt(np.array([mass[s].sum() for s in members]))
-    measured = np.array([np.dot(mass[s], vx[s]) / mass[s].sum() for s in members])
+    weight = np.sqrt(np.bincount(frag, mass)[fragments])
 
     def residual(p):
         a, d = p
-        model = [np.dot(mass[s], np.where(depth[s] < d, a * (1 + np.cos(np.pi * depth[s] / d)), 0.0)) / mass[s].sum() for s in members]
-        return (np.array(model) - measured) * weight
+        model = _mass_mean(frag, mass, np.where(depth < d, a * (1 + np.cos(np.pi * depth / d)), 0.0))[fragments]
+        return (model - velocities) * weight
 
     fit = least_squares(residual, [ppv, half_wavelength], bounds=([0.0, 1e-3 * half_wavelength], [np.inf, np.inf]))
     return {"ejection_depth": float(fit.x[1]), "ejection_amplitude": float(fit.x[0])}
+
+
+def _mass_mean(frag, mass, values):
+    """Mass-weighted mean of the particles' `values` over each fragment (indexed by fragment id)."""
+    return np.bincount(frag, mass * values) / np.bincount(frag, mass)
 
 
 def _ejected(table, column: str, main: int, ppv: float) -> list:
