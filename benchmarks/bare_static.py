@@ -1,6 +1,6 @@
 """A bare YADE script of the same model as rockdyn's static2d run: same spheres, bonds and engines,
 nothing else (no recorders, servo or progress). Used by benchmarks/run.py for the overhead ratio.
-Run in a rockdyn run directory:  yade -n -x bare_static.py STEPS
+Run in a rockdyn run directory:  python3 launch.py /usr/bin/yade -j THREADS bare_static.py STEPS
 """
 import json
 import math

@@ -13,6 +13,7 @@
 import argparse
 import json
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -51,8 +52,8 @@ def rockdyn_run(n, threads, steps):
 def bare_run(run_dir, steps, threads):
     shutil.copyfile(ROOT / "benchmarks" / "bare_static.py", run_dir / "bare_static.py")
     t0 = time.time()
-    res = subprocess.run([engine.find_yade(), "-n", "-j", str(threads), "-x", "bare_static.py", str(steps)], cwd=run_dir,
-                         capture_output=True, text=True, timeout=7200)
+    res = subprocess.run(engine.command(threads, "bare_static.py", str(steps)), cwd=run_dir,   # launched as rockdyn's runs
+                         env=dict(os.environ, OMP_NUM_THREADS=str(threads)), capture_output=True, text=True, timeout=7200)
     total = time.time() - t0
     line = [l for l in res.stdout.splitlines() if l.startswith("BARE")]
     if not line:

@@ -1,6 +1,7 @@
 """The YADE profile: failures are loud, named and never look complete."""
 import json
 import shutil
+import subprocess
 
 import pytest
 
@@ -13,7 +14,8 @@ pytestmark = pytest.mark.yade
 def _rundir(tmp_path, body):
     d = tmp_path / "run"
     d.mkdir()
-    shutil.copyfile(data_dir("yade_scripts") / "rdyade.py", d / "rdyade.py")
+    for helper in ("rdyade.py", "launch.py"):
+        shutil.copyfile(data_dir("yade_scripts") / helper, d / helper)
     (d / "run.py").write_text("import os, sys\nsys.path.insert(0, os.getcwd())\nimport rdyade\n" + body)
     return d
 
@@ -23,6 +25,11 @@ def test_successful_run_writes_done_json_last(tmp_path):
     done = engine.run(d, timeout=120)
     assert done["steps"] == 10 and done["yade_version"] == engine.yade_version()
     assert (d / "yade.log").exists() and (d / "command.txt").exists()
+    # command.txt is the one line that reruns it by hand
+    (d / "done.json").unlink()
+    rerun = subprocess.run(["bash", "-c", (d / "command.txt").read_text()], capture_output=True, text=True, timeout=120)
+    assert rerun.returncode == 0, rerun.stderr[-2000:]
+    assert json.loads((d / "done.json").read_text())["steps"] == 10
 
 
 def test_crash_names_run_dir_exit_code_and_log_tail(tmp_path):
@@ -60,15 +67,20 @@ def test_timeout_kills_the_process_group(tmp_path):
     assert not (d / "done.json").exists()
 
 
+def _clear_profile_caches():
+    for cached in (engine.find_yade, engine.yade_python, engine.yade_version):
+        cached.cache_clear()
+
+
 def test_missing_yade_is_a_clear_error(monkeypatch, tmp_path):
-    engine.find_yade.cache_clear()
+    _clear_profile_caches()
     monkeypatch.setenv("ROCKDYN_YADE", str(tmp_path / "no-such-yade"))
     try:
         with pytest.raises(YadeNotFound, match="apt-get install -y yade"):
             run_case(load_case("table5"), tmp_path / "out")
         assert not (tmp_path / "out").exists()
     finally:
-        engine.find_yade.cache_clear()
+        _clear_profile_caches()
 
 
 def test_run_directory_is_self_describing(yade_metrics, runs_dir):

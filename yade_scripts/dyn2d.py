@@ -2,7 +2,7 @@
 
 Periodic in y (plane-wave conditions), stress input across a viscous boundary on the left band
 (F = 2 Z A v(t), Eq. 7) with Lysmer dashpots, the right band viscous or free. Zero damping.
-Rerun by hand in this folder:  yade -n -x run.py
+Rerun by hand in this folder: the line in command.txt (YADE imported by launch.py)
 Reads params.json, writes histories.csv, frames_raw/*.csv, final.csv, bonds.csv and, last, done.json.
 """
 import math

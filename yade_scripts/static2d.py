@@ -2,7 +2,7 @@
 
 Direct tension, or compression with servo-controlled lateral walls (0 = UCS). A monolayer of
 spheres, out-of-plane motion blocked (plane strain), grips are bonded bands of particles moved at
-a prescribed velocity. Rerun by hand in this folder:  yade -n -x run.py
+a prescribed velocity. Rerun by hand in this folder: the line in command.txt (YADE imported by launch.py)
 Reads params.json, writes histories.csv, final.csv, bonds.csv and, last, done.json.
 """
 import math

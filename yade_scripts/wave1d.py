@@ -1,6 +1,6 @@
 """rockdyn 1D wave: a bonded particle chain with viscous ends (paper Sec. 5.1-5.2).
 
-Rerun by hand in this folder:  yade -n -x run.py
+Rerun by hand in this folder: the line in command.txt (YADE imported by launch.py)
 Reads params.json (written by rockdyn), writes histories.csv, final.csv and done.json.
 """
 import math

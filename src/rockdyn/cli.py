@@ -4,12 +4,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
 
 from . import __version__
-from .errors import RockdynError
+from .errors import Interrupted, RockdynError
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -22,6 +23,8 @@ def main(argv: list[str] | None = None) -> int:
         p.add_argument("--out", help="output folder (default runs/yade/<name> or runs/checker/<name>)")
         p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                        help="override a field for this run, dotted keys (input.frequency=200); repeatable")
+        p.add_argument("--replace", action="store_true",
+                       help="empty an output folder that holds another case's run first (default: refuse)")
         if name == "run":
             p.add_argument("--threads", type=int, help="YADE threads (default run.threads)")
     p = sub.add_parser("sweep", help="ejecting-block sweeps of one (f, PPV): strength grid or threshold by bisection")
@@ -55,6 +58,12 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         return _COMMANDS[args.command](args)
+    except Interrupted as exc:               # SIGTERM/SIGINT/SIGHUP while YADE ran: YADE stopped, folder marked failed
+        print(f"rockdyn: {exc}", file=sys.stderr)
+        return 128 + exc.signum
+    except KeyboardInterrupt:
+        print("rockdyn: interrupted", file=sys.stderr)
+        return 128 + signal.SIGINT
     except RockdynError as exc:
         print(f"rockdyn: error: {exc}", file=sys.stderr)
         return 2
@@ -66,7 +75,7 @@ def _run(args) -> int:
 
     case = load_case(args.case, args.overrides)
     out = args.out or f"runs/yade/{case.name}"
-    metrics = run_case(case, out, threads=args.threads)
+    metrics = run_case(case, out, threads=args.threads, replace=args.replace)
     _summary(case.name, "yade", out, metrics)
     return 0
 
@@ -77,7 +86,7 @@ def _check(args) -> int:
 
     case = load_case(args.case, args.overrides)
     out = args.out or f"runs/checker/{case.name}"
-    metrics = check_case(case, out)
+    metrics = check_case(case, out, replace=args.replace)
     _summary(case.name, "checker", out, metrics)
     return 0
 

@@ -3,9 +3,16 @@
 Like an ASE calculator profile: it knows how to run the program and nothing about the model.
 A run is complete only when the YADE script wrote ``done.json`` (last); anything else raises
 RunFailed naming the run directory, the exit code and the last lines of ``yade.log``.
+
+YADE runs as a Python module (``launch.py`` beside the script), never as ``yade -x``: the launcher run
+as a program opens a remote Python prompt and an XML-RPC server on every address; imported, it opens
+no socket. YADE dies with rockdyn: SIGTERM, SIGINT and SIGHUP kill its process group and mark the run
+failed; if rockdyn itself is killed (SIGKILL), the kernel kills YADE (PR_SET_PDEATHSIG).
 """
 from __future__ import annotations
 
+import ctypes
+import contextlib
 import functools
 import json
 import os
@@ -14,11 +21,12 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
 from ._paths import data_dir
-from .errors import RunFailed, YadeNotFound
+from .errors import Interrupted, RunFailed, YadeNotFound
 
 INSTALL_HINT = "install it with: sudo apt-get update && sudo apt-get install -y yade  (Debian 12), or set ROCKDYN_YADE"
 
@@ -33,6 +41,24 @@ def find_yade() -> str:
 
 
 @functools.cache
+def yade_python() -> str:
+    """The Python interpreter YADE's launcher is written for (its #! line), e.g. /usr/bin/python3.11."""
+    with open(find_yade(), "rb") as fh:
+        first = fh.readline().decode(errors="replace").strip()
+    if not first.startswith("#!"):
+        raise YadeNotFound(f"{find_yade()} is not YADE's Python launcher (no #! line); {INSTALL_HINT}")
+    python = first[2:].split()[0]
+    if not Path(python).exists():
+        raise YadeNotFound(f"YADE's Python {python} (from {find_yade()}) does not exist; {INSTALL_HINT}")
+    return python
+
+
+def command(threads: int, script: str = "run.py", *args: str) -> list[str]:
+    """The command that runs `script` in a run directory (holding launch.py): YADE imported, no server."""
+    return [yade_python(), "launch.py", find_yade(), "-j", str(int(threads)), script, *args]
+
+
+@functools.cache
 def yade_version() -> str:
     """The version YADE prints, e.g. '2023.02a'."""
     out = subprocess.run([find_yade(), "--version"], capture_output=True, text=True, timeout=120)
@@ -43,54 +69,89 @@ def yade_version() -> str:
 
 
 def prepare(run_dir: Path, script: str, params: dict) -> Path:
-    """Lay out a run directory: params.json, run.py (a copy of yade_scripts/<script>), rdyade.py.
-
-    Stale results (done.json, histories) are removed first so nothing old looks complete.
-    """
+    """Write the YADE inputs into a run directory made by rundir.prepare: params.json, run.py (a copy
+    of yade_scripts/<script>), rdyade.py and launch.py."""
     run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    for stale in ("done.json", "metrics.json", "failed.json", "histories.csv", "final.csv", "bonds.csv", "yade.log"):
-        (run_dir / stale).unlink(missing_ok=True)
     src = data_dir("yade_scripts")
     shutil.copyfile(src / script, run_dir / "run.py")
-    shutil.copyfile(src / "rdyade.py", run_dir / "rdyade.py")
+    for helper in ("rdyade.py", "launch.py"):
+        shutil.copyfile(src / helper, run_dir / helper)
     (run_dir / "params.json").write_text(json.dumps({k: v for k, v in params.items() if not k.startswith("_")},
                                                     indent=1, allow_nan=True))
     return run_dir
 
 
 def run(run_dir: Path, threads: int = 1, timeout: float = 1800.0, echo: bool | None = None) -> dict:
-    """Run ``yade -n -x run.py`` in ``run_dir``; return done.json's content.
+    """Run run.py in ``run_dir`` with YADE (see `command`); return done.json's content.
 
-    The whole process group is killed at ``timeout`` seconds. Progress lines go to yade.log
-    always and to the terminal when ``echo`` (default: stderr is a terminal).
+    The whole process group is killed at ``timeout`` seconds, on SIGTERM, SIGINT or SIGHUP of this
+    process (raised here as `Interrupted`), and by the kernel if this process dies. Progress lines go
+    to yade.log always and to the terminal when ``echo`` (default: stderr is a terminal).
     """
     run_dir = Path(run_dir)
-    exe = find_yade()
     echo = sys.stderr.isatty() if echo is None else echo
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), PYTHONDONTWRITEBYTECODE="1")
-    cmd = [exe, "-n", "-j", str(threads), "-x", "run.py"]
-    (run_dir / "command.txt").write_text(" ".join(["cd", str(run_dir), "&&"] + cmd[:1] + cmd[1:]) + "\n")
+    cmd = command(threads)
+    (run_dir / "command.txt").write_text(f"cd {run_dir} && OMP_NUM_THREADS={int(threads)} {' '.join(cmd)}\n")
     log_path = run_dir / "yade.log"
     start = time.time()
-    with open(log_path, "w") as log:
+    with open(log_path, "w") as log, _signals_interrupt():
         proc = subprocess.Popen(cmd, cwd=run_dir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, env=env, start_new_session=True, text=True)
+                                stdin=subprocess.DEVNULL, env=env, start_new_session=True, text=True,
+                                preexec_fn=_die_with_parent(os.getpid()))
         try:
             _pump(proc, log, echo, start + timeout)
         except TimeoutError:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+            _kill(proc)
             raise RunFailed(_failure(run_dir, f"timed out after {timeout:g} s (process group killed)"))
         except BaseException:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+            _kill(proc)
             raise
     code = proc.returncode
     done = run_dir / "done.json"
     if code != 0 or not done.exists():
         raise RunFailed(_failure(run_dir, f"exit code {code}" + ("" if done.exists() else ", no done.json")))
     return json.loads(done.read_text())
+
+
+@contextlib.contextmanager
+def _signals_interrupt():
+    """While YADE runs, SIGTERM/SIGINT/SIGHUP raise Interrupted (so the caller kills YADE and says why)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    caught = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
+
+    def handler(signum, frame):
+        for s in caught:                  # a second signal must not break the clean-up
+            signal.signal(s, signal.SIG_IGN)
+        raise Interrupted(signum)
+
+    old = {s: signal.signal(s, handler) for s in caught}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+def _die_with_parent(parent: int):
+    """preexec_fn of the YADE process: the kernel sends it SIGKILL when `parent` dies, whatever kills it."""
+    libc = ctypes.CDLL(None, use_errno=True)
+
+    def set_death_signal():
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)       # PR_SET_PDEATHSIG = 1
+        if os.getppid() != parent:                    # the parent died before prctl took effect
+            os._exit(1)
+    return set_death_signal
+
+
+def _kill(proc) -> None:
+    """SIGKILL the YADE process group and reap it; ignore a group already gone."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
 
 
 def _pump(proc, log, echo, deadline):

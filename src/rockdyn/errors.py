@@ -23,3 +23,13 @@ class YadeNotFound(RockdynError):
 
 class RunFailed(RockdynError):
     """A YADE run ended without writing done.json (crash, timeout, blow-up)."""
+
+
+class Interrupted(RunFailed):
+    """rockdyn got SIGTERM, SIGINT or SIGHUP while an engine ran; the engine was stopped."""
+
+    def __init__(self, signum: int):
+        import signal
+
+        self.signum = signum
+        super().__init__(f"interrupted by {signal.Signals(signum).name}; the run was stopped")

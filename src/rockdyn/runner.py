@@ -9,19 +9,24 @@ import os
 import time
 from pathlib import Path
 
-from . import engine
+from . import engine, rundir
 from .cases import builder
 from .config import Case
 
 
-def run_case(case: Case, out: str | Path, threads: int | None = None, echo: bool | None = None) -> dict:
-    """Run `case` in YADE in folder `out`; write and return metrics.json's content."""
+def run_case(case: Case, out: str | Path, threads: int | None = None, echo: bool | None = None,
+             replace: bool = False) -> dict:
+    """Run `case` in YADE in folder `out`; write and return metrics.json's content.
+
+    `out` is emptied first if it holds an earlier run of this case; another case's run is refused
+    unless `replace` (rundir.prepare)."""
     b = builder(case.kind)
     params = b.spec(case)                 # may raise ConfigError / AdequacyError: nothing written yet
-    engine.find_yade()                    # may raise YadeNotFound: nothing written yet
+    engine.yade_python()                  # may raise YadeNotFound: nothing written yet
     run = case.params["run"]
     threads = threads or run["threads"]
-    out = engine.prepare(Path(out), b.SCRIPT, params)
+    out = rundir.prepare(Path(out), case.name, case.kind, "yade", replace)
+    engine.prepare(out, b.SCRIPT, params)
     if "_sample" in params:                # the Voronoi-clustered sample, for plots and frames
         params["_sample"].save(out / "sample.npz")
     try:
@@ -37,15 +42,14 @@ def run_case(case: Case, out: str | Path, threads: int | None = None, echo: bool
     return metrics
 
 
-def check_case(case: Case, out: str | Path) -> dict:
-    """Run `case` on the independent numpy checker in folder `out`; write and return metrics.json."""
+def check_case(case: Case, out: str | Path, replace: bool = False) -> dict:
+    """Run `case` on the independent numpy checker in folder `out`; write and return metrics.json
+    (`out` and `replace` as for run_case)."""
     from . import checker
 
     start = time.time()
     result = checker.run(case)            # may raise ConfigError before anything is written
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "metrics.json").unlink(missing_ok=True)
+    out = rundir.prepare(Path(out), case.name, case.kind, "checker", replace)
     result.histories.to_csv(out / "histories.csv", index=False)
     metrics = dict(result.metrics, case=case.name, kind=case.kind, engine="checker",
                    wall_time=time.time() - start)

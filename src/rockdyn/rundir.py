@@ -1,0 +1,67 @@
+"""Run folders: one run of one case per folder, never two runs mixed.
+
+A run folder starts with ``run.json`` (case, kind, engine). Preparing a folder for a run empties it
+when it holds an earlier run of the same case on the same engine (nothing of the old run can then be
+read as the new one's: histories, sample.npz, frames/, frames_raw/ ...). A folder holding another
+case's run, or files rockdyn did not write, is refused unless ``replace`` is given (and a folder that
+is not a run folder is never emptied).
+"""
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+from .errors import ConfigError
+
+IDENTITY = "run.json"
+_RESULT_FILES = ("run.json", "params.json", "metrics.json", "failed.json", "done.json", "histories.csv")
+
+
+def identity(folder: Path) -> dict | None:
+    """Which run a folder holds: {case, kind, engine} from run.json (or an older run's metrics.json,
+    failed.json or params.json); None when the folder holds no rockdyn run."""
+    folder = Path(folder)
+    for name, pick in ((IDENTITY, lambda d: d),
+                       ("metrics.json", lambda d: d),
+                       ("failed.json", lambda d: {"case": d.get("case")}),
+                       ("params.json", lambda d: {"case": d.get("case", {}).get("name"), "kind": d.get("case", {}).get("kind")})):
+        path = folder / name
+        if path.is_file():
+            try:
+                data = json.loads(path.read_text())
+            except (OSError, ValueError):
+                continue
+            if isinstance(data, dict):
+                found = pick(data)
+                return {k: found.get(k) for k in ("case", "kind", "engine")}
+    if any((folder / name).exists() for name in _RESULT_FILES):
+        return {"case": None, "kind": None, "engine": None}
+    return None
+
+
+def prepare(folder: Path, case: str, kind: str, engine: str, replace: bool = False) -> Path:
+    """Make `folder` an empty run folder of (case, kind, engine) and write its run.json.
+
+    Refuses (ConfigError naming --out) a folder that holds another case's run or files rockdyn did not
+    write, unless `replace` (which empties only rockdyn run folders). Call it after every check that
+    can refuse the run, so a refused run leaves the folder as it was.
+    """
+    folder = Path(folder)
+    if folder.exists() and any(folder.iterdir()):
+        held = identity(folder)
+        if held is None:
+            raise ConfigError("--out", f"{folder} is not empty and holds no rockdyn run; give an empty or new folder")
+        same = held.get("case") == case and held.get("kind") in (None, kind) and held.get("engine") in (None, engine)
+        if not same and not replace:
+            what = f"case {held.get('case')!r}" + (f" ({held['kind']}, {held['engine']})" if held.get("kind") else "")
+            raise ConfigError("--out", f"{folder} holds a run of {what}, not of {case!r} ({kind}, {engine}); "
+                                       "give another folder, or --replace to empty it first")
+        for entry in folder.iterdir():
+            if entry.is_dir() and not entry.is_symlink():
+                shutil.rmtree(entry)
+            else:
+                entry.unlink()
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / IDENTITY).write_text(json.dumps({"case": case, "kind": kind, "engine": engine}, indent=1) + "\n")
+    return folder
