@@ -22,7 +22,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from rockdyn import check_case, engine, load_case, run_case
+from rockdyn import check_case, load_case, run_case
+from rockdyn.engines import yade as engine
 
 ROOT = Path(__file__).resolve().parents[1]
 WORK = ROOT / "runs" / "bench"

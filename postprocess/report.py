@@ -70,7 +70,7 @@ value uses a Gaussian low-pass with -3 dB at 5 f, which cannot overshoot.
 - Table 6 compares the wave speeds with two static references. The paper compares its dynamic model with
   the static properties it calibrated. In a Voronoi BPM the static moduli belong to a realisation: the
   8 x 0.5 m periodic bar and the 1 x 2 m calibration sample have different joint networks, and a static
-  solve of each network (rockdyn.checker.network; it reproduces the YADE tension slope of the calibration
+  solve of each network (rockdyn.samples.network; it reproduces the YADE tension slope of the calibration
   sample, see Table 6) shows the bar's own network is softer. The wave speeds are to be compared with the
   static moduli of the network they travel through, sqrt(M/rho) and sqrt(G/rho); what remains below those
   is dynamics (scattering by the joints and grains at lambda/d of 10-70). The calibration-sample column

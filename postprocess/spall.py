@@ -71,7 +71,7 @@ def main():
         "## Spall of the bar end (Sec. 5.5, Fig 21)\n\n"
         + markdown(list(table.columns), md_rows)
         + "\n" + verdict + "\n" + spread
-        + "\nlambda = Cp / f with Cp of the bar's own network (rockdyn.checker.network, static; Table 6). Joints open per "
+        + "\nlambda = Cp / f with Cp of the bar's own network (rockdyn.samples.network, static; Table 6). Joints open per "
           "Voronoi face (bar.joint_criterion = \"face\"): all bonds of a face go when the net normal force across it exceeds "
           "its strength. Fragments: connected components over intact bonds. Ejection depth: where the ejection velocity "
           "reaches zero, from the theory's profile A (1 + cos(pi d / D)) averaged over each fragment's particles and "

@@ -32,7 +32,7 @@ def tension_check(run_dir):
 
     import numpy as np
 
-    from rockdyn.checker import network
+    from rockdyn.samples import network
 
     S = json.loads((run_dir / "params.json").read_text())["setup"]
     B = S["bonds"]
@@ -83,7 +83,7 @@ def main():
         "## Table 6: dynamic properties of the Voronoi rock (Sec. 5.3)\n\n"
         + markdown(columns + ["vs same network", "vs calibration"], md)
         + f"\nThe paper's claim is agreement of the wave speeds within {100 * TOLERANCE:.0f} % of the static values. "
-          f"Against the static moduli of the **same bar network** (rockdyn.checker.network: a direct sparse solve of the "
+          f"Against the static moduli of the **same bar network** (rockdyn.samples.network: a direct sparse solve of the "
           f"bar's discs and bonds under uniaxial strain and simple shear, no YADE; M = {net['constrained'] / 1e9:.2f} GPa, "
           f"G = {net['shear'] / 1e9:.2f} GPa): **{'pass' if ok_net else 'FAIL'}**. Against the values implied by the "
           f"calibration sample's E' and nu (the 1 x 2 m direct-tension sample, M = E'/(1 - nu'^2) = {m_cal / 1e9:.2f} GPa "

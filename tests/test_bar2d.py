@@ -25,7 +25,7 @@ def test_wave_speed_cross_correlation_agrees_with_first_arrival(runs):
 
 def test_wave_speed_within_5pc_of_the_static_speed_of_the_same_network(runs):
     # Sec. 5.3: Cp within 5 % of the static value. "Static" here is the bar's own network solved statically
-    # (rockdyn.checker.network): another realisation of the Voronoi joints has other moduli (Table 6 notes).
+    # (rockdyn.samples.network): another realisation of the Voronoi joints has other moduli (Table 6 notes).
     m = runs["p"][1]
     assert m["wave_speed"] == pytest.approx(m["network_static"]["cp"], rel=0.05)
 

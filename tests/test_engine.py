@@ -5,7 +5,8 @@ import subprocess
 
 import pytest
 
-from rockdyn import RunFailed, YadeNotFound, engine, load_case, run_case
+from rockdyn import RunFailed, YadeNotFound, load_case, run_case
+from rockdyn.engines import yade as engine
 from rockdyn._paths import data_dir
 
 pytestmark = pytest.mark.yade
@@ -22,7 +23,7 @@ def _rundir(tmp_path, body):
 
 def test_successful_run_writes_done_json_last(tmp_path):
     d = _rundir(tmp_path, "O.dt = 1e-3\nO.run(10, True)\nrdyade.finish()\n")
-    done = engine.run(d, timeout=120)
+    done = engine.execute(d, timeout=120)
     assert done["steps"] == 10 and done["yade_version"] == engine.yade_version()
     assert (d / "yade.log").exists() and (d / "command.txt").exists()
     # command.txt is the one line that reruns it by hand
@@ -35,7 +36,7 @@ def test_successful_run_writes_done_json_last(tmp_path):
 def test_crash_names_run_dir_exit_code_and_log_tail(tmp_path):
     d = _rundir(tmp_path, "raise RuntimeError('bond table corrupt')\n")
     with pytest.raises(RunFailed) as err:
-        engine.run(d, timeout=120)
+        engine.execute(d, timeout=120)
     msg = str(err.value)
     assert str(d) in msg and "exit code 1" in msg and "bond table corrupt" in msg
     assert not (d / "done.json").exists()
@@ -44,7 +45,7 @@ def test_crash_names_run_dir_exit_code_and_log_tail(tmp_path):
 def test_blow_up_stops_the_run(tmp_path):
     d = _rundir(tmp_path, "rdyade.check_finite([float('nan')], 'gauge velocity')\nrdyade.finish()\n")
     with pytest.raises(RunFailed, match="numerical blow-up"):
-        engine.run(d, timeout=120)
+        engine.execute(d, timeout=120)
     assert not (d / "done.json").exists()
 
 
@@ -56,14 +57,14 @@ def test_energy_growing_without_input_stops_the_run(tmp_path):
             "for k in range(40):\n    O.step()\n    guard(1.0 if O.time <= 1e-3 else 1.5 ** k)\nrdyade.finish()\n")
     d = _rundir(tmp_path, body)
     with pytest.raises(RunFailed, match="kinetic energy .* times its peak while the input lasted"):
-        engine.run(d, timeout=120)
+        engine.execute(d, timeout=120)
     assert not (d / "done.json").exists()
 
 
 def test_timeout_kills_the_process_group(tmp_path):
     d = _rundir(tmp_path, "import time\ntime.sleep(60)\nrdyade.finish()\n")
     with pytest.raises(RunFailed, match="timed out"):
-        engine.run(d, timeout=3)
+        engine.execute(d, timeout=3)
     assert not (d / "done.json").exists()
 
 

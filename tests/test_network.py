@@ -1,11 +1,11 @@
-"""rockdyn.checker.network, the static sparse solve of a bond network: rigid motions load no bond, and
+"""rockdyn.samples.network, the static sparse solve of a bond network: rigid motions load no bond, and
 a hexagonal lattice (where the affine field is exact) gives its closed-form moduli."""
 import math
 
 import numpy as np
 import pytest
 
-from rockdyn.checker import network
+from rockdyn.samples import network
 from rockdyn.config import load_case
 from rockdyn.cases import static
 

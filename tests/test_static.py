@@ -41,13 +41,13 @@ def test_quasi_static_settings_recorded(static_runs):
 
 
 def test_network_solve_gives_the_yade_tension_slope(static_runs):
-    # rockdyn.checker.network solves the same discs and bonds statically (no YADE, no time). YADE's slope is
+    # rockdyn.samples.network solves the same discs and bonds statically (no YADE, no time). YADE's slope is
     # a fit over the pre-crack window of a dynamic run at a finite rate; on the 1 x 2 m paper sample the two
     # agree to 0.5 % in E' and 0.4 % in nu' (Table 6 notes), so 2 % and 3 % here.
     import numpy as np
 
     from rockdyn.cases import static
-    from rockdyn.checker import network
+    from rockdyn.samples import network
 
     S = static.spec(load_case("direct-tension", SMALL))["setup"]
     B = S["bonds"]

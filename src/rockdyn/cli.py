@@ -17,19 +17,23 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rockdyn", description="Dynamic rock-mass modelling workflows on YADE.")
     ap.add_argument("--version", action="version", version=f"rockdyn {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
-    for name, text in (("run", "run a case in YADE"), ("check", "run a case on the independent numpy checker")):
+    from .engines import MODULES as ENGINES
+
+    for name, text in (("run", "run a case (in YADE unless --engine says otherwise)"),
+                       ("check", "run a case on the independent numpy checker (= run --engine checker)")):
         p = sub.add_parser(name, help=text)
         p.add_argument("case", help="case file (.toml) or the name of a paper case (see `rockdyn cases`)")
-        p.add_argument("--out", help="output folder (default runs/yade/<name> or runs/checker/<name>)")
+        p.add_argument("--out", help="output folder (default runs/<engine>/<name>)")
         p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                        help="override a field for this run, dotted keys (input.frequency=200); repeatable")
         p.add_argument("--replace", action="store_true",
                        help="empty an output folder that holds another case's run first (default: refuse)")
         if name == "run":
+            p.add_argument("--engine", choices=ENGINES, default="yade", help="the engine that runs the case")
             p.add_argument("--threads", type=int, help="YADE threads (default run.threads)")
     p = sub.add_parser("sweep", help="ejecting-block sweeps of one (f, PPV): strength grid or threshold by bisection")
     p.add_argument("sweep", choices=["eject-grid", "eject-threshold"])
-    p.add_argument("--engine", choices=["yade", "checker"], default="yade")
+    p.add_argument("--engine", choices=ENGINES, default="yade")
     p.add_argument("--frequency", required=True, help="Hz")
     p.add_argument("--ppv", required=True, help="m/s")
     p.add_argument("--fractions", default="0,0.2,0.4,0.6,0.8,0.9,0.97,inf",
@@ -70,24 +74,16 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args) -> int:
+    """`rockdyn run` and `rockdyn check` (the checker engine)."""
+    from . import rundir
     from .config import load_case
     from .runner import run_case
 
+    engine = "checker" if args.command == "check" else args.engine
     case = load_case(args.case, args.overrides)
-    out = args.out or f"runs/yade/{case.name}"
-    metrics = run_case(case, out, threads=args.threads, replace=args.replace)
-    _summary(case.name, "yade", out, metrics)
-    return 0
-
-
-def _check(args) -> int:
-    from .config import load_case
-    from .runner import check_case
-
-    case = load_case(args.case, args.overrides)
-    out = args.out or f"runs/checker/{case.name}"
-    metrics = check_case(case, out, replace=args.replace)
-    _summary(case.name, "checker", out, metrics)
+    out = args.out or rundir.default(engine, case.name)
+    metrics = run_case(case, out, threads=getattr(args, "threads", None), replace=args.replace, engine=engine)
+    _summary(case.name, engine, out, metrics)
     return 0
 
 
@@ -203,7 +199,7 @@ def _snakemake_running(snakefile: Path) -> bool:
     return False
 
 
-_COMMANDS = {"run": _run, "check": _check, "sweep": _sweep, "sample": _sample, "calibrate": _calibrate, "cases": _cases,
+_COMMANDS = {"run": _run, "check": _run, "sweep": _sweep, "sample": _sample, "calibrate": _calibrate, "cases": _cases,
              "fields": _fields, "paper": _paper}
 
 if __name__ == "__main__":

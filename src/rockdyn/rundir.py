@@ -9,13 +9,21 @@ is not a run folder is never emptied).
 from __future__ import annotations
 
 import json
+import os
 import shutil
+import time
 from pathlib import Path
 
 from .errors import ConfigError
 
 IDENTITY = "run.json"
+ROOT = Path("runs")
 _RESULT_FILES = ("run.json", "params.json", "metrics.json", "failed.json", "done.json", "histories.csv")
+
+
+def default(engine: str, case: str, root: Path | str = ROOT) -> Path:
+    """The run folder of `case` on `engine`: runs/<engine>/<case>."""
+    return Path(root) / engine / case
 
 
 def identity(folder: Path) -> dict | None:
@@ -65,3 +73,22 @@ def prepare(folder: Path, case: str, kind: str, engine: str, replace: bool = Fal
     folder.mkdir(parents=True, exist_ok=True)
     (folder / IDENTITY).write_text(json.dumps({"case": case, "kind": kind, "engine": engine}, indent=1) + "\n")
     return folder
+
+
+def mark_failed(folder: Path, case: str, exc: BaseException) -> None:
+    """failed.json: why the run in `folder` has no result (read by the report; removed by the next run)."""
+    why = str(exc) or type(exc).__name__
+    info = {"case": case, "error": type(exc).__name__, "reason": why.splitlines()[0], "message": why,
+            "log": "yade.log", "time": time.strftime("%Y-%m-%dT%H:%M:%S")}
+    _write_whole(Path(folder) / "failed.json", json.dumps(info, indent=2))
+
+
+def write_metrics(folder: Path, metrics: dict) -> None:
+    """metrics.json, written whole or not at all."""
+    _write_whole(Path(folder) / "metrics.json", json.dumps(metrics, indent=2, allow_nan=True))
+
+
+def _write_whole(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(text)
+    os.replace(tmp, path)

@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 from .config import load_case
-from .runner import check_case, run_case
+from .runner import run_case
 
 
 def ejection_threshold(case_name, frequency: float, ppv: float, out, engine: str = "yade",
@@ -24,11 +24,11 @@ def ejection_threshold(case_name, frequency: float, ppv: float, out, engine: str
 
     out = Path(out)
     frequency, ppv = float(frequency), float(ppv)
-    runner = run_case if engine == "yade" else check_case
     log = []
 
     def ejected(sigma):
-        m = runner(load_case(case_name, list(sets) + _eject_sets(frequency, ppv, sigma)), out / f"run{len(log):02d}")
+        m = run_case(load_case(case_name, list(sets) + _eject_sets(frequency, ppv, sigma)), out / f"run{len(log):02d}",
+                     engine=engine)
         log.append({"tensile_strength": float(sigma), "ejected": bool(m["ejected"]), "ejection_velocity": m["ejection_velocity"]})
         return m["ejected"]
 
@@ -66,12 +66,12 @@ def ejection_grid(case_name, frequency: str, ppv: str, fractions: list[str], out
     unbreakable). The closed form only says where to sample; ejection is read off each run. Run k goes to
     out/f{frequency}-ppv{ppv}-s{fraction}; returns their metrics."""
     f, v = float(frequency), float(ppv)
-    runner = run_case if engine == "yade" else check_case
     star = rigid_block_threshold(case_name, f, v)
     results = []
     for frac in fractions:
         sigma = math.inf if frac == "inf" else float(frac) * star
-        results.append(runner(load_case(case_name, _eject_sets(f, v, sigma)), Path(out) / f"f{frequency}-ppv{ppv}-s{frac}"))
+        results.append(run_case(load_case(case_name, _eject_sets(f, v, sigma)), Path(out) / f"f{frequency}-ppv{ppv}-s{frac}",
+                                engine=engine))
     return results
 
 

@@ -9,10 +9,19 @@ Sign convention: compression positive (P); for S, the sense of the incident puls
 import numpy as np
 import pandas as pd
 
-from ..cases.wave1d import travel_time
 from . import signals
 
 FILTER_FACTOR = 5.0   # low-pass cutoff = 5 f for the filtered transmitted stress
+
+
+def travel_time(lat: dict, x0: float, x1: float) -> float:
+    """Time (s) for the wave to travel from x0 to x1 along the chain (long-wave speeds)."""
+    dx = lat["spacing"]
+    c = np.asarray(lat["bond_speed"])
+    centres = (np.arange(c.size) + 0.5) * dx
+    lo, hi = min(x0, x1), max(x0, x1)
+    inside = np.clip(np.minimum(centres + dx / 2, hi) - np.maximum(centres - dx / 2, lo), 0, None)
+    return float(np.sum(inside / c))
 
 
 def windows(lat: dict) -> dict:

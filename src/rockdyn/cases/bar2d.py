@@ -83,16 +83,16 @@ def joint_faces(sample, bonds: dict, floor: float = 0.0) -> dict:
 
 
 def network_wave_speeds(sample, bonds: dict, mass, thickness: float, left, right) -> dict:
-    """Static constrained and shear moduli (Pa) of this very bar's bond network (rockdyn.checker.network,
+    """Static constrained and shear moduli (Pa) of this very bar's bond network (rockdyn.samples.network,
     a direct sparse solve, no YADE) and the wave speeds (m/s) they imply, sqrt(M/rho) and sqrt(G/rho)."""
-    from ..checker import network
+    from ..samples import network
 
     mod = network.bar_moduli(sample.x, sample.y, sample.r, sample.bonds, bonds["kn"], bonds["ks"], sample.height,
                              thickness, left, right)
     rho = float(np.sum(mass)) / (sample.width * sample.height * thickness)
     return {"constrained": float(mod["constrained"]), "shear": float(mod["shear"]), "density": rho,
             "cp": math.sqrt(mod["constrained"] / rho), "cs": math.sqrt(mod["shear"] / rho),
-            "source": "rockdyn.checker.network (static solve of the bar's own network)"}
+            "source": "rockdyn.samples.network (static solve of the bar's own network)"}
 
 
 def static_wave_speeds(micro: dict, rock: dict) -> dict:

@@ -156,16 +156,6 @@ def _reflectors(bar, nb, dx, joint, n_bonds):
     return sorted(out)
 
 
-def travel_time(lat: dict, x0: float, x1: float) -> float:
-    """Time (s) for the wave to travel from x0 to x1 along the chain (long-wave speeds)."""
-    dx = lat["spacing"]
-    c = np.asarray(lat["bond_speed"])
-    centres = (np.arange(c.size) + 0.5) * dx
-    lo, hi = min(x0, x1), max(x0, x1)
-    inside = np.clip(np.minimum(centres + dx / 2, hi) - np.maximum(centres - dx / 2, lo), 0, None)
-    return float(np.sum(inside / c))
-
-
 SCRIPT = "wave1d.py"
 
 

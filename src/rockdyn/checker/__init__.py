@@ -1,7 +1,8 @@
 """The independent numpy checker: its own 1D lattice solver (lattice.py), the 1D spall analogue of a
-bar2d case (spall.py), the static solve of a bond network (network.py) and closed forms (analytic.py).
+bar2d case (spall.py) and closed forms (analytic.py).
 
-It shares no code with the YADE path (cases, engine, analysis); it reads only the case file.
+It shares no code with the YADE path (cases, engines.yade, samples, materials, analysis) and the YADE
+path imports nothing of it; it reads only the validated case (and the paper's values, references/).
 """
 from . import analytic, lattice, spall
 from .lattice import CheckResult

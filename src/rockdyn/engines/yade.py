@@ -1,6 +1,7 @@
-"""The YADE profile: find the binary, read its version, run a script headless in a run directory.
+"""The YADE engine: a profile (find YADE, its Python and version; run a script headless in a run folder),
+a template (the run folder's inputs: params.json, run.py and the helpers beside it) and `run`, which
+takes a validated case through both and reads its metrics (after ASE's profile + template calculators).
 
-Like an ASE calculator profile: it knows how to run the program and nothing about the model.
 A run is complete only when the YADE script wrote ``done.json`` (last); anything else raises
 RunFailed naming the run directory, the exit code and the last lines of ``yade.log``.
 
@@ -25,12 +26,59 @@ import threading
 import time
 from pathlib import Path
 
-from ._paths import data_dir
-from .errors import Interrupted, RunFailed, YadeNotFound
+from .. import rundir
+from .._paths import data_dir
+from ..errors import Interrupted, RunFailed, YadeNotFound
+from . import register
+
+NAME = "yade"
+KINDS = ("wave1d", "static", "bar2d")      # the case kinds rockdyn's YADE scripts model
 
 INSTALL_HINT = "install it with: sudo apt-get update && sudo apt-get install -y yade  (Debian 12), or set ROCKDYN_YADE"
 
 
+def run(case, out: Path, threads: int | None = None, echo: bool | None = None, replace: bool = False) -> dict:
+    """Run a validated case in YADE in folder `out`: build its run spec, write the folder, run, read the
+    metrics; write and return metrics.json's content. Everything that can refuse the run does so
+    before the folder is touched; a failed or interrupted run leaves failed.json and no metrics.json."""
+    from ..cases import builder
+
+    kind = builder(case.kind)
+    params = kind.spec(case)              # may raise ConfigError / AdequacyError: nothing written yet
+    yade_python()                         # may raise YadeNotFound: nothing written yet
+    threads = threads or case.params["run"]["threads"]
+    out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
+    write_inputs(out, kind.SCRIPT, params)
+    if "_sample" in params:               # the Voronoi-clustered sample, for plots and frames
+        params["_sample"].save(out / "sample.npz")
+    try:
+        done = execute(out, threads=threads, timeout=case.params["run"]["timeout"], echo=echo)
+        metrics = kind.metrics(out, params)
+    except BaseException as exc:          # also Ctrl-C: the folder says why it has no metrics.json
+        rundir.mark_failed(out, case.name, exc)
+        raise
+    metrics.update(case=case.name, kind=case.kind, engine=NAME, yade_version=done["yade_version"],
+                   steps=done["steps"], simulated_time=done["simulated_time"], wall_time=done["wall_time"],
+                   threads=threads)
+    rundir.write_metrics(out, metrics)
+    return metrics
+
+
+# ------------------------------------------------------------------ template
+def write_inputs(run_dir: Path, script: str, params: dict) -> Path:
+    """Write the YADE inputs into a run directory made by rundir.prepare: params.json, run.py (a copy
+    of yade_scripts/<script>), rdyade.py and launch.py."""
+    run_dir = Path(run_dir)
+    src = data_dir("yade_scripts")
+    shutil.copyfile(src / script, run_dir / "run.py")
+    for helper in ("rdyade.py", "launch.py"):
+        shutil.copyfile(src / helper, run_dir / helper)
+    (run_dir / "params.json").write_text(json.dumps({k: v for k, v in params.items() if not k.startswith("_")},
+                                                    indent=1, allow_nan=True))
+    return run_dir
+
+
+# ------------------------------------------------------------------ profile
 @functools.cache
 def find_yade() -> str:
     """Path of the yade executable ($ROCKDYN_YADE, else `yade` on PATH)."""
@@ -68,20 +116,7 @@ def yade_version() -> str:
     return m.group(1)
 
 
-def prepare(run_dir: Path, script: str, params: dict) -> Path:
-    """Write the YADE inputs into a run directory made by rundir.prepare: params.json, run.py (a copy
-    of yade_scripts/<script>), rdyade.py and launch.py."""
-    run_dir = Path(run_dir)
-    src = data_dir("yade_scripts")
-    shutil.copyfile(src / script, run_dir / "run.py")
-    for helper in ("rdyade.py", "launch.py"):
-        shutil.copyfile(src / helper, run_dir / helper)
-    (run_dir / "params.json").write_text(json.dumps({k: v for k, v in params.items() if not k.startswith("_")},
-                                                    indent=1, allow_nan=True))
-    return run_dir
-
-
-def run(run_dir: Path, threads: int = 1, timeout: float = 1800.0, echo: bool | None = None) -> dict:
+def execute(run_dir: Path, threads: int = 1, timeout: float = 1800.0, echo: bool | None = None) -> dict:
     """Run run.py in ``run_dir`` with YADE (see `command`); return done.json's content.
 
     The whole process group is killed at ``timeout`` seconds, on SIGTERM, SIGINT or SIGHUP of this
@@ -184,3 +219,6 @@ def _failure(run_dir: Path, why: str) -> str:
     log = run_dir / "yade.log"
     tail = log.read_text(errors="replace").splitlines()[-15:] if log.exists() else ["(no log)"]
     return f"YADE run in {run_dir} failed: {why}\n--- last lines of {log} ---\n" + "\n".join(tail)
+
+
+register(NAME, KINDS, run)

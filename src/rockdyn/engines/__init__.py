@@ -1,0 +1,44 @@
+"""The engines behind one interface: ``run(case, out, threads=None, echo=None, replace=False) -> metrics``.
+
+An engine module registers itself once, on import, with its name, the case kinds it models and its
+run function (like meshio's formats). `get` finds one by name; asking for an unknown engine, or for a
+kind an engine does not model, is a ConfigError naming what exists.
+"""
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Callable
+
+from ..errors import ConfigError
+
+MODULES = ("yade", "checker")          # the engine modules of this package, imported when first asked for
+
+
+@dataclass(frozen=True)
+class Engine:
+    """A registered engine: its name, the case kinds it models and its run function."""
+    name: str
+    kinds: tuple
+    run: Callable
+
+
+_REGISTRY: dict[str, Engine] = {}
+
+
+def register(name: str, kinds, run: Callable) -> None:
+    """Called once by each engine module."""
+    _REGISTRY[name] = Engine(name, tuple(kinds), run)
+
+
+def get(name: str, kind: str | None = None) -> Engine:
+    """The engine called `name`; with `kind`, refuse a case kind it does not model."""
+    if name not in MODULES:
+        raise ConfigError("--engine", f"one of {', '.join(repr(m) for m in MODULES)}, got {name!r}")
+    if name not in _REGISTRY:
+        importlib.import_module(f"{__name__}.{name}")
+    engine = _REGISTRY[name]
+    if kind is not None and kind not in engine.kinds:
+        raise ConfigError("kind", f"the {name} engine models kinds {', '.join(repr(k) for k in engine.kinds)}, "
+                                  f"not {kind!r}")
+    return engine
