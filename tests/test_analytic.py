@@ -59,3 +59,27 @@ def test_table6_implied_modulus():
     k = m - 4 * g / 3
     e = 9 * k * g / (3 * k + g)
     assert e == pytest.approx(21.2e9, rel=5e-3)
+
+
+@pytest.mark.parametrize("f", [20.0, 60.0, 500.0])
+@pytest.mark.parametrize("threshold", [0.1, 0.01, 0.001])
+def test_pulse_spectrum_closed_form_matches_the_numeric_one(f, threshold):
+    # the checker's Eq. 1 uses the Hann window's closed-form spectrum; the YADE path an FFT with bins of f/256:
+    # the FFT's last bin above the threshold lies at most one bin below the exact crossing
+    from rockdyn.pulse import highest_frequency
+
+    exact = analytic.pulse_highest_frequency(f, threshold)
+    numeric = highest_frequency(f, threshold)
+    assert 0.0 <= exact - numeric <= f / 256
+
+
+def test_checker_refuses_a_coarse_lattice_as_yade_does():
+    # issue 11: `rockdyn check` ran spacing 0.5 m at 500 Hz, which `rockdyn run` refuses (Eq. 1)
+    from rockdyn import AdequacyError, load_case
+    from rockdyn.checker import run
+
+    case = load_case("table5", ["bar.spacing=0.5", "input.frequency=500"])
+    with pytest.raises(AdequacyError, match=r"bar.spacing: 0.5 m is too coarse .* spacing <= 0.413 m"):
+        run(case)
+    ok = run(load_case("table5", ["bar.spacing=0.5", "input.frequency=500", "run.allow_coarse=true"]))
+    assert ok.metrics["adequacy"]["override"] and not ok.metrics["adequacy"]["adequate"]

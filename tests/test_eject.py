@@ -89,3 +89,24 @@ def test_checker_threshold_meets_the_1d_wave_limit(tmp_path, length, joint, tol)
     assert t["threshold"] == pytest.approx(limit, rel=tol)
     if length > t["wavelength"] / 4:
         assert t["threshold"] < 0.7 * t["rigid_block_threshold"]
+
+
+@pytest.mark.yade
+def test_checker_reports_the_block_and_eq1_as_yade_does(runs):
+    # issue 11: the checker's metrics.json lacked `adequacy` and the block keys
+    _, y, c = runs["half"]
+    for key in ("block_length", "block_mass", "joint_area"):
+        assert c[key] == pytest.approx(y[key], rel=1e-9)         # the same block, built independently
+    # force at failure: the checker differences its block momentum over one step, YADE fits three records: 1 %
+    assert c["block_force_at_failure"] == pytest.approx(y["block_force_at_failure"], rel=0.01)
+    assert c["adequacy"]["adequate"] and y["adequacy"]["adequate"]
+    assert c["adequacy"]["f_max"] == pytest.approx(y["adequacy"]["f_max"], abs=60 / 256)   # one FFT bin of the YADE path
+
+
+def test_eject_grid_applies_set(tmp_path):
+    # issue 11: `sweep eject-grid --set joint.position=...` was ignored (the case's 0.225 m block came out)
+    from rockdyn.sweeps import ejection_grid
+
+    bar = sum(s["length"] for s in load_case("eject").params["bar"]["segments"])
+    (m,) = ejection_grid("eject", "60", "3", ["0"], tmp_path, engine="checker", sets=[f"joint.position={bar - 2.0!r}"])
+    assert m["block_length"] == pytest.approx(2.0, rel=1e-9)

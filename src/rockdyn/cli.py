@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--case", default="eject", help="the ejecting-block case (default: eject)")
     p.add_argument("--out", required=True, help="eject-grid: parent folder of the runs; eject-threshold: folder of the bisection")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="eject-threshold: further overrides of the case, e.g. joint.position=18 (a 2 m block)")
+                   help="further overrides of the case, e.g. joint.position=18 (a 2 m block)")
     p = sub.add_parser("sample", help="build and plot the Voronoi-clustered sample of a static case")
     p.add_argument("case")
     p.add_argument("--out", help="output folder (default runs/samples/<name>)")
@@ -141,7 +141,8 @@ def _sweep(args) -> int:
     from . import sweeps
 
     if args.sweep == "eject-grid":
-        runs = sweeps.ejection_grid(args.case, args.frequency, args.ppv, args.fractions.split(","), args.out, args.engine)
+        runs = sweeps.ejection_grid(args.case, args.frequency, args.ppv, args.fractions.split(","), args.out, args.engine,
+                                    args.overrides)
         for frac, m in zip(args.fractions.split(","), runs):
             print(f"rockdyn: {args.engine} f={args.frequency} Hz PPV={args.ppv} m/s strength {frac} x threshold: "
                   f"ejected={m['ejected']} v={m['ejection_velocity']:.4g} m/s")

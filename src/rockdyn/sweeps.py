@@ -61,17 +61,19 @@ def ejection_threshold(case_name, frequency: float, ppv: float, out, engine: str
     return result
 
 
-def ejection_grid(case_name, frequency: str, ppv: str, fractions: list[str], out, engine: str = "yade") -> list[dict]:
+def ejection_grid(case_name, frequency: str, ppv: str, fractions: list[str], out, engine: str = "yade",
+                  sets: list[str] = ()) -> list[dict]:
     """Runs at joint tensile strengths = each fraction of the rigid-block threshold 2 pi f PPV m / A ("inf":
-    unbreakable). The closed form only says where to sample; ejection is read off each run. Run k goes to
+    unbreakable). The closed form only says where to sample; ejection is read off each run. `sets`: further
+    overrides of the case (e.g. joint.position for another block). Run k goes to
     out/f{frequency}-ppv{ppv}-s{fraction}; returns their metrics."""
     f, v = float(frequency), float(ppv)
-    star = rigid_block_threshold(case_name, f, v)
+    star = rigid_block_threshold(case_name, f, v, sets)
     results = []
     for frac in fractions:
         sigma = math.inf if frac == "inf" else float(frac) * star
-        results.append(run_case(load_case(case_name, _eject_sets(f, v, sigma)), Path(out) / f"f{frequency}-ppv{ppv}-s{frac}",
-                                engine=engine))
+        results.append(run_case(load_case(case_name, list(sets) + _eject_sets(f, v, sigma)),
+                                Path(out) / f"f{frequency}-ppv{ppv}-s{frac}", engine=engine))
     return results
 
 

@@ -1,6 +1,8 @@
 """Closed-form solutions used as references (SI units). Sources in references/analytic.md."""
 import math
 
+import numpy as np
+
 
 def constrained_modulus(young: float, poisson: float) -> float:
     """M = K + 4G/3 = E (1 - nu) / ((1 + nu)(1 - 2 nu))  (Pa), paper Eq. 5."""
@@ -20,6 +22,33 @@ def wavelength(speed: float, frequency: float) -> float:
 def max_spacing(speed: float, frequency: float) -> float:
     """Largest element size for accurate transmission, lambda/10 (m), paper Eq. 1."""
     return wavelength(speed, frequency) / 10
+
+
+def pulse_highest_frequency(frequency: float, threshold: float = 0.01) -> float:
+    """Highest significant frequency (Hz) of the Eq. 10 pulse, in closed form.
+
+    v(t) = 0.5 PPV (1 - cos 2 pi f t) on [0, 1/f] is a Hann window of length T = 1/f; its amplitude spectrum
+    relative to its peak (at 0 Hz) is |g(x)| = |sinc(x) / (1 - x^2)|, x = nu / f, sinc(x) = sin(pi x)/(pi x)
+    (g(1) = 1/2). The answer is the last x where |g| exceeds `threshold`; beyond x > 1 the envelope
+    1 / (pi x (x^2 - 1)) bounds it, so the search stops where the envelope falls below `threshold`.
+    """
+    x_end = 2.0
+    while 1.0 / (math.pi * x_end * (x_end * x_end - 1.0)) > threshold:
+        x_end *= 1.5
+    x = np.linspace(0.0, x_end, int(x_end * 20000) + 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = np.abs(np.where(np.isclose(x, 1.0), 0.5, np.sinc(x) / (1.0 - x * x)))
+    return float(x[np.nonzero(g > threshold)[0][-1]] * frequency)
+
+
+def adequacy(spacing: float, wave_speed: float, frequency: float, threshold: float = 0.01) -> dict:
+    """Eq. 1 (Kuhlemeyer & Lysmer): spacing <= lambda/10 at the pulse's highest significant frequency.
+    The record has the keys of the YADE path's metrics.json `adequacy` (spacing, f_max, min_wavelength,
+    spacing_needed, adequate)."""
+    f_max = pulse_highest_frequency(frequency, threshold)
+    needed = max_spacing(wave_speed, f_max)
+    return {"spacing": spacing, "f_max": f_max, "min_wavelength": wavelength(wave_speed, f_max),
+            "spacing_needed": needed, "adequate": bool(spacing <= needed * (1 + 1e-9))}
 
 
 def velocity_from_strain(speed: float, strain: float) -> float:

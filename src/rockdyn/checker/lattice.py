@@ -16,7 +16,7 @@ import pandas as pd
 from scipy.linalg import eigvalsh_tridiagonal
 from scipy.ndimage import gaussian_filter1d
 
-from ..errors import ConfigError
+from ..errors import AdequacyError, ConfigError
 from ..references import paper
 from . import analytic
 
@@ -92,6 +92,7 @@ def run(case) -> CheckResult:
     ppv = inp["ppv"] if inp["ppv"] is not None else (c0 * inp["strain"] if inp["strain"] is not None else inp["stress"] / z0)
     sign = -1.0 if (not s_wave and inp["polarity"] == "tension") else 1.0
     f = inp["frequency"]
+    adequacy = _adequacy(dx, float(speed.min()), f, run_p, "bar.spacing")
 
     damp = np.zeros(ns + 1)
     damp[0] = z0 * area
@@ -104,7 +105,8 @@ def run(case) -> CheckResult:
     diag[1:] += k
     lam = eigvalsh_tridiagonal(diag / mass, -k / np.sqrt(mass[:-1] * mass[1:]), select="i",
                                select_range=(ns, ns))[0]
-    dt = run_p["dt_safety"] * 2.0 / math.sqrt(lam)
+    dt_critical = 2.0 / math.sqrt(lam)
+    dt = run_p["dt_safety"] * dt_critical
     steps = int(math.ceil(run_p["duration"] / dt))
 
     gauges = {g: (int(round(x / dx)), min(int(x // dx), ns - 1)) for g, x in p["gauges"].items()}
@@ -165,9 +167,21 @@ def run(case) -> CheckResult:
         rec["end_v"][n] = v[-1]
         rec["block_v"][n] = np.dot(mass[block], v[block]) / block_mass
     hist = pd.DataFrame(rec)
-    info = {"dt": dt, "steps": steps, "ppv": ppv, "speed": speed, "dx": dx, "u": u, "joint": joint,
-            "broken": broken, "frequency": f, "block_mass": block_mass}
+    info = {"dt": dt, "dt_critical": dt_critical, "steps": steps, "ppv": ppv, "speed": speed, "dx": dx, "u": u,
+            "joint": joint, "broken": broken, "frequency": f, "block_mass": block_mass, "adequacy": adequacy}
     return CheckResult(hist, _metrics(p, hist, info))
+
+
+def _adequacy(spacing: float, speed: float, frequency: float, run_p: dict, field: str) -> dict:
+    """The checker's own Eq. 1 check (closed-form spectrum of the pulse): refuse a coarse lattice unless
+    run.allow_coarse, as the YADE path does; the record goes into metrics.json."""
+    rec = analytic.adequacy(spacing, speed, frequency, run_p["spectrum_threshold"])
+    rec["override"] = bool(run_p["allow_coarse"] and not rec["adequate"])
+    if not rec["adequate"] and not run_p["allow_coarse"]:
+        raise AdequacyError(field, f"{spacing:g} m is too coarse for the input (Eq. 1): its spectrum reaches "
+                                   f"{rec['f_max']:.0f} Hz, wavelength {rec['min_wavelength']:.3g} m at C = {speed:.0f} m/s, "
+                                   f"so spacing <= {rec['spacing_needed']:.3g} m is needed (or set run.allow_coarse = true)")
+    return rec
 
 
 def _arrival(speed, dx, x):
@@ -204,7 +218,9 @@ def _metrics(p, hist, info) -> dict:
         y = np.asarray(y)[sel]
         return float(y[np.argmax(np.abs(y))]) if y.size else 0.0
 
-    m = {"dt": info["dt"], "steps": info["steps"], "ppv": info["ppv"]}
+    m = {"dt": info["dt"], "dt_critical": info["dt_critical"], "dt_safety": p["run"]["dt_safety"], "steps": info["steps"],
+         "ppv": info["ppv"], "frequency": f, "wave": p["bar"]["wave"], "particles": speed.size + 1, "bonds": speed.size,
+         "adequacy": info["adequacy"]}
     for q, name in (("strain", "strain"), ("stress", "stress"), ("v", "velocity")):
         m[f"incident_{name}"] = extreme(hist[f"incident_{q}"], sel_i)
         m[f"reflected_{name}"] = extreme(hist[f"incident_{q}"], sel_r)
@@ -228,20 +244,25 @@ def _metrics(p, hist, info) -> dict:
         else:
             m["joint_peak_tension"] = float(max(0.0, -jf[intact].min()))
             m["joint_peak_compression"] = float(max(0.0, jf[intact].max()))
+            m["joint_peak_shear_stress"] = 0.0            # a P wave along the chain loads no shear
         if broken_at.size:
-            m["failure_stress_normal"] = float(-jf[broken_at[0] - 1]) if p["bar"]["wave"] == "P" else 0.0
+            before = jf[broken_at[0] - 1]
+            m["failure_stress_normal"] = float(-before) if p["bar"]["wave"] == "P" else 0.0
+            m["failure_stress_shear"] = float(abs(before)) if p["bar"]["wave"] == "S" else 0.0
         opening = info["u"][joint["spring"] + 1] - info["u"][joint["spring"]]
         m["joint_final_opening"] = float(opening)
         m["split_at_joint"] = bool(info["broken"] and opening > 0)
         if p["bar"]["right_end"] == "free":     # the ejecting block (Sec. 5.4)
             bv = hist["block_v"].to_numpy()
             m["block_mass"] = float(info["block_mass"])
+            m["block_length"] = float(speed.size * dx - p["joint"]["position"])
             m["ejected"] = bool(broken_at.size and bv[-1] > 0)
             m["ejection_velocity"] = float(bv[int(0.9 * bv.size):].mean()) if m["ejected"] else 0.0
             m["free_surface_velocity"] = float(hist["end_v"].max())
             if broken_at.size:
                 kf = broken_at[0]
                 m["acceleration_at_failure"] = -float((bv[kf - 1] - bv[kf - 2]) / (t[kf - 1] - t[kf - 2]))
+                m["block_force_at_failure"] = m["block_mass"] * m["acceleration_at_failure"]
         freqs = np.array([0.25, 0.5, 1.0, 1.5]) * f
         nfft = int(2 ** np.ceil(np.log2(8 * t.size)))
         fr = np.fft.rfftfreq(nfft, float(np.median(np.diff(t))))

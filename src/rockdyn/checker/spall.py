@@ -22,7 +22,7 @@ import pandas as pd
 
 from .._paths import data_dir
 from ..errors import ConfigError
-from .lattice import CheckResult, _material
+from .lattice import CheckResult, _adequacy, _material
 
 
 def run(case, dx: float = 0.01, joint_springs: bool = False) -> CheckResult:
@@ -39,6 +39,8 @@ def run(case, dx: float = 0.01, joint_springs: bool = False) -> CheckResult:
     modulus = e2d / (1 - nu2d ** 2)
     c = math.sqrt(modulus / rho)
     f, ppv, sigma_t = inp["frequency"], inp["ppv"], micro["joint_tensile_strength"]
+    c_s = math.sqrt(e2d / (2 * (1 + nu2d)) / rho)      # the slowest wave: Eq. 1 for the case's particle diameter
+    adequacy = _adequacy(2 * sp["mean_radius"], c_s, f, p["run"], "sample.mean_radius")
     length = sp["width"]
     spacing = math.pi * math.sqrt(3) / 4 * sp["edge_length"]
 
@@ -118,7 +120,7 @@ def run(case, dx: float = 0.01, joint_springs: bool = False) -> CheckResult:
                "ejected_fragments": int(len(ej)), "ejected_length": float(ej.depth_max.max()) if len(ej) else 0.0,
                "peak_ejection_velocity": float(ej.velocity.max()) if len(ej) else 0.0,
                "free_end_peak_velocity": float(end_v.max()), "slabs": slabs.to_dict(orient="list"),
-               "dt": dt, "steps": steps}
+               "dt": dt, "steps": steps, "adequacy": adequacy}
     hist = pd.DataFrame({"t": np.arange(steps) * dt, "end_vx": end_v})
     return CheckResult(hist, metrics)
 
