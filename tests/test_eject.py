@@ -108,5 +108,5 @@ def test_eject_grid_applies_set(tmp_path):
     from rockdyn.sweeps import ejection_grid
 
     bar = sum(s["length"] for s in load_case("eject").params["bar"]["segments"])
-    (m,) = ejection_grid("eject", "60", "3", ["0"], tmp_path, engine="checker", sets=[f"joint.position={bar - 2.0!r}"])
-    assert m["block_length"] == pytest.approx(2.0, rel=1e-9)
+    (m,) = ejection_grid("eject", "60", "3", ["0"], tmp_path, engine="checker", sets=[f"joint.position={bar - 2.025!r}"])
+    assert m["block_length"] == pytest.approx(2.025, rel=1e-9)

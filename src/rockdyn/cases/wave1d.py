@@ -58,7 +58,14 @@ def lattice(case) -> dict:
         props = materials.joint(spec, jp, "joint")
         k = int(math.floor(jp["position"] / dx))
         if abs(jp["position"] / dx - round(jp["position"] / dx)) < 1e-6:
-            raise ConfigError("joint.position", f"must lie inside a bond, not on a node (a multiple of spacing {dx} m); try {(k + 0.5) * dx:g}")
+            k = int(round(jp["position"] / dx))
+            length = n_bonds * dx
+            lo, hi = (k - 0.5) * dx, (k + 0.5) * dx
+            raise ConfigError("joint.position", f"must lie inside a bond, not on a node (a multiple of spacing {dx:g} m): try "
+                                                f"{lo:g} or {hi:g} m, blocks of {length - lo:g} or {length - hi:g} m to the "
+                                                f"{length:g} m bar's end. At this spacing a block (bar end - position) is "
+                                                f"(n + 1/2) x {dx:g} m; for another block length choose bar.spacing so that "
+                                                f"it is an odd multiple of half the spacing")
         a = math.radians(jp["angle"])
         c, s = math.cos(a), math.sin(a)
         rock = bond_mat[k][free_modulus] * area / dx
