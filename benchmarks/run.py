@@ -11,7 +11,6 @@
 4. with --paper: wall time of the paper workflow (snakemake --forceall, all cores).
 """
 import argparse
-import json
 import math
 import os
 import shutil

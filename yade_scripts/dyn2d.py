@@ -5,15 +5,11 @@ Periodic in y (plane-wave conditions), stress input across a viscous boundary on
 Rerun by hand in this folder: the line in command.txt (YADE imported by launch.py)
 Reads params.json, writes histories.csv, frames_raw/*.csv, final.csv, bonds.csv and, last, done.json.
 """
-import math
 import os
 import sys
 
 from yade import O, Matrix3, utils
-from yade.wrapper import (CohFrictMat, ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, InteractionLoop,
-                          Ig2_Sphere_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
-                          Law2_ScGeom6D_CohFrictPhys_CohesionMoment, InterpolatingDirectedForceEngine,
-                          LinearDragEngine, NewtonIntegrator, PyRunner)
+from yade.wrapper import ForceResetter, NewtonIntegrator, PyRunner
 
 sys.path.insert(0, os.getcwd())   # rdyade.py sits beside this script in the run directory
 import rdyade  # noqa: E402
@@ -27,33 +23,20 @@ rmax = max(S["r"])
 O.periodic = True
 zc = 6.0 * rmax                      # the z period must exceed twice any enlarged bounding box
 O.cell.hSize = Matrix3(S["cell_length"], 0, 0, 0, S["height"], 0, 0, 0, 2 * zc)
-rock = O.materials.append(CohFrictMat(young=S["contact_young"], poisson=0.25, density=1000.0, frictionAngle=math.radians(30),
-                                      isCohesive=True, normalCohesion=1e30, shearCohesion=1e30,
-                                      momentRotationLaw=False, label="rock"))
-for x, y, r, m in zip(S["x"], S["y"], S["r"], S["mass"]):
-    b = utils.sphere((x, y, zc), radius=r, material=rock)
-    b.state.blockedDOFs = "zXY"
-    b.state.mass = m
-    b.state.inertia = (0.5 * m * r * r,) * 3
-    O.bodies.append(b)
+rock = rdyade.bond_material(S["contact_young"])
+rdyade.add_particles(S["x"], S["y"], S["r"], S["mass"], rock, z=zc)
 
 # ------------------------------------------------------------------ engines
 detect = S["detect"]
 direction = (1.0, 0.0, 0.0) if S["wave"] == "P" else (0.0, 1.0, 0.0)
 left, right = S["left_band"], S["right_band"]
-# Lysmer dashpots, one per band particle: LinearDragEngine's force is -6 pi nu r v, so
-# nu = (Z A / n) / (6 pi r) gives each of the n band particles its share of Z A.
-dashpots = [LinearDragEngine(ids=[i], nu=S["dashpot_left"] / (6 * math.pi * S["r"][i])) for i in left]
+# Lysmer dashpots, one per band particle, each its share (Z A / n) of the boundary's impedance
+dashpots = rdyade.lysmer_dashpots(left, [S["dashpot_left"]] * len(left), [S["r"][i] for i in left])
 if S["right_end"] == "viscous":
-    dashpots += [LinearDragEngine(ids=[i], nu=S["dashpot_right"] / (6 * math.pi * S["r"][i])) for i in right]
-O.engines = [
-    ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=detect, label="aabb")]),
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=detect, label="ig2")],
-                    [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, label="ip2")],
-                    [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="law")]),
+    dashpots += rdyade.lysmer_dashpots(right, [S["dashpot_right"]] * len(right), [S["r"][i] for i in right])
+O.engines = [ForceResetter()] + rdyade.bonded_interactions(detect) + [
     # stress input across the viscous boundary, F = 2 Z A v(t) (Eq. 7), shared by the band particles
-    InterpolatingDirectedForceEngine(ids=left, times=S["input_times"], magnitudes=S["input_forces"], direction=direction),
+    rdyade.pulse_input(left, S["input_times"], S["input_forces"], direction),
 ] + dashpots + [
     NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
     PyRunner(iterPeriod=S["record_every"], command="record()"),
@@ -76,13 +59,6 @@ hist["end_vx"] = []
 frame_times = list(S["frame_times"])
 os.makedirs("frames_raw", exist_ok=True)
 frames_written = []
-
-
-def slab_velocity(ids):
-    m = sum(O.bodies[i].state.mass for i in ids)
-    vx = sum(O.bodies[i].state.mass * O.bodies[i].state.vel[0] for i in ids) / m
-    vy = sum(O.bodies[i].state.mass * O.bodies[i].state.vel[1] for i in ids) / m
-    return vx, vy
 
 
 # ------------------------------------------------------------------ joint faces (joint_criterion = "face")
@@ -126,15 +102,8 @@ def bond_states():
     return out
 
 
-def particle_state():
-    """Positions (m) and velocities (m/s) of the particles, as columns."""
-    states = [O.bodies[k].state for k in range(N)]
-    return {"x": [st.pos[0] for st in states], "y": [st.pos[1] for st in states],
-            "vx": [st.vel[0] for st in states], "vy": [st.vel[1] for st in states]}
-
-
 def write_frame(tag):
-    rdyade.save_table("frames_raw/%s.csv" % tag, particle_state())
+    rdyade.save_table("frames_raw/%s.csv" % tag, rdyade.particle_state(N))
     rdyade.save_table("frames_raw/%s-bonds.csv" % tag, {"intact": [1 - s for s in bond_states()]})
     frames_written.append((O.time, tag))
 
@@ -142,10 +111,10 @@ def write_frame(tag):
 def record():
     hist["t"].append(O.time)
     for name, ids in gauges.items():
-        vx, vy = slab_velocity(ids)
+        vx, vy = rdyade.slab_velocity(ids)
         hist[name + "_vx"].append(vx)
         hist[name + "_vy"].append(vy)
-    hist["end_vx"].append(slab_velocity(right)[0])
+    hist["end_vx"].append(rdyade.slab_velocity(right)[0])
     rdyade.check_finite([hist["end_vx"][-1]], "free-end velocity")
     energy_guard(utils.kineticEnergy())
     while frame_times and O.time >= frame_times[0]:
@@ -159,7 +128,7 @@ O.run(S["steps"], True)
 
 rdyade.save_table("histories.csv", hist)
 rdyade.save_table("frames_raw/index.csv", {"time": [f[0] for f in frames_written], "frame": list(range(len(frames_written)))})
-rdyade.save_table("final.csv", dict(particle_state(), r=S["r"], cell=S["cell"], mass=S["mass"]))
+rdyade.save_table("final.csv", dict(rdyade.particle_state(N), r=S["r"], cell=S["cell"], mass=S["mass"]))
 rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_states()})
 if S["joint_criterion"] == "face":
     rdyade.save_table("faces.csv", {"strength": F["strength"], "open_time": face_open_time})

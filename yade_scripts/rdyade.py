@@ -2,6 +2,9 @@
 
 The run directory holds params.json (read here), the case script, this file, histories and,
 written last, done.json. A run that dies leaves no done.json, so it never looks complete.
+The pieces a script assembles: bond_material, add_particles, bonded_interactions, pulse_input,
+lysmer_dashpots, bond_sample; recorders particle_state, slab_velocity, save_table; guards
+check_finite, EnergyGuard; Progress; finish.
 """
 import json
 import math
@@ -9,7 +12,11 @@ import os
 import sys
 import time
 
-from yade import O
+from yade import O, utils
+from yade.wrapper import (CohFrictMat, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, InteractionLoop,
+                          Ig2_Sphere_Sphere_ScGeom6D, Ig2_Wall_Sphere_ScGeom, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
+                          Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom6D_CohFrictPhys_CohesionMoment,
+                          Law2_ScGeom_FrictPhys_CundallStrack, InterpolatingDirectedForceEngine, LinearDragEngine)
 import yade.config
 
 START = time.time()
@@ -96,16 +103,72 @@ def finish(extra=None):
     print("rockdyn-done steps=%d time=%.6g s wall=%.2f s" % (O.iter, O.time, info["wall_time"]), flush=True)
 
 
-def bond_sample(B, skip=()):
-    """Make the bonds of a bonded-particle sample in one step at a tiny time step, then set each
-    bond's stiffness and strengths (B: lists i, j, kn, ks, tensile, cohesion, tan_friction).
+# ------------------------------------------------------------------ pieces a rockdyn YADE script assembles
+def bond_material(young, friction_angle=30.0, label="rock"):
+    """The material every bonded particle shares (Pa, degrees): each bond's stiffness and strengths are set
+    after the bonds form (bond_sample), so it only has to let every neighbour pair bond on the first step
+    (huge cohesion); its friction acts in contacts that were never bonded. Returns its id."""
+    return O.materials.append(CohFrictMat(young=young, poisson=0.25, density=1000.0, frictionAngle=math.radians(friction_angle),
+                                          isCohesive=True, normalCohesion=1e30, shearCohesion=1e30,
+                                          momentRotationLaw=False, label=label))
+
+
+def add_particles(x, y, r, mass, material, blocked="zXY", inertia=0.5, z=0.0):
+    """Spheres at (x, y, z) of radii r (m) and masses (kg) set by hand; inertia = `inertia` m r^2 on every
+    axis (0.5: the discs of a plane-strain monolayer; 0.4: a sphere). blockedDOFs 'zXY': in-plane motion
+    and spin only. Returns their ids."""
+    ids = []
+    for xi, yi, ri, mi in zip(x, y, r, mass):
+        b = utils.sphere((xi, yi, z), radius=ri, material=material)
+        b.state.blockedDOFs = blocked
+        b.state.mass = mi
+        b.state.inertia = (inertia * mi * ri * ri,) * 3
+        ids.append(O.bodies.append(b))
+    return ids
+
+
+def bonded_interactions(detect, ratcheting=True, walls=False):
+    """Collider and interaction loop of a bonded assembly (CohFrictMat bonds, frictional contacts after
+    they break), with the labels bond_sample needs (aabb, ig2, ip2) and `law`. `detect`: the enlarged
+    detection factor of the bonding step; `walls`: frictionless walls too."""
+    bounds = [Bo1_Sphere_Aabb(aabbEnlargeFactor=detect, label="aabb")]
+    geoms = [Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=detect, avoidGranularRatcheting=ratcheting, label="ig2")]
+    physs = [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, label="ip2")]
+    laws = [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="law")]
+    if walls:
+        bounds.append(Bo1_Wall_Aabb())
+        geoms.append(Ig2_Wall_Sphere_ScGeom())
+        physs.append(Ip2_FrictMat_FrictMat_FrictPhys())
+        laws.append(Law2_ScGeom_FrictPhys_CundallStrack())
+    return [InsertionSortCollider(bounds), InteractionLoop(geoms, physs, laws)]
+
+
+def pulse_input(ids, times, forces, direction, label="source"):
+    """The stress input across a viscous boundary, F = 2 Z A v(t) (Eq. 7), tabulated (times s, forces N per
+    particle of `ids`) and held at its last value (zero) after the table ends."""
+    return InterpolatingDirectedForceEngine(ids=list(ids), times=list(times), magnitudes=list(forces),
+                                            direction=direction, label=label)
+
+
+def lysmer_dashpots(ids, impedance, radii):
+    """Lysmer dashpots, one per particle: LinearDragEngine's force is -6 pi nu r v, so nu = c / (6 pi r)
+    gives particle i the damping coefficient c_i = impedance[i] (N s/m, its share of Z A)."""
+    return [LinearDragEngine(ids=[i], nu=c / (6 * math.pi * r)) for i, c, r in zip(ids, impedance, radii)]
+
+
+def bond_sample(B, skip=(), strict=False):
+    """Make the bonds of a bonded-particle model in one step at a tiny time step, then set each bond's
+    stiffness and strengths (B: lists i, j, kn, ks, tensile, cohesion, tan_friction; optional fragile
+    (default brittle) and remote: pairs laid apart on purpose, bonded by hand first).
 
     Needs labelled engines ip2 (setCohesionNow=True), ig2 and aabb with equal, enlarged detection
-    factors; pairs that touched but are not in B are erased; bonds start force-free (unp = pen).
-    Resets the factors to 1 and returns the number of bonds made.
+    factors; pairs that touched but are not in B are erased (`strict`: refused); bonds start force-free
+    (unp = pen). Resets the factors to 1 and returns the number of bonds made.
     """
     import builtins
     index = {(i, j): k for k, (i, j) in enumerate(zip(B["i"], B["j"]))}
+    for k in [k for k, remote in enumerate(B.get("remote", ())) if remote]:
+        utils.createInteraction(B["i"][k], B["j"][k])
     O.dt = 1e-12
     O.step()
     made = 0
@@ -114,13 +177,15 @@ def bond_sample(B, skip=()):
             continue
         k = index.get((min(inter.id1, inter.id2), max(inter.id1, inter.id2)))
         if k is None:                  # a neighbour pair beyond the bond gap: no bond
+            if strict:
+                raise RuntimeError("unexpected interaction %s: only the listed pairs may bond" % ((inter.id1, inter.id2),))
             O.interactions.erase(inter.id1, inter.id2)
             continue
         ph = inter.phys
         ph.kn, ph.ks = B["kn"][k], B["ks"][k]
         ph.normalAdhesion, ph.shearAdhesion = B["tensile"][k], B["cohesion"][k]
         ph.tangensOfFrictionAngle = B["tan_friction"][k]
-        ph.fragile = True              # brittle: cohesion and tension lost at strength, friction kept
+        ph.fragile = B["fragile"][k] if "fragile" in B else True   # brittle: cohesion and tension lost at strength
         ph.unpMax = -1.0               # no limit on plastic normal displacement
         ph.unp = inter.geom.penetrationDepth
         made += 1
@@ -130,3 +195,18 @@ def bond_sample(B, skip=()):
     builtins.ig2.interactionDetectionFactor = 1.0
     builtins.aabb.aabbEnlargeFactor = 1.0
     return made
+
+
+def particle_state(n):
+    """Positions (m) and velocities (m/s) of particles 0..n-1, as columns x, y, vx, vy."""
+    states = [O.bodies[k].state for k in range(n)]
+    return {"x": [st.pos[0] for st in states], "y": [st.pos[1] for st in states],
+            "vx": [st.vel[0] for st in states], "vy": [st.vel[1] for st in states]}
+
+
+def slab_velocity(ids):
+    """Mass-weighted mean velocity (vx, vy) of particles `ids` (m/s)."""
+    m = sum(O.bodies[i].state.mass for i in ids)
+    vx = sum(O.bodies[i].state.mass * O.bodies[i].state.vel[0] for i in ids) / m
+    vy = sum(O.bodies[i].state.mass * O.bodies[i].state.vel[1] for i in ids) / m
+    return vx, vy

@@ -5,16 +5,11 @@ spheres, out-of-plane motion blocked (plane strain), grips are bonded bands of p
 a prescribed velocity. Rerun by hand in this folder: the line in command.txt (YADE imported by launch.py)
 Reads params.json, writes histories.csv, final.csv, bonds.csv and, last, done.json.
 """
-import math
 import os
 import sys
 
 from yade import O, utils
-from yade.wrapper import (CohFrictMat, FrictMat, ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Wall_Aabb,
-                          InteractionLoop, Ig2_Sphere_Sphere_ScGeom6D, Ig2_Wall_Sphere_ScGeom,
-                          Ip2_CohFrictMat_CohFrictMat_CohFrictPhys, Ip2_FrictMat_FrictMat_FrictPhys,
-                          Law2_ScGeom6D_CohFrictPhys_CohesionMoment, Law2_ScGeom_FrictPhys_CundallStrack,
-                          NewtonIntegrator, PyRunner, Wall)
+from yade.wrapper import FrictMat, ForceResetter, NewtonIntegrator, PyRunner
 
 sys.path.insert(0, os.getcwd())   # rdyade.py sits beside this script in the run directory
 import rdyade  # noqa: E402
@@ -25,16 +20,9 @@ T = S["thickness"]
 confined = S["test"] == "compression" and S["confinement"] > 0
 
 # ------------------------------------------------------------------ bodies
-rock = O.materials.append(CohFrictMat(young=S["contact_young"], poisson=0.25, density=1000.0, frictionAngle=math.radians(30),
-                                      isCohesive=True, normalCohesion=1e30, shearCohesion=1e30,
-                                      momentRotationLaw=False, label="rock"))
+rock = rdyade.bond_material(S["contact_young"])
 wallMat = O.materials.append(FrictMat(young=S["contact_young"], poisson=0.25, density=1000.0, frictionAngle=0.0, label="wall"))
-for x, y, r, m in zip(S["x"], S["y"], S["r"], S["mass"]):
-    b = utils.sphere((x, y, 0.0), radius=r, material=rock)
-    b.state.blockedDOFs = "zXY"                  # plane strain monolayer: in-plane motion and spin only
-    b.state.mass = m
-    b.state.inertia = (0.5 * m * r * r,) * 3
-    O.bodies.append(b)
+rdyade.add_particles(S["x"], S["y"], S["r"], S["mass"], rock)   # plane strain monolayer: in-plane motion and spin only
 bottom, top = S["bottom_grip"], S["top_grip"]
 for ids, sign in ((bottom, -1.0), (top, 1.0)):
     for i in ids:
@@ -46,12 +34,7 @@ if confined:
 
 # ------------------------------------------------------------------ engines
 detect = S["detect"]
-O.engines = [
-    ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=detect, label="aabb"), Bo1_Wall_Aabb()]),
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=detect, label="ig2"), Ig2_Wall_Sphere_ScGeom()],
-                    [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, label="ip2"), Ip2_FrictMat_FrictMat_FrictPhys()],
-                    [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="law"), Law2_ScGeom_FrictPhys_CundallStrack()]),
+O.engines = [ForceResetter()] + rdyade.bonded_interactions(detect, walls=True) + [
     NewtonIntegrator(damping=S["damping"], gravity=(0, 0, 0)),
     PyRunner(iterPeriod=S["servo_every"], command="servo()", label="servoRunner"),
     PyRunner(iterPeriod=S["record_every"], command="record()", label="recorder"),
@@ -204,16 +187,7 @@ O.run(S["max_steps"], True)
 record()
 
 rdyade.save_table("histories.csv", hist)
-final = {k: [] for k in ("x", "y", "vx", "vy", "r", "cell")}
-for k, b in enumerate(O.bodies):
-    if k >= len(S["x"]):
-        break
-    final["x"].append(b.state.pos[0])
-    final["y"].append(b.state.pos[1])
-    final["vx"].append(b.state.vel[0])
-    final["vy"].append(b.state.vel[1])
-    final["r"].append(S["r"][k])
-    final["cell"].append(S["cell"][k])
+final = dict(rdyade.particle_state(len(S["x"])), r=S["r"], cell=S["cell"])
 rdyade.save_table("final.csv", final)
 rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_state, "time": bond_time})
 rdyade.finish({"stopped_early": bool(state["stop"]), "peak": state["peak"]})

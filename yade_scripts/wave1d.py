@@ -8,10 +8,7 @@ import os
 import sys
 
 from yade import O, utils
-from yade.wrapper import (CohFrictMat, ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, InteractionLoop,
-                          Ig2_Sphere_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
-                          Law2_ScGeom6D_CohFrictPhys_CohesionMoment, InterpolatingDirectedForceEngine,
-                          LinearDragEngine, NewtonIntegrator, PyRunner)
+from yade.wrapper import ForceResetter, NewtonIntegrator, PyRunner
 
 sys.path.insert(0, os.getcwd())   # rdyade.py sits beside this script in the run directory
 import rdyade  # noqa: E402
@@ -23,69 +20,30 @@ blocked = "yzXYZ" if dof == 0 else "xzXYZ"
 radius = lat["nodes"]["radius"]
 
 # ------------------------------------------------------------------ bodies
-# Bond stiffness and strength are set per interaction below; the material only has to let
-# every neighbour pair bond on the first step (huge cohesion, detection range > spacing).
-bondMat = O.materials.append(CohFrictMat(young=1e9, poisson=0.25, density=1000.0, frictionAngle=0.0,
-                                         isCohesive=True, normalCohesion=1e30, shearCohesion=1e30,
-                                         momentRotationLaw=False, label="bond"))
-for x, y, m in zip(lat["nodes"]["x"], lat["nodes"]["y"], lat["nodes"]["mass"]):
-    b = utils.sphere((x, y, 0.0), radius=radius, material=bondMat)
-    b.state.blockedDOFs = blocked
-    b.state.mass = m
-    b.state.inertia = (0.4 * m * radius ** 2,) * 3
-    O.bodies.append(b)
+bondMat = rdyade.bond_material(1e9, friction_angle=0.0, label="bond")
+nodes = lat["nodes"]
+rdyade.add_particles(nodes["x"], nodes["y"], [radius] * len(nodes["x"]), nodes["mass"], bondMat, blocked=blocked, inertia=0.4)
 
 # ------------------------------------------------------------------ engines
 detect = 1.05 / math.cos(math.radians(lat["joint"]["angle"])) if lat["joint"] else 1.05
-dashpots = [LinearDragEngine(ids=[d["node"]], nu=d["impedance"] / (6 * math.pi * radius)) for d in lat["dashpots"]]
 direction = (1.0, 0.0, 0.0) if dof == 0 else (0.0, 1.0, 0.0)
-O.engines = [
-    ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=detect, label="aabb")]),
-    # avoidGranularRatcheting=False: the default scales the relative velocity by (r1+r2)/(r1+r2-pen),
-    # which softens the shear of a bond across a gap (inclined or S-wave joint); rotations are
-    # blocked here, so the exact relative velocity is the right one.
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=detect, avoidGranularRatcheting=False, label="ig2")],
-                    [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, label="ip2")],
-                    [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="law")]),
+# avoidGranularRatcheting off: the default scales the relative velocity by (r1+r2)/(r1+r2-pen), which
+# softens the shear of a bond across a gap (inclined or S-wave joint); rotations are blocked here, so
+# the exact relative velocity is the right one.
+O.engines = [ForceResetter()] + rdyade.bonded_interactions(detect, ratcheting=False) + [
     # stress input across the viscous boundary: F = 2 Z A v(t) (Eq. 7), zero after the pulse
-    InterpolatingDirectedForceEngine(ids=[lat["input"]["node"]], times=lat["input"]["times"],
-                                     magnitudes=lat["input"]["forces"], direction=direction, label="source"),
-] + dashpots + [  # Lysmer dashpots: LinearDragEngine force is -6 pi nu r v, so nu = Z A / (6 pi r)
+    rdyade.pulse_input([lat["input"]["node"]], lat["input"]["times"], lat["input"]["forces"], direction),
+] + rdyade.lysmer_dashpots([d["node"] for d in lat["dashpots"]], [d["impedance"] for d in lat["dashpots"]],
+                           [radius] * len(lat["dashpots"])) + [
     NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
     PyRunner(iterPeriod=lat["record_every"], command="record()", label="recorder"),
     PyRunner(iterPeriod=200, command="progress()"),
 ]
 
 # ------------------------------------------------------------------ bonds
-for bond in lat["bonds"]:
-    if bond.get("remote"):          # a bond between nodes laid apart on purpose (S-wave joint)
-        utils.createInteraction(bond["i"], bond["j"])
-O.dt = 1e-12
-O.step()
-bonds = {}
-for bond in lat["bonds"]:
-    bonds[(bond["i"], bond["j"])] = bond
-made = 0
-for inter in O.interactions:
-    key = (min(inter.id1, inter.id2), max(inter.id1, inter.id2))
-    if key not in bonds:
-        raise RuntimeError("unexpected interaction %s: only chain neighbours may bond" % (key,))
-    bond = bonds[key]
-    ph, geom = inter.phys, inter.geom
-    ph.kn, ph.ks = bond["kn"], bond["ks"]
-    ph.normalAdhesion = bond["tensile"]
-    ph.shearAdhesion = bond["cohesion"]
-    ph.tangensOfFrictionAngle = bond["tan_friction"]
-    ph.fragile = bond["fragile"]
-    ph.unpMax = -1.0                 # no limit on plastic normal displacement
-    ph.unp = geom.penetrationDepth   # a bond across a gap starts force-free
-    made += 1
-if made != len(lat["bonds"]):
-    raise RuntimeError("made %d bonds, expected %d" % (made, len(lat["bonds"])))
-ip2.setCohesionNow = False
-ig2.interactionDetectionFactor = 1.0
-aabb.aabbEnlargeFactor = 1.0
+# chain neighbours only (strict); a remote bond joins nodes laid apart on purpose (S-wave joint)
+columns = ("i", "j", "kn", "ks", "tensile", "cohesion", "tan_friction", "fragile", "remote")
+rdyade.bond_sample({c: [b.get(c, False) for b in lat["bonds"]] for c in columns}, strict=True)
 O.dt = lat["dt"]
 
 # ------------------------------------------------------------------ histories
