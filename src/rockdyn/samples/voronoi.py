@@ -58,12 +58,17 @@ def tessellate(width: float, height: float, edge_length: float, seed: int, lloyd
     for _ in range(25):
         seeds = _seeds(width, height, count, seed, lloyd, periodic_y)
         got = mean_edge_length(seeds, width, height, periodic_y)
+        if not np.isfinite(got):      # no edge wholly inside the box (a few cells spanning it): more seeds
+            count += 1
+            continue
         if best is None or abs(got - edge_length) < abs(best[1] - edge_length):
             best = (seeds, got)
         if abs(got / edge_length - 1) <= tolerance:
             break
         new = max(2, int(round(count * (got / edge_length) ** 2)))
         count = new if new != count else count + (1 if got > edge_length else -1)
+    if best is None:
+        raise ValueError(f"no Voronoi tessellation of {width} x {height} m has an edge inside it")
     return best[0]
 
 
