@@ -16,12 +16,12 @@ The result is a TOML material file with the achieved values and residual errors.
 from __future__ import annotations
 
 import datetime
-import tomllib
+import math
 from pathlib import Path
 
 from . import materials
 from ._paths import data_dir
-from .config import ConfigError, load_case, toml_value
+from .config import ConfigError, load_case, read_toml, toml_value
 from .runner import run_case
 
 TOLERANCE = {"modulus_2d": 0.02, "poisson": 0.03, "tensile_strength": 0.05}
@@ -37,15 +37,15 @@ def paper_targets() -> dict:
 
 def calibrate(targets_file, out=None, work="runs/calibration", max_iter: int = 4) -> dict:
     """Run the calibration described in `targets_file`; write and return the material file's content."""
-    spec = tomllib.loads(Path(targets_file).read_text())
+    spec = read_toml(Path(targets_file), "targets")
     defaults = paper_targets()
     targets = dict(defaults, **spec.get("targets", {}))
     unknown = set(targets) - set(defaults)
     if unknown:
         raise ConfigError(f"targets.{sorted(unknown)[0]}", f"unknown target; allowed: {', '.join(defaults)}")
     for k, v in targets.items():
-        if not v > 0:
-            raise ConfigError(f"targets.{k}", f"must be > 0, got {v}")
+        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and 0 < v < math.inf):
+            raise ConfigError(f"targets.{k}", f"must be a finite number > 0, got {v!r}")
     cases = spec.get("cases", {})
     tension_case = cases.get("tension", "direct-tension")
     overrides = spec.get("overrides", [])

@@ -34,6 +34,7 @@ class Field:
     table: dict | None = None     # sub-schema when type == "table"
 
     def range_text(self) -> str:
+        """The allowed range as an interval: '(0, inf)' excludes inf, '[0, inf]' allows it."""
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         if self.lo is None and self.hi is None:
@@ -45,9 +46,14 @@ class Field:
         return f"{left}{lo}, {hi}{right}"
 
 
-def _f(default=REQUIRED, lo=None, hi=None, lo_open=False, hi_open=False, unit="", doc=""):
-    return Field("float", default, lo, hi, lo_open, hi_open, unit=unit, doc=doc)
+def _f(default=REQUIRED, lo=None, hi=None, lo_open=False, hi_open=False, unit="", doc="", inf_ok=False):
+    """A float field; without an upper bound it must be finite, '(lo, inf)', unless `inf_ok` ('[lo, inf]')."""
+    return Field("float", default, lo, hi, lo_open, hi_open or (hi is None and not inf_ok), unit=unit, doc=doc)
 
+
+MAX_PARTICLES = Field("int", 4_000_000, lo=1, hi=10 ** 9,
+                      doc="largest model to build (particles, estimated from the case before anything is allocated); "
+                          "the machine's available memory is a limit too")
 
 JOINT_FIELDS = {
     "position": _f(lo=0, lo_open=True, unit="m", doc="distance of the joint from the left end; must lie inside a bond"),
@@ -55,8 +61,8 @@ JOINT_FIELDS = {
     "properties": Field("joint", "voronoi", doc="named joint (paper Table 3: 'voronoi') or 'none' to give all values below"),
     "kn": _f(None, lo=0, lo_open=True, unit="Pa/m", doc="normal stiffness (overrides the named joint)"),
     "ks": _f(None, lo=0, lo_open=True, unit="Pa/m", doc="shear stiffness (overrides the named joint)"),
-    "tensile_strength": _f(None, lo=0, unit="Pa", doc="tensile strength, inf allowed (overrides)"),
-    "cohesion": _f(None, lo=0, unit="Pa", doc="cohesion, inf allowed (overrides)"),
+    "tensile_strength": _f(None, lo=0, inf_ok=True, unit="Pa", doc="tensile strength, inf allowed (overrides)"),
+    "cohesion": _f(None, lo=0, inf_ok=True, unit="Pa", doc="cohesion, inf allowed (overrides)"),
     "friction_angle": _f(None, lo=0, hi=90, hi_open=True, unit="deg", doc="friction angle (overrides)"),
     "behaviour": Field("str", "brittle", choices=("brittle", "plastic"),
                        doc="at strength: 'brittle' breaks the bond (no residual cohesion or tension), "
@@ -90,6 +96,7 @@ WAVE1D = {
         "dt_safety": _f(0.5, lo=0, hi=1, lo_open=True, doc="time step / critical time step of the lattice"),
         "samples_per_period": Field("int", 200, lo=10, hi=10000, doc="history samples per input period"),
         "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "max_particles": MAX_PARTICLES,
         "timeout": _f(1800.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
         "spectrum_threshold": _f(0.01, lo=0, hi=1, lo_open=True, hi_open=True,
                                  doc="highest significant frequency: last frequency where the input's amplitude spectrum exceeds this fraction of its peak"),
@@ -98,8 +105,8 @@ WAVE1D = {
 }
 
 SAMPLE_FIELDS = {
-    "width": _f(lo=0, lo_open=True, unit="m", doc="sample width (x)"),
-    "height": _f(lo=0, lo_open=True, unit="m", doc="sample height (y, the loading axis)"),
+    "width": _f(lo=0, lo_open=True, unit="m", doc="sample width (x); at least 10 mean radii and one Voronoi edge length"),
+    "height": _f(lo=0, lo_open=True, unit="m", doc="sample height (y, the loading axis); at least 10 mean radii and one Voronoi edge length"),
     "thickness": _f(1.0, lo=0, lo_open=True, unit="m", doc="out-of-plane thickness (plane strain; stresses are per this thickness)"),
     "mean_radius": _f(lo=0, lo_open=True, unit="m", doc="mean particle radius"),
     "radius_spread": _f(0.3, lo=0, hi=0.5, doc="radii uniform in mean_radius * [1 - spread, 1 + spread]"),
@@ -114,13 +121,13 @@ SAMPLE_FIELDS = {
 MICRO_FIELDS = {
     "bond_modulus": _f(lo=0, lo_open=True, unit="Pa", doc="intact bond modulus E_b: kn = E_b * 2 r_min T / (r_i + r_j)"),
     "shear_ratio": _f(lo=0, hi=1, doc="bond ks / kn"),
-    "intact_tensile_strength": _f(lo=0, unit="Pa", doc="intact bond tensile strength (Table 2: inf)"),
-    "intact_cohesion": _f(lo=0, unit="Pa", doc="intact bond cohesion (Table 2: 16 MPa)"),
+    "intact_tensile_strength": _f(lo=0, inf_ok=True, unit="Pa", doc="intact bond tensile strength (Table 2: inf)"),
+    "intact_cohesion": _f(lo=0, inf_ok=True, unit="Pa", doc="intact bond cohesion (Table 2: 16 MPa), inf allowed"),
     "intact_friction_angle": _f(lo=0, hi=90, hi_open=True, unit="deg", doc="intact bond friction angle (Table 2: 32)"),
     "joint_kn": _f(lo=0, lo_open=True, unit="Pa/m", doc="joint normal stiffness, in series with the bond (Table 3: 292 GPa/m)"),
     "joint_ks": _f(lo=0, lo_open=True, unit="Pa/m", doc="joint shear stiffness (Table 3: 135 GPa/m)"),
-    "joint_tensile_strength": _f(lo=0, unit="Pa", doc="joint bond tensile strength (Table 3: 0.5 MPa, residual 0)"),
-    "joint_cohesion": _f(lo=0, unit="Pa", doc="joint bond cohesion (Table 3: 16 MPa, residual 0)"),
+    "joint_tensile_strength": _f(lo=0, inf_ok=True, unit="Pa", doc="joint bond tensile strength (Table 3: 0.5 MPa, residual 0)"),
+    "joint_cohesion": _f(lo=0, inf_ok=True, unit="Pa", doc="joint bond cohesion (Table 3: 16 MPa, residual 0)"),
     "joint_friction_angle": _f(lo=0, hi=90, hi_open=True, unit="deg", doc="joint friction angle, peak and residual (Table 3: 32)"),
 }
 
@@ -131,8 +138,9 @@ STATIC = {
     "sample": Field("table", table=SAMPLE_FIELDS),
     "material": Field("table", {}, table={
         "rock": Field("material", "rock", doc="intact rock (density; elastic constants for reference)"),
-        "micro": Field("str", "calibrated", doc="bond micro-parameters: 'calibrated' (workflows/materials/calibrated.toml), "
-                                                "'table' (the paper's values mapped directly) or a path to a TOML file"),
+        "micro": Field("str", "calibrated", doc="bond micro-parameters: 'table' (the paper's values mapped directly), the name of a file in "
+                                                "workflows/materials/ ('calibrated': calibrated.toml) or a path (with a '/' or .toml) "
+                                                "to a TOML file; the file's [micro] gives all ten micro-parameters below"),
         "override": Field("table", {}, table={k: Field(f.type, None, f.lo, f.hi, f.lo_open, f.hi_open, unit=f.unit, doc=f.doc)
                                                for k, f in MICRO_FIELDS.items()}, doc="micro-parameters to change for this case"),
     }),
@@ -144,11 +152,12 @@ STATIC = {
         "stop_drop": _f(0.0, lo=0, hi=1, doc="stop early once stress falls below this fraction of the peak (0: never)"),
         "damping": _f(0.2, lo=0, hi=1, hi_open=True, doc="YADE local (non-viscous) damping, quasi-static"),
         "density_scale": _f(1.0, lo=1, hi=1e8, doc="mass scaling for quasi-static runs"),
-        "grip_depth": _f(None, lo=0, lo_open=True, unit="m", doc="depth of the bonded grip bands (default 2.5 mean radii)"),
+        "grip_depth": _f(None, lo=0, lo_open=True, unit="m", doc="depth of the bonded grip bands (default 2.5 mean radii), below height/3"),
     }),
     "run": Field("table", {}, table={
         "dt_safety": _f(0.3, lo=0, hi=1, lo_open=True, doc="time step / critical time step"),
         "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "max_particles": MAX_PARTICLES,
         "timeout": _f(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
         "records": Field("int", 400, lo=10, hi=100000, doc="history samples over the test"),
     }),
@@ -168,7 +177,7 @@ BAR2D = {
     "bar": Field("table", {}, table={
         "right_end": Field("str", "viscous", choices=("viscous", "free"), doc="right boundary"),
         "gauges": Field("gauges", {"near": 2.0, "far": 6.0}, doc="name = x position (m) of a velocity gauge slab"),
-        "band": _f(None, lo=0, lo_open=True, unit="m", doc="depth of the boundary bands (default 2.5 mean radii)"),
+        "band": _f(None, lo=0, lo_open=True, unit="m", doc="depth of the boundary bands (default 2.5 mean radii), below width/3"),
         "joint_criterion": Field("str", "bond", choices=("bond", "face"),
                                  doc="joint tensile failure per bond, or per Voronoi face: all bonds of a face open when the net normal force across it exceeds its strength"),
         "face_check_every": Field("int", 10, lo=1, hi=100000, doc="steps between face checks (joint_criterion = face)"),
@@ -179,6 +188,7 @@ BAR2D = {
         "samples_per_period": Field("int", 100, lo=10, hi=10000, doc="history samples per input period"),
         "frames": Field("int", 8, lo=0, hi=1000, doc="ParaView frames over the run"),
         "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "max_particles": MAX_PARTICLES,
         "timeout": _f(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
         "spectrum_threshold": _f(0.01, lo=0, hi=1, lo_open=True, hi_open=True, doc="as for wave1d (Eq. 1 check)"),
         "allow_coarse": Field("bool", False, doc="run even if the particle diameter > lambda/10 (Eq. 1)"),
@@ -186,6 +196,20 @@ BAR2D = {
 }
 
 SCHEMAS = {"wave1d": WAVE1D, "static": STATIC, "bar2d": BAR2D}
+
+MATERIAL_FIELDS = {     # an inline material; values are checked by materials.elastic (which also reads named ones)
+    "density": Field("float", None, unit="kg/m3", doc="density"),
+    "young": Field("float", None, unit="Pa", doc="Young's modulus, with poisson"),
+    "poisson": Field("float", None, doc="Poisson's ratio, with young"),
+    "bulk": Field("float", None, unit="Pa", doc="bulk modulus, with shear"),
+    "shear": Field("float", None, unit="Pa", doc="shear modulus, with bulk"),
+}
+GAUGE_POSITION = _f(lo=0, unit="m", doc="gauge position")
+
+MATERIAL_FILE = {       # workflows/materials/*.toml, as `rockdyn calibrate` writes it; only [micro] is read
+    "micro": Field("table", table=MICRO_FIELDS, doc="the bond micro-parameters"),
+    **{part: Field("record", None, doc="written by rockdyn calibrate, not read") for part in ("targets", "achieved", "errors", "runs")},
+}
 
 
 @dataclass
@@ -215,16 +239,30 @@ def case_path(name_or_path: str | Path) -> Path:
 def load_case(name_or_path, overrides: list[str] | dict | None = None) -> Case:
     """Read a case file (or paper case name), apply ``key=value`` overrides, validate."""
     path = case_path(name_or_path)
-    try:
-        raw = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError("case", f"{path}: not valid TOML ({exc})") from None
+    raw = read_toml(path, "case")
     raw = apply_overrides(raw, overrides or [])
     return validate(raw, str(path))
 
 
+def read_toml(path: Path, field: str) -> dict:
+    """The content of TOML file `path`; a missing file, a folder, a file that is not UTF-8 or not TOML is a
+    ConfigError naming `field` (the case, a material file, a targets file)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(field, f"{path} is {'a folder' if path.is_dir() else 'missing'}; expected a TOML file")
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ConfigError(field, f"{path}: not UTF-8 text (byte {exc.object[exc.start]:#04x} at offset {exc.start}); TOML files are UTF-8") from None
+    except (tomllib.TOMLDecodeError, ValueError) as exc:     # ValueError: e.g. an integer of more than 4300 digits
+        raise ConfigError(field, f"{path}: not valid TOML ({exc})") from None
+    except OSError as exc:
+        raise ConfigError(field, f"{path}: cannot be read ({exc.strerror})") from None
+
+
 def apply_overrides(raw: dict, overrides) -> dict:
-    """Set dotted keys (``input.frequency=200``); values parse as TOML, else as plain strings."""
+    """Set dotted keys (``input.frequency=200``); values parse as TOML, else as plain strings.
+    A list entry is addressed by its index (``bar.segments.0.length``)."""
     raw = copy.deepcopy(raw)
     items = overrides.items() if isinstance(overrides, dict) else (_split(o) for o in overrides)
     for key, value in items:
@@ -232,29 +270,32 @@ def apply_overrides(raw: dict, overrides) -> dict:
             value = _parse_value(value)
         node = raw
         parts = key.split(".")
-        for part in parts[:-1]:
-            if part.isdigit() and isinstance(node, list):
-                node = node[int(part)]
-                continue
-            if part == "material" and isinstance(node.get(part), str):
-                node[part] = _named_material(node[part])   # set a field of a named material: copy it inline
-            node = node.setdefault(part, {})
-            if not isinstance(node, (dict, list)):
-                raise ConfigError(key, "cannot set a sub-field of a value")
-        last = parts[-1]
-        if isinstance(node, list) and last.isdigit():
-            node[int(last)] = value
-        else:
-            node[last] = value
+        for depth, part in enumerate(parts):
+            where = ".".join(parts[:depth]) or "the case"
+            last = depth == len(parts) - 1
+            if isinstance(node, list):
+                if not (part.isdigit() and int(part) < len(node)):
+                    raise ConfigError(key, f"{where} is a list of {len(node)}: give an index 0..{len(node) - 1}, got {part!r}")
+                part = int(part)
+            elif not isinstance(node, dict):
+                raise ConfigError(key, f"{where} is a value ({_shown(node)}), it has no sub-field {part!r}")
+            elif part == "material" and not last and isinstance(node.get(part), str):
+                node[part] = _named_material(node[part], ".".join(parts[:depth + 1]))   # set a field of a named material: copy it inline
+            if last:
+                node[part] = value
+            elif isinstance(node, dict):
+                node = node.setdefault(part, {})
+            else:
+                node = node[part]
     return raw
 
 
-def _named_material(name: str) -> dict:
+def _named_material(name: str, field: str) -> dict:
     from .references import paper
 
     library = paper()["materials"]
     if name not in library:
-        raise ConfigError("material", f"unknown material {name!r}; known: {', '.join(sorted(library))}")
+        raise ConfigError(field, f"unknown material {name!r}; known: {', '.join(sorted(library))}")
     return {k: v for k, v in library[name].items() if k in ("density", "young", "poisson", "bulk", "shear")}
 
 
@@ -278,13 +319,19 @@ def validate(raw: dict, source: str = "<dict>") -> Case:
     if not isinstance(raw, dict) or "kind" not in raw:
         raise ConfigError("kind", f"missing; one of {', '.join(repr(k) for k in SCHEMAS)}")
     kind = raw["kind"]
-    if kind not in SCHEMAS:
-        raise ConfigError("kind", f"one of {', '.join(repr(k) for k in SCHEMAS)}, got {kind!r}")
+    if not isinstance(kind, str) or kind not in SCHEMAS:
+        raise ConfigError("kind", f"one of {', '.join(repr(k) for k in SCHEMAS)}, got {_shown(kind)}")
     params = _table(raw, SCHEMAS[kind], "")
     if not re.fullmatch(r"[a-z0-9][a-z0-9-]*", params["name"]):
         raise ConfigError("name", f"lower case letters, digits and '-', got {params['name']!r}")
     _CROSS_CHECKS[kind](params)
     return Case(kind=kind, name=params["name"], params=params, source=source)
+
+
+def validate_table(raw: dict, schema: dict, prefix: str = "") -> dict:
+    """Check a table against `schema` (field name -> Field), fill defaults; the validator of case files,
+    for other TOML inputs too (material files: MATERIAL_FILE)."""
+    return _table(raw, schema, prefix)
 
 
 def _table(raw, schema, prefix):
@@ -313,10 +360,14 @@ def _value(v, field: Field, name: str):
     if t in ("float", "int"):
         ok = isinstance(v, (int, float)) and not isinstance(v, bool) and not (t == "int" and not isinstance(v, int))
         if not ok:
-            raise ConfigError(name, f"must be {'an integer' if t == 'int' else 'a number'} in {field.range_text()} {field.unit}, got {v!r}".rstrip())
-        v = float(v) if t == "float" else int(v)
-        if math.isnan(v) or not _in_range(v, field):
-            raise ConfigError(name, f"must be in {field.range_text()} {field.unit}, got {v!r}".rstrip())
+            raise ConfigError(name, f"must be {'an integer' if t == 'int' else 'a number'} in {_allowed(field)}, got {_shown(v)}")
+        if t == "float" and isinstance(v, int) and abs(v) > 1e300:
+            raise ConfigError(name, f"must be in {_allowed(field)}, got {_shown(v)}")
+        v = float(v) if t == "float" else v
+        if (t == "float" and math.isnan(v)) or not _in_range(v, field):
+            raise ConfigError(name, f"must be in {_allowed(field)}, got {_shown(v)}")
+        return v
+    if t == "record":
         return v
     if t == "bool":
         if not isinstance(v, bool):
@@ -329,6 +380,10 @@ def _value(v, field: Field, name: str):
             raise ConfigError(name, f"must be {field.range_text()}, got {v!r}")
         return v
     if t == "material":
+        if isinstance(v, dict):     # inline: the known constants only; materials.elastic checks their values
+            return {k: x for k, x in _table(v, MATERIAL_FIELDS, name + ".").items() if x is not None}
+        if not isinstance(v, str):
+            raise ConfigError(name, f"must be a material name or an inline table {{density, young, poisson}}, got {_shown(v)}")
         return v
     if t == "joint":
         if not isinstance(v, str):
@@ -346,11 +401,23 @@ def _value(v, field: Field, name: str):
     if t == "gauges":
         if not isinstance(v, dict) or not v:
             raise ConfigError(name, "must be a table of name = position (m)")
-        for g, x in v.items():
-            if not isinstance(x, (int, float)) or isinstance(x, bool) or x < 0:
-                raise ConfigError(f"{name}.{g}", f"must be a position >= 0 m, got {x!r}")
-        return {g: float(x) for g, x in v.items()}
+        return {g: _value(x, GAUGE_POSITION, f"{name}.{g}") for g, x in v.items()}
     raise AssertionError(t)
+
+
+def check_option(value, kind: str, field: str, option: str):
+    """A command-line option checked as case field `field` (dotted) of `kind` is: the same type and range;
+    text is read as a number (Python's float or int). Errors name `option`."""
+    spec = Field("table", table=SCHEMAS[kind])
+    for part in field.split("."):
+        spec = spec.table[part]
+    if isinstance(value, str):
+        try:
+            value = int(value) if spec.type == "int" else float(value)
+        except ValueError:
+            raise ConfigError(option, f"must be {'an integer' if spec.type == 'int' else 'a number'} in "
+                                      f"{_allowed(spec)}, got {_shown(value)}") from None
+    return _value(value, spec, option)
 
 
 def _in_range(v, f: Field) -> bool:
@@ -358,14 +425,34 @@ def _in_range(v, f: Field) -> bool:
         return False
     if f.hi is not None and (v > f.hi or (f.hi_open and v == f.hi)):
         return False
+    if f.hi is None and f.hi_open and v == math.inf:       # '(lo, inf)': finite
+        return False
+    if f.lo is None and f.lo_open and v == -math.inf:
+        return False
     return True
 
 
+def _allowed(f: Field) -> str:
+    """The allowed range with its unit: '(0, inf) Hz', '[1, 256]'."""
+    return f"{f.range_text()} {f.unit}".rstrip()
+
+
+def _shown(v) -> str:
+    """A given value for a message, on one short line (a 400-digit integer is not printed whole)."""
+    if isinstance(v, int) and not isinstance(v, bool) and abs(v) > 10 ** 30:
+        return f"an integer of about {round(v.bit_length() * math.log10(2))} digits"
+    text = repr(v)
+    return text if len(text) <= 80 else text[:60] + "..."
+
+
 def _check_wave1d(p: dict) -> None:
-    """Checks across fields, done before any run: materials, geometry, input amplitude."""
+    """Checks across fields, done before any run: size, materials, geometry, input amplitude."""
     from . import materials
 
     bar = p["bar"]
+    length = math.fsum(seg["length"] for seg in bar["segments"])
+    _check_size(length / bar["spacing"] + 1, "wave1d", "bar.spacing", f"spacing {bar['spacing']:g} m over the {length:g} m bar",
+                p["run"]["max_particles"])
     length = 0.0
     for i, seg in enumerate(bar["segments"]):
         materials.elastic(seg["material"], f"bar.segments.{i}.material")
@@ -395,31 +482,78 @@ def _check_wave1d(p: dict) -> None:
 
 
 def _check_sample(p: dict, prefix: str = "sample.") -> None:
+    """The sample's sizes against each other, its material, and its particle count against the budget."""
+    from . import materials
+
     s = p["sample"]
     if s["edge_length"] < 8 * s["mean_radius"]:
         raise ConfigError(prefix + "edge_length", f"must be at least 4 particle diameters = {8 * s['mean_radius']:g} m, got {s['edge_length']}")
     for side in ("width", "height"):
         if s[side] < 10 * s["mean_radius"]:
             raise ConfigError(prefix + side, f"must be at least 10 mean radii = {10 * s['mean_radius']:g} m, got {s[side]}")
+        if s[side] < s["edge_length"]:
+            raise ConfigError(prefix + side, f"must be at least one Voronoi edge length = {s['edge_length']:g} m (narrower, the "
+                                             f"cells span the sample and miss the edge length by 20 % or more), got {s[side]}")
+    solid = s["width"] * s["height"] * (1 - s["porosity"])
+    disc = math.pi * s["mean_radius"] ** 2 * (1 + s["radius_spread"] ** 2 / 3)     # mean pi r^2, r uniform in r (1 +- spread)
+    _check_size(solid / disc, p["kind"], "sample.mean_radius",
+                f"a {s['width']:g} x {s['height']:g} m sample of mean radius {s['mean_radius']:g} m", p["run"]["max_particles"])
+    materials.elastic(p["material"]["rock"], "material.rock")
+    materials.micro(p["material"]["micro"], p["material"]["override"])
 
 
 def _check_static(p: dict) -> None:
     _check_sample(p)
-    from . import materials
-
-    materials.elastic(p["material"]["rock"], "material.rock")
-    if p["test"]["type"] == "tension" and p["test"]["confinement"] > 0:
+    test, height = p["test"], p["sample"]["height"]
+    if test["type"] == "tension" and test["confinement"] > 0:
         raise ConfigError("test.confinement", "must be 0 for a direct tension test")
+    if test["grip_depth"] is not None and not test["grip_depth"] < height / 3:
+        raise ConfigError("test.grip_depth", f"must be in (0, height/3) = (0, {height / 3:g}) m: the grips leave the middle "
+                                             f"third of the sample, where the lateral walls act, got {test['grip_depth']}")
 
 
 def _check_bar2d(p: dict) -> None:
     _check_sample(p)
+    length, band = p["sample"]["width"], p["bar"]["band"]
     for g, x in p["bar"]["gauges"].items():
-        if not 0 < x < p["sample"]["width"]:
-            raise ConfigError(f"bar.gauges.{g}", f"must be inside the bar (0, {p['sample']['width']:g}) m, got {x}")
+        if not 0 < x < length:
+            raise ConfigError(f"bar.gauges.{g}", f"must be inside the bar (0, {length:g}) m, got {x}")
+    if band is not None and not band < length / 3:
+        raise ConfigError("bar.band", f"must be in (0, width/3) = (0, {length / 3:g}) m: the input and end bands leave "
+                                      f"the middle third of the bar, got {band}")
 
 
 _CROSS_CHECKS = {"wave1d": _check_wave1d, "static": _check_static, "bar2d": _check_bar2d}
+
+# Host memory (bytes) per particle of building a run: the sample, its bonds, the run spec and params.json.
+# Measured: peak RSS of `load_case` + `spec` + params.json at two sizes of one case, the difference over
+# the difference in particles (wave1d: table5; static: ucs; bar2d: spall; see the commit of this table).
+BYTES_PER_PARTICLE = {"wave1d": 2644, "static": 3874, "bar2d": 3874}
+BONDS_PER_PARTICLE = {"wave1d": 1.0, "static": 2.6, "bar2d": 2.8}
+
+
+def memory_available() -> float:
+    """The machine's available memory (bytes): MemAvailable of /proc/meminfo (inf where there is none)."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return float(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return math.inf
+
+
+def _check_size(particles: float, kind: str, field: str, what: str, max_particles: int) -> None:
+    """Refuse a model above run.max_particles or above the available memory, before anything is allocated."""
+    bonds = particles * BONDS_PER_PARTICLE[kind]
+    need = particles * BYTES_PER_PARTICLE[kind]
+    free = memory_available()
+    if particles <= max_particles and need <= free:
+        return
+    limit = (f"above run.max_particles = {max_particles}" if particles > max_particles
+             else f"above the {free / 2 ** 30:.3g} GiB of memory available (MemAvailable)")
+    raise ConfigError(field, f"{what} gives about {particles:.3g} particles and {bonds:.3g} bonds, "
+                             f"{need / 2 ** 30:.3g} GiB to build: {limit}")
 
 
 def field_reference(kind: str) -> str:

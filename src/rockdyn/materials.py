@@ -3,6 +3,7 @@
 Units: Pa, kg/m3, m/s, Pa/m for joint stiffness, degrees for friction angles.
 """
 import math
+from pathlib import Path
 
 from .errors import ConfigError
 from .references import paper
@@ -24,6 +25,9 @@ def elastic(spec, field: str) -> dict:
     else:
         raise ConfigError(field, "must be a material name or an inline table {density, young, poisson}")
     density = _positive(values, "density", field)
+    if {"young", "poisson"} & set(values) and {"bulk", "shear"} & set(values):
+        given = ", ".join(k for k in ("young", "poisson", "bulk", "shear") if k in values)
+        raise ConfigError(field, f"give either (young, poisson) or (bulk, shear), not both: got {given}")
     if "young" in values and "poisson" in values:
         young = _positive(values, "young", field)
         poisson = _poisson(values, field)
@@ -104,22 +108,42 @@ def table_micro() -> dict:
             "joint_friction_angle": t3["friction_angle"]}
 
 
-def micro(spec: str, override: dict, field: str = "material.micro") -> dict:
-    """Bond micro-parameters: 'table', 'calibrated' (workflows/materials/calibrated.toml) or a TOML path."""
-    import tomllib
-    from pathlib import Path
-
+def micro_file(spec: str, field: str = "material.micro") -> Path:
+    """The material file that micro = `spec` names: a bare name is a file of workflows/materials/
+    (``calibrated`` -> workflows/materials/calibrated.toml); a spec with a '/' or a .toml suffix is a path."""
     from ._paths import data_dir
+
+    folder = data_dir("materials")
+    if "/" in spec or spec.endswith(".toml"):
+        path = Path(spec)
+    elif spec and spec not in (".", ".."):
+        path = folder / f"{spec}.toml"
+    else:
+        path = None
+    if path is None or not path.is_file():
+        known = ", ".join(sorted(p.stem for p in folder.glob("*.toml"))) or "none yet"
+        hint = " (run `rockdyn calibrate` first, or use micro = 'table')" if spec == "calibrated" else ""
+        raise ConfigError(field, f"no material file {path or repr(spec)}{hint}; give 'table', the name of a file "
+                                 f"in {folder} ({known}) or the path of a TOML file")
+    return path
+
+
+def micro(spec: str, override: dict, field: str = "material.micro") -> dict:
+    """Bond micro-parameters: 'table', a material file of workflows/materials/ by name ('calibrated') or a
+    TOML path; the file is validated like a case file (config.MATERIAL_FILE: its [micro] gives all ten)."""
+    from .config import MATERIAL_FILE, read_toml, validate_table
 
     if spec == "table":
         values = table_micro()
     else:
-        path = Path(spec) if spec.endswith(".toml") else data_dir("materials") / f"{spec}.toml"
-        if not path.exists():
-            hint = " (run `rockdyn calibrate` first, or use micro = 'table')" if spec == "calibrated" else ""
-            raise ConfigError(field, f"no material file {path}{hint}")
-        values = dict(table_micro())
-        values.update(tomllib.loads(path.read_text()).get("micro", {}))
+        path = micro_file(spec, field)
+        try:
+            values = validate_table(read_toml(path, field), MATERIAL_FILE)["micro"]
+        except ConfigError as exc:
+            if exc.field == field:
+                raise
+            raise ConfigError(field, f"{path}: {exc}") from None
+    values = dict(values)
     values.update({k: v for k, v in override.items() if v is not None})
     missing = [k for k in MICRO_KEYS if k not in values]
     if missing:
