@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .errors import RockdynError
+from .errors import ConfigError, RockdynError
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -61,22 +61,27 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args) -> int:
-    from .config import load_case
+    from .config import check_option, load_case
+    from .rundir import check_out
     from .runner import run_case
 
     case = load_case(args.case, args.overrides)
-    out = args.out or f"runs/yade/{case.name}"
-    metrics = run_case(case, out, threads=args.threads)
+    threads = None if args.threads is None else check_option(args.threads, case.kind, "run.threads", "--threads")
+    out = check_out(f"runs/yade/{case.name}" if args.out is None else args.out)
+    metrics = run_case(case, out, threads=threads)
     _summary(case.name, "yade", out, metrics)
     return 0
 
 
 def _check(args) -> int:
+    from .checker import refuse_unmodelled
     from .config import load_case
+    from .rundir import check_out
     from .runner import check_case
 
     case = load_case(args.case, args.overrides)
-    out = args.out or f"runs/checker/{case.name}"
+    refuse_unmodelled(case)
+    out = check_out(f"runs/checker/{case.name}" if args.out is None else args.out)
     metrics = check_case(case, out)
     _summary(case.name, "checker", out, metrics)
     return 0
@@ -94,13 +99,14 @@ def _sample(args) -> int:
     import json
 
     from .config import load_case
+    from .errors import ConfigError
+    from .rundir import check_out
     from .samples import make_sample, plot
 
     case = load_case(args.case, args.overrides)
     if "sample" not in case.params:
-        print(f"rockdyn: error: case {case.name} ({case.kind}) has no [sample]", file=sys.stderr)
-        return 2
-    out = Path(args.out or f"runs/samples/{case.name}")
+        raise ConfigError("kind", f"a case with a [sample] (static, bar2d), got case {case.name} of kind {case.kind!r}")
+    out = check_out(f"runs/samples/{case.name}" if args.out is None else args.out)
     sample = make_sample(case.params["sample"])
     out.mkdir(parents=True, exist_ok=True)
     sample.save(out / "sample.npz")
@@ -114,7 +120,14 @@ def _sample(args) -> int:
 
 def _calibrate(args) -> int:
     from .calibration import calibrate
+    from .errors import ConfigError
+    from .rundir import check_out
 
+    check_out(args.work, "--work")
+    if args.out is not None:                # a material file: its folder must be usable, and it no folder
+        if Path(args.out).is_dir() or not Path(args.out).name:
+            raise ConfigError("--out", f"must name a material file (.toml), got {args.out!r}, a folder")
+        check_out(Path(args.out).parent, "--out")
     result = calibrate(args.targets, out=args.out, work=args.work)
     print(f"calibrated material -> {result['path']}")
     for k, v in result["achieved"].items():
@@ -134,14 +147,24 @@ def _cases(args) -> int:
 
 def _sweep(args) -> int:
     from . import sweeps
+    from .config import check_option, load_case
+    from .rundir import check_out
 
+    f = check_option(args.frequency, "wave1d", "input.frequency", "--frequency")
+    ppv = check_option(args.ppv, "wave1d", "input.ppv", "--ppv")
+    fractions = args.fractions.split(",")
+    for frac in fractions:
+        check_option(frac, "wave1d", "joint.tensile_strength", "--fractions")   # a fraction >= 0 of the threshold, inf allowed
+    case = load_case(args.case, args.overrides)
+    if case.kind != "wave1d" or case.params["joint"] is None:
+        raise ConfigError("--case", f"an ejecting-block case (kind 'wave1d' with a [joint]), got {case.name} of kind {case.kind!r}")
+    check_out(args.out)
     if args.sweep == "eject-grid":
-        runs = sweeps.ejection_grid(args.case, args.frequency, args.ppv, args.fractions.split(","), args.out, args.engine)
-        for frac, m in zip(args.fractions.split(","), runs):
+        runs = sweeps.ejection_grid(args.case, args.frequency, args.ppv, fractions, args.out, args.engine)
+        for frac, m in zip(fractions, runs):
             print(f"rockdyn: {args.engine} f={args.frequency} Hz PPV={args.ppv} m/s strength {frac} x threshold: "
                   f"ejected={m['ejected']} v={m['ejection_velocity']:.4g} m/s")
         return 0
-    f, ppv = float(args.frequency), float(args.ppv)
     guess = sweeps.rigid_block_threshold(args.case, f, ppv, args.overrides)     # where to bracket, no more
     res = sweeps.ejection_threshold(args.case, f, ppv, args.out, engine=args.engine, start=guess, sets=args.overrides)
     print(f"rockdyn: {args.engine} threshold {res['threshold']:.6g} Pa after {len(res['runs'])} runs")
@@ -164,6 +187,9 @@ def _paper(args) -> int:
     if not snakefile.exists():
         print(f"rockdyn: error: `rockdyn paper` needs a source checkout ({snakefile} not found)", file=sys.stderr)
         return 2
+    fidelities = sorted(p.stem for p in (root / "workflows" / "fidelity").glob("*.toml"))
+    if args.fidelity not in fidelities:
+        raise ConfigError("--fidelity", f"one of {', '.join(fidelities)} (workflows/fidelity/*.toml), got {args.fidelity!r}")
     base = [sys.executable, "-m", "snakemake", "-s", str(snakefile), "--directory", str(root)]
     if not args.dry_run and not _snakemake_running(snakefile):
         subprocess.call(base + ["--unlock"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

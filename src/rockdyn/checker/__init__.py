@@ -3,13 +3,24 @@ bar2d case (spall.py), the static solve of a bond network (network.py) and close
 
 It shares no code with the YADE path (cases, engine, analysis); it reads only the case file.
 """
+from ..errors import ConfigError
 from . import analytic, lattice, spall
 from .lattice import CheckResult
 
 
+MODELLED = ("wave1d", "bar2d")
+
+
+def refuse_unmodelled(case) -> None:
+    """ConfigError naming `kind` for a case the checker does not model (static tests)."""
+    if case.kind not in MODELLED:
+        raise ConfigError("kind", f"the checker models kinds {', '.join(MODELLED)}, got case {case.name} of kind {case.kind!r}")
+
+
 def run(case) -> CheckResult:
     """A wave1d case on the 1D lattice; a bar2d case (P wave, free end) as its 1D spall analogue."""
+    refuse_unmodelled(case)
     return spall.run(case) if case.kind == "bar2d" else lattice.run(case)
 
 
-__all__ = ["analytic", "run", "CheckResult"]
+__all__ = ["analytic", "run", "refuse_unmodelled", "CheckResult"]
