@@ -3,8 +3,8 @@ on stderr, no traceback, nothing written to --out (the folder is not even create
 
 The first part tries each bad input of issue 10 on the command line; the second generates case trees
 from each kind's schema (mutations of a paper case) and asks that validation and the pre-run stage
-(`builder(kind).spec`) raise nothing but ConfigError. No test here launches YADE or the checker: the
-run and check entry points are replaced by a tripwire that fails the test if reached.
+(`builder(kind).spec`) raise nothing but ConfigError. No test here launches YADE or the checker: writing
+a YADE run folder, YADE and the checker are replaced by a tripwire that fails the test if reached.
 """
 import math
 import os
@@ -14,9 +14,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import rockdyn.calibration
-import rockdyn.runner
-import rockdyn.sweeps
+import rockdyn.checker
+import rockdyn.engine
 from rockdyn import ConfigError, config
 from rockdyn.cases import builder
 from rockdyn.cli import main
@@ -29,10 +28,10 @@ def _tripwire(*args, **kwargs):
 
 @pytest.fixture(autouse=True)
 def no_runs(monkeypatch):
-    for module in (rockdyn.runner, rockdyn.sweeps, rockdyn.calibration):
-        for name in ("run_case", "check_case"):
-            if hasattr(module, name):
-                monkeypatch.setattr(module, name, _tripwire)
+    """The first step that writes a YADE run folder, YADE itself and the checker are tripwires."""
+    monkeypatch.setattr(rockdyn.engine, "prepare", _tripwire)
+    monkeypatch.setattr(rockdyn.engine, "run", _tripwire)
+    monkeypatch.setattr(rockdyn.checker, "run", _tripwire)
 
 
 def write_case(path, raw: dict):
@@ -128,6 +127,15 @@ def test_bad_case_refused_before_the_run(command, case, sets, field, words, file
         argv += ["--set", fill(s, files)]
     err = refused_cleanly(argv, field, files["out"], capsys)
     assert words in err
+
+
+@pytest.mark.parametrize("command", ["run", "sample"])
+def test_a_sample_without_bonds_refused(command, files, capsys):
+    """Found by the generated cases below: bond_gap = 0 bonds no pair, the critical time step divided by zero."""
+    argv = [command, "ucs", "--out", str(files["out"])]
+    for s in ("sample.width=0.3", "sample.height=0.6", "sample.porosity=0.25", "sample.bond_gap=0"):
+        argv += ["--set", s]
+    assert "bonds no pair of the 104 particles" in refused_cleanly(argv, "sample.bond_gap", files["out"], capsys)
 
 
 @pytest.mark.parametrize("command", ["run", "check"])
@@ -258,14 +266,14 @@ def mutate(raw, ops):
         for part in path[:-1]:
             if isinstance(node, list):
                 node = node[part] if isinstance(part, int) and part < len(node) else None
-            elif isinstance(node, dict):
+            elif isinstance(node, dict) and isinstance(part, str):
                 node = node.setdefault(part, {}) if op != "delete" else node.get(part)
             else:
                 node = None
             if node is None:
                 break
         last = path[-1]
-        if isinstance(node, dict) or (isinstance(node, list) and isinstance(last, int) and last < len(node)):
+        if (isinstance(node, dict) and isinstance(last, str)) or (isinstance(node, list) and isinstance(last, int) and last < len(node)):
             if op == "set":
                 node[last] = value
             elif op == "scale":

@@ -528,10 +528,12 @@ def _check_bar2d(p: dict) -> None:
 _CROSS_CHECKS = {"wave1d": _check_wave1d, "static": _check_static, "bar2d": _check_bar2d}
 
 # Host memory (bytes) per particle of building a run: the sample, its bonds, the run spec and params.json.
-# Measured: peak RSS of `load_case` + `spec` + params.json at two sizes of one case, the difference over
-# the difference in particles (wave1d: table5; static: ucs; bar2d: spall; see the commit of this table).
-BYTES_PER_PARTICLE = {"wave1d": 2644, "static": 3874, "bar2d": 3874}
-BONDS_PER_PARTICLE = {"wave1d": 1.0, "static": 2.6, "bar2d": 2.8}
+# Measured: peak RSS (getrusage) of load_case + spec + params.json text in a fresh process at two sizes of a
+# case, the difference over the difference in particles: wave1d table5 at spacing 0.05 and 0.01 m (4001 and
+# 20001 nodes: 47.0 and 89.3 MB); static ucs 3 x 3 and 6 x 6 m (5632 and 22529: 99.4 and 164.8 MB); bar2d
+# spall 6 x 1 and 12 x 2 m (3801 and 15205: 166.1 and 360.4 MB; the network's static solve is most of it).
+BYTES_PER_PARTICLE = {"wave1d": 2644, "static": 3874, "bar2d": 17036}
+BONDS_PER_PARTICLE = {"wave1d": 1.0, "static": 2.6, "bar2d": 2.7}   # the same runs: 2.60-2.64, 2.68
 
 
 def memory_available() -> float:

@@ -54,7 +54,8 @@ class Sample:
 def make_sample(p: dict, periodic_y: bool = False, max_sweeps: int = 20000) -> Sample:
     """Build a sample from validated [sample] parameters (see config.SAMPLE_FIELDS); with `periodic_y`
     the packing, the cells and the bonds repeat with period `height` in y (plane-wave bars). A packing
-    that does not relax within `max_sweeps` is a ConfigError naming sample.packing_seed, before any run."""
+    that does not relax within `max_sweeps` is a ConfigError naming sample.packing_seed, and a sample without any bond
+    one naming sample.bond_gap, before any run."""
     w, h = p["width"], p["height"]
     pk = packing.pack(w, h, p["mean_radius"], p["radius_spread"], p["porosity"], p["packing_seed"], periodic_y=periodic_y,
                       max_sweeps=max_sweeps)
@@ -66,6 +67,9 @@ def make_sample(p: dict, periodic_y: bool = False, max_sweeps: int = 20000) -> S
     seeds = voronoi.tessellate(w, h, p["edge_length"], p["voronoi_seed"], p["lloyd"], periodic_y=periodic_y)
     cell = voronoi.cells_of(np.column_stack([x, y]), seeds, w, h, periodic_y)
     bonds = packing.neighbours(x, y, r, p["bond_gap"], w, h, periodic_y)
+    if not len(bonds):
+        raise ConfigError("sample.bond_gap", f"bonds no pair of the {x.size} particles (no surface gap <= {p['bond_gap']:g} x "
+                                             f"the mean radius of the pair): raise it (default 0.4)")
     ci, cj = cell[bonds[:, 0]], cell[bonds[:, 1]]
     joint = ci != cj
     # the face a joint bond crosses: that of its two cells, or, for a bond reaching across a
