@@ -408,7 +408,7 @@ def _value(v, field: Field, name: str):
 
 
 def check_option(value, kind: str, field: str, option: str):
-    """A command-line option checked as case field `field` (dotted) of `kind` is: the same type and range;
+    """A command-line option checked like case field `field` (dotted) of `kind`: the same type and range;
     text is read as a number (Python's float or int). Errors name `option`."""
     spec = Field("table", table=SCHEMAS[kind])
     for part in field.split("."):
