@@ -496,9 +496,11 @@ def _check_sample(p: dict, prefix: str = "sample.") -> None:
         if s[side] < s["edge_length"]:
             raise ConfigError(prefix + side, f"must be at least one Voronoi edge length = {s['edge_length']:g} m (narrower, the "
                                              f"cells span the sample and miss the edge length by 20 % or more), got {s[side]}")
-    solid = s["width"] * s["height"] * (1 - s["porosity"])
-    disc = math.pi * s["mean_radius"] ** 2 * (1 + s["radius_spread"] ** 2 / 3)     # mean pi r^2, r uniform in r (1 +- spread)
-    _check_size(solid / disc, p["kind"], "sample.mean_radius",
+    # solid area / mean disc area pi r^2 (1 + spread^2 / 3) (r uniform in mean_radius (1 +- spread)), as
+    # width/r x height/r: a tiny radius gives inf particles, not r^2 = 0
+    radius = s["mean_radius"]
+    particles = (s["width"] / radius) * (s["height"] / radius) * (1 - s["porosity"]) / (math.pi * (1 + s["radius_spread"] ** 2 / 3))
+    _check_size(particles, p["kind"], "sample.mean_radius",
                 f"a {s['width']:g} x {s['height']:g} m sample of mean radius {s['mean_radius']:g} m", p["run"]["max_particles"])
     materials.elastic(p["material"]["rock"], "material.rock")
     materials.micro(p["material"]["micro"], p["material"]["override"])
