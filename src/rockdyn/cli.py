@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .errors import Interrupted, RockdynError
+from .errors import ConfigError, Interrupted, RockdynError
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -75,14 +75,17 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(args) -> int:
     """`rockdyn run` and `rockdyn check` (the checker engine)."""
-    from . import rundir
-    from .config import load_case
+    from . import engines, rundir
+    from .config import check_option, load_case
     from .runner import run_case
 
     engine = "checker" if args.command == "check" else args.engine
     case = load_case(args.case, args.overrides)
-    out = args.out or rundir.default(engine, case.name)
-    metrics = run_case(case, out, threads=getattr(args, "threads", None), replace=args.replace, engine=engine)
+    engines.get(engine, case.kind)             # a kind this engine does not model: refused before anything
+    threads = getattr(args, "threads", None)
+    threads = None if threads is None else check_option(threads, case.kind, "run.threads", "--threads")
+    out = rundir.check_out(rundir.default(engine, case.name) if args.out is None else args.out)
+    metrics = run_case(case, out, threads=threads, replace=args.replace, engine=engine)
     _summary(case.name, engine, out, metrics)
     return 0
 
@@ -96,16 +99,16 @@ def _summary(name, engine, out, metrics):
 
 
 def _sample(args) -> int:
-    import json
 
     from .config import load_case
+    from .errors import ConfigError
+    from .rundir import check_out
     from .samples import make_sample, plot
 
     case = load_case(args.case, args.overrides)
     if "sample" not in case.params:
-        print(f"rockdyn: error: case {case.name} ({case.kind}) has no [sample]", file=sys.stderr)
-        return 2
-    out = Path(args.out or f"runs/samples/{case.name}")
+        raise ConfigError("kind", f"a case with a [sample] (static, bar2d), got case {case.name} of kind {case.kind!r}")
+    out = check_out(f"runs/samples/{case.name}" if args.out is None else args.out)
     sample = make_sample(case.params["sample"])
     out.mkdir(parents=True, exist_ok=True)
     sample.save(out / "sample.npz")
@@ -119,7 +122,14 @@ def _sample(args) -> int:
 
 def _calibrate(args) -> int:
     from .calibration import calibrate
+    from .errors import ConfigError
+    from .rundir import check_out
 
+    check_out(args.work, "--work")
+    if args.out is not None:                # a material file: its folder must be usable, and it no folder
+        if Path(args.out).is_dir() or not Path(args.out).name:
+            raise ConfigError("--out", f"must name a material file (.toml), got {args.out!r}, a folder")
+        check_out(Path(args.out).parent, "--out")
     result = calibrate(args.targets, out=args.out, work=args.work)
     print(f"calibrated material -> {result['path']}")
     for k, v in result["achieved"].items():
@@ -139,15 +149,24 @@ def _cases(args) -> int:
 
 def _sweep(args) -> int:
     from . import sweeps
+    from .config import check_option, load_case
+    from .rundir import check_out
 
+    f = check_option(args.frequency, "wave1d", "input.frequency", "--frequency")
+    ppv = check_option(args.ppv, "wave1d", "input.ppv", "--ppv")
+    fractions = args.fractions.split(",")
+    for frac in fractions:
+        check_option(frac, "wave1d", "joint.tensile_strength", "--fractions")   # a fraction >= 0 of the threshold, inf allowed
+    case = load_case(args.case, args.overrides)
+    if case.kind != "wave1d" or case.params["joint"] is None:
+        raise ConfigError("--case", f"an ejecting-block case (kind 'wave1d' with a [joint]), got {case.name} of kind {case.kind!r}")
+    check_out(args.out)
     if args.sweep == "eject-grid":
-        runs = sweeps.ejection_grid(args.case, args.frequency, args.ppv, args.fractions.split(","), args.out, args.engine,
-                                    args.overrides)
-        for frac, m in zip(args.fractions.split(","), runs):
+        runs = sweeps.ejection_grid(args.case, args.frequency, args.ppv, fractions, args.out, args.engine, args.overrides)
+        for frac, m in zip(fractions, runs):
             print(f"rockdyn: {args.engine} f={args.frequency} Hz PPV={args.ppv} m/s strength {frac} x threshold: "
                   f"ejected={m['ejected']} v={m['ejection_velocity']:.4g} m/s")
         return 0
-    f, ppv = float(args.frequency), float(args.ppv)
     guess = sweeps.rigid_block_threshold(args.case, f, ppv, args.overrides)     # where to bracket, no more
     res = sweeps.ejection_threshold(args.case, f, ppv, args.out, engine=args.engine, start=guess, sets=args.overrides)
     print(f"rockdyn: {args.engine} threshold {res['threshold']:.6g} Pa after {len(res['runs'])} runs")
@@ -170,6 +189,9 @@ def _paper(args) -> int:
     if not snakefile.exists():
         print(f"rockdyn: error: `rockdyn paper` needs a source checkout ({snakefile} not found)", file=sys.stderr)
         return 2
+    fidelities = sorted(p.stem for p in (root / "workflows" / "fidelity").glob("*.toml"))
+    if args.fidelity not in fidelities:
+        raise ConfigError("--fidelity", f"one of {', '.join(fidelities)} (workflows/fidelity/*.toml), got {args.fidelity!r}")
     base = [sys.executable, "-m", "snakemake", "-s", str(snakefile), "--directory", str(root)]
     if not args.dry_run and not _snakemake_running(snakefile):
         subprocess.call(base + ["--unlock"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

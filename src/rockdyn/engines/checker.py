@@ -8,18 +8,16 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from .. import rundir
+from .. import checker, rundir
 from . import register
 
 NAME = "checker"
-KINDS = ("wave1d", "bar2d")                 # the 1D lattice, and a bar2d case's 1D spall analogue
+KINDS = checker.MODELLED                    # the 1D lattice, and a bar2d case's 1D spall analogue
 
 
 def run(case, out: Path, threads: int | None = None, echo: bool | None = None, replace: bool = False) -> dict:
     """Run a validated case on the checker in folder `out`; write and return metrics.json's content
     (`threads` and `echo` are accepted for the common interface and unused)."""
-    from .. import checker
-
     start = time.time()
     result = checker.run(case)            # may raise ConfigError before anything is written
     out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
