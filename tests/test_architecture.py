@@ -90,3 +90,66 @@ def test_the_scan_sees_imports():
     graph = _graph()
     assert f"{PKG}.analysis.waves" in graph[f"{PKG}.cases.wave1d"]        # imported inside metrics()
     assert f"{PKG}.checker.analytic" in graph[f"{PKG}.checker.lattice"]  # from . import analytic
+
+
+TOY_SCRIPT = """import os, sys
+sys.path.insert(0, os.getcwd())
+import rdyade
+from yade import O, utils
+from yade.wrapper import ForceResetter, NewtonIntegrator
+P = rdyade.load_params()
+O.bodies.append(utils.sphere((0, 0, 0), 0.1))
+O.engines = [ForceResetter(), NewtonIntegrator(damping=0.0, gravity=(0, -9.81, 0))]
+O.dt = P["dt"]
+O.run(P["steps"], True)
+rdyade.save_table("histories.csv", {"t": [O.time], "vy": [O.bodies[0].state.vel[1]]})
+rdyade.finish()
+"""
+
+
+def _toy_kind(script_path):
+    """A case kind made of one module object and one register() call: a sphere falling for n steps."""
+    import types
+
+    from rockdyn.config import Field, number
+
+    toy = types.ModuleType("toy")
+    toy.KIND = "toy"
+    toy.SOURCES = ()
+    toy.SCHEMA = {"kind": Field("str", choices=("toy",), doc="case kind"), "name": Field("str", doc="case name"),
+                  "run": Field("table", {}, table={"steps": Field("int", 10, lo=1, hi=1000, doc="steps"),
+                                                   "dt": number(1e-3, lo=0, lo_open=True, unit="s", doc="time step"),
+                                                   "threads": Field("int", 1, lo=1, hi=2, doc="threads"),
+                                                   "timeout": number(120.0, lo=0, lo_open=True, unit="s", doc="limit")})}
+    toy.check = lambda p: None
+    toy.SCRIPT = str(script_path)
+    toy.spec = lambda case: {"case": case.params, **case.params["run"]}
+
+    def metrics(run_dir, params):
+        import pandas as pd
+
+        return {"fall_velocity": float(pd.read_csv(f"{run_dir}/histories.csv")["vy"].iloc[-1])}
+    toy.metrics = metrics
+    return toy
+
+
+def test_a_toy_kind_joins_through_the_registry_alone(tmp_path):
+    import pytest
+
+    from rockdyn import ConfigError, cases, engines, run_case
+    from rockdyn.config import field_reference
+
+    (tmp_path / "toy.py").write_text(TOY_SCRIPT)
+    cases.register(_toy_kind(tmp_path / "toy.py"))
+    try:
+        case = cases.validate({"kind": "toy", "name": "falling-sphere", "run": {"steps": 20}})
+        assert "`run.steps`" in field_reference("toy", cases.get("toy").SCHEMA)
+        with pytest.raises(ConfigError, match=r"run.steps: must be in \[1, 1000\]"):
+            cases.validate({"kind": "toy", "name": "x", "run": {"steps": 0}})
+        with pytest.raises(ConfigError, match=r"kind: the checker engine models kinds 'wave1d', 'bar2d', not 'toy'"):
+            run_case(case, tmp_path / "checker", engine="checker")
+        assert "toy" in engines.get("yade").kinds()
+        m = run_case(case, tmp_path / "run")              # real YADE: 20 steps of 1 ms under gravity
+        assert m["fall_velocity"] == pytest.approx(-9.81 * 0.020, rel=1e-9) and m["steps"] == 20
+    finally:
+        cases._REGISTRY.pop("toy", None)

@@ -20,7 +20,8 @@ import rockdyn.rundir
 from rockdyn import ConfigError, config
 from rockdyn.cases import builder
 from rockdyn.cli import main
-from rockdyn.config import SCHEMAS, case_path, toml_key, toml_value, validate
+from rockdyn.cases import MODULES, get, validate
+from rockdyn.config import case_path, toml_key, toml_value
 
 
 def _tripwire(*args, **kwargs):
@@ -323,7 +324,7 @@ def only_config_errors(kind, raw, run_spec, tmp_dir):
 
 
 def _property(kind, examples, run_spec, mutations):
-    paths = list(schema_paths(SCHEMAS[kind]))
+    paths = list(schema_paths(get(kind).SCHEMA))
 
     @settings(max_examples=examples, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                             HealthCheck.too_slow])
@@ -334,7 +335,7 @@ def _property(kind, examples, run_spec, mutations):
     return check
 
 
-@pytest.mark.parametrize("kind", list(SCHEMAS))
+@pytest.mark.parametrize("kind", MODULES)
 def test_generated_cases_refused_cleanly(kind, tmp_path_factory, capsys):
     """Mutated case trees: validation and the CLI refuse them with ConfigError only (no spec)."""
     _property(kind, 100, run_spec=False, mutations=3)(tmp_path_factory=tmp_path_factory)
@@ -343,7 +344,7 @@ def test_generated_cases_refused_cleanly(kind, tmp_path_factory, capsys):
 @pytest.mark.parametrize("kind, examples", [("wave1d", 40), ("static", 8), ("bar2d", 8)])
 def test_generated_cases_pass_the_pre_run_stage_or_are_refused(kind, examples, tmp_path_factory, capsys):
     """Mutated numbers (scaled, one or two): validation then spec raise nothing but ConfigError."""
-    paths = list(schema_paths(SCHEMAS[kind]))
+    paths = list(schema_paths(get(kind).SCHEMA))
 
     @settings(max_examples=examples, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
     @given(ops=st.lists(st.tuples(st.just("scale"), st.sampled_from(paths), SCALE), min_size=1, max_size=2))
@@ -354,7 +355,7 @@ def test_generated_cases_pass_the_pre_run_stage_or_are_refused(kind, examples, t
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("kind", list(SCHEMAS))
+@pytest.mark.parametrize("kind", MODULES)
 def test_generated_cases_many(kind, tmp_path_factory, capsys):
     """As above, thousands of trees, the small valid ones through spec."""
     _property(kind, 2000, run_spec=True, mutations=5)(tmp_path_factory=tmp_path_factory)

@@ -49,7 +49,7 @@ def test_bad_field_is_named_with_its_range(override, field, words):
 
 def test_missing_field_is_named():
     with pytest.raises(ConfigError, match="input.frequency: missing"):
-        from rockdyn.config import validate
+        from rockdyn.cases import validate
         import tomllib
         from rockdyn.config import case_path
         raw = tomllib.loads(case_path("table5").read_text())
@@ -109,7 +109,8 @@ def test_console_script_fields_lists_every_field():
 def test_readme_documents_every_field():
     from pathlib import Path
 
-    from rockdyn.config import SCHEMAS, field_reference
+    from rockdyn import cases
+    from rockdyn.config import field_reference
     readme = (Path(__file__).parents[1] / "README.md").read_text()
-    for kind in SCHEMAS:
-        assert field_reference(kind) in readme, "README field reference is stale: paste `rockdyn fields`"
+    for kind in cases.kinds():
+        assert field_reference(kind, cases.get(kind).SCHEMA) in readme, "README field reference is stale: paste `rockdyn fields`"

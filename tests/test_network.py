@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rockdyn.samples import network
-from rockdyn.config import load_case
+from rockdyn import load_case
 from rockdyn.cases import static
 
 

@@ -4,7 +4,7 @@ Public API: load_case, run_case, check_case, and the error family in rockdyn.err
 """
 __version__ = "0.1.0"
 
-from .config import load_case  # noqa: E402
+from .cases import load_case  # noqa: E402
 from .errors import RockdynError, ConfigError, AdequacyError, YadeNotFound, RunFailed, Interrupted  # noqa: E402
 from .runner import run_case, check_case  # noqa: E402
 

@@ -21,7 +21,8 @@ from pathlib import Path
 
 from . import materials
 from ._paths import data_dir
-from .config import ConfigError, load_case, read_toml, toml_value
+from .cases import load_case
+from .config import ConfigError, read_toml, toml_value
 from .runner import run_case
 
 TOLERANCE = {"modulus_2d": 0.02, "poisson": 0.03, "tensile_strength": 0.05}

@@ -75,15 +75,16 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(args) -> int:
     """`rockdyn run` and `rockdyn check` (the checker engine)."""
-    from . import engines, rundir
-    from .config import check_option, load_case
+    from . import cases, engines, rundir
+    from .cases import load_case
+    from .config import check_option
     from .runner import run_case
 
     engine = "checker" if args.command == "check" else args.engine
     case = load_case(args.case, args.overrides)
     engines.get(engine, case.kind)             # a kind this engine does not model: refused before anything
     threads = getattr(args, "threads", None)
-    threads = None if threads is None else check_option(threads, case.kind, "run.threads", "--threads")
+    threads = None if threads is None else check_option(threads, cases.get(case.kind).SCHEMA, "run.threads", "--threads")
     out = rundir.check_out(rundir.default(engine, case.name) if args.out is None else args.out)
     metrics = run_case(case, out, threads=threads, replace=args.replace, engine=engine)
     _summary(case.name, engine, out, metrics)
@@ -100,7 +101,7 @@ def _summary(name, engine, out, metrics):
 
 def _sample(args) -> int:
 
-    from .config import load_case
+    from .cases import load_case
     from .errors import ConfigError
     from .rundir import check_out
     from .samples import make_sample, plot
@@ -149,14 +150,16 @@ def _cases(args) -> int:
 
 def _sweep(args) -> int:
     from . import sweeps
-    from .config import check_option, load_case
+    from .cases import get, load_case
+    from .config import check_option
     from .rundir import check_out
 
-    f = check_option(args.frequency, "wave1d", "input.frequency", "--frequency")
-    ppv = check_option(args.ppv, "wave1d", "input.ppv", "--ppv")
+    wave1d = get("wave1d").SCHEMA
+    f = check_option(args.frequency, wave1d, "input.frequency", "--frequency")
+    ppv = check_option(args.ppv, wave1d, "input.ppv", "--ppv")
     fractions = args.fractions.split(",")
     for frac in fractions:
-        check_option(frac, "wave1d", "joint.tensile_strength", "--fractions")   # a fraction >= 0 of the threshold, inf allowed
+        check_option(frac, wave1d, "joint.tensile_strength", "--fractions")   # a fraction >= 0 of the threshold, inf allowed
     case = load_case(args.case, args.overrides)
     if case.kind != "wave1d" or case.params["joint"] is None:
         raise ConfigError("--case", f"an ejecting-block case (kind 'wave1d' with a [joint]), got {case.name} of kind {case.kind!r}")
@@ -174,10 +177,11 @@ def _sweep(args) -> int:
 
 
 def _fields(args) -> int:
-    from .config import SCHEMAS, field_reference
+    from . import cases
+    from .config import field_reference
 
-    for kind in SCHEMAS:
-        print(field_reference(kind))
+    for kind in cases.kinds():
+        print(field_reference(kind, cases.get(kind).SCHEMA))
     return 0
 
 

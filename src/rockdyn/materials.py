@@ -5,6 +5,7 @@ Units: Pa, kg/m3, m/s, Pa/m for joint stiffness, degrees for friction angles.
 import math
 from pathlib import Path
 
+from .config import Field, number, read_toml, validate_table
 from .errors import ConfigError
 from .references import paper
 
@@ -89,8 +90,24 @@ def _poisson(values, field):
 
 
 # ---------------------------------------------------------------- bonded-particle micro-parameters
-MICRO_KEYS = ("bond_modulus", "shear_ratio", "intact_tensile_strength", "intact_cohesion", "intact_friction_angle",
-              "joint_kn", "joint_ks", "joint_tensile_strength", "joint_cohesion", "joint_friction_angle")
+MICRO_FIELDS = {
+    "bond_modulus": number(lo=0, lo_open=True, unit="Pa", doc="intact bond modulus E_b: kn = E_b * 2 r_min T / (r_i + r_j)"),
+    "shear_ratio": number(lo=0, hi=1, doc="bond ks / kn"),
+    "intact_tensile_strength": number(lo=0, inf_ok=True, unit="Pa", doc="intact bond tensile strength (Table 2: inf)"),
+    "intact_cohesion": number(lo=0, inf_ok=True, unit="Pa", doc="intact bond cohesion (Table 2: 16 MPa), inf allowed"),
+    "intact_friction_angle": number(lo=0, hi=90, hi_open=True, unit="deg", doc="intact bond friction angle (Table 2: 32)"),
+    "joint_kn": number(lo=0, lo_open=True, unit="Pa/m", doc="joint normal stiffness, in series with the bond (Table 3: 292 GPa/m)"),
+    "joint_ks": number(lo=0, lo_open=True, unit="Pa/m", doc="joint shear stiffness (Table 3: 135 GPa/m)"),
+    "joint_tensile_strength": number(lo=0, inf_ok=True, unit="Pa", doc="joint bond tensile strength (Table 3: 0.5 MPa, residual 0)"),
+    "joint_cohesion": number(lo=0, inf_ok=True, unit="Pa", doc="joint bond cohesion (Table 3: 16 MPa, residual 0)"),
+    "joint_friction_angle": number(lo=0, hi=90, hi_open=True, unit="deg", doc="joint friction angle, peak and residual (Table 3: 32)"),
+}
+
+MATERIAL_FILE = {       # workflows/materials/*.toml, as `rockdyn calibrate` writes it; only [micro] is read
+    "micro": Field("table", table=MICRO_FIELDS, doc="the bond micro-parameters"),
+    **{part: Field("record", None, doc="written by rockdyn calibrate, not read") for part in ("targets", "achieved", "errors", "runs")},
+}
+MICRO_KEYS = tuple(MICRO_FIELDS)
 DEFAULT_SHEAR_RATIO = 0.3   # ks/kn before calibration (not a paper value)
 
 
@@ -130,9 +147,7 @@ def micro_file(spec: str, field: str = "material.micro") -> Path:
 
 def micro(spec: str, override: dict, field: str = "material.micro") -> dict:
     """Bond micro-parameters: 'table', a material file of workflows/materials/ by name ('calibrated') or a
-    TOML path; the file is validated like a case file (config.MATERIAL_FILE: its [micro] gives all ten)."""
-    from .config import MATERIAL_FILE, read_toml, validate_table
-
+    TOML path; the file is validated like a case file (MATERIAL_FILE: its [micro] gives all ten)."""
     if spec == "table":
         values = table_micro()
     else:

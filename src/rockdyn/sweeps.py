@@ -6,7 +6,7 @@ import json
 import math
 from pathlib import Path
 
-from .config import load_case
+from .cases import load_case
 from .runner import run_case
 
 

@@ -1,8 +1,63 @@
-"""What the bonded-sample cases (static, bar2d) share: particle masses, the critical time step and
-the bond table as YADE's scripts read it."""
+"""What the bonded-sample cases (static, bar2d) share: the [sample] and [material] fields and their
+checks, particle masses, the critical time step and the bond table as YADE's scripts read it."""
 import math
 
 import numpy as np
+
+from .. import materials
+from ..config import Field, check_size, number
+from ..errors import ConfigError
+
+# the files (relative to the source checkout) whose content shapes every bonded-sample run: the workflow
+# reruns a case when one of them changes (the plumbing, config, runner and engines, is left out)
+SOURCES = tuple(f"src/rockdyn/{m}.py" for m in ("samples/__init__", "samples/packing", "samples/voronoi", "materials",
+                                                "cases/_bonded", "frames")) + ("workflows/materials/calibrated.toml",)
+
+SAMPLE_FIELDS = {
+    "width": number(lo=0, lo_open=True, unit="m", doc="sample width (x); at least 10 mean radii and one Voronoi edge length"),
+    "height": number(lo=0, lo_open=True, unit="m", doc="sample height (y, the loading axis); at least 10 mean radii and one Voronoi edge length"),
+    "thickness": number(1.0, lo=0, lo_open=True, unit="m", doc="out-of-plane thickness (plane strain; stresses are per this thickness)"),
+    "mean_radius": number(lo=0, lo_open=True, unit="m", doc="mean particle radius"),
+    "radius_spread": number(0.3, lo=0, hi=0.5, doc="radii uniform in mean_radius * [1 - spread, 1 + spread]"),
+    "porosity": number(0.18, lo=0.18, hi=0.5, doc="2D void fraction of the packing; a packing that does not relax is refused (small boxes, about 20 diameters, need 0.19)"),
+    "packing_seed": Field("int", 1, lo=0, hi=2**31, doc="random seed of the packing"),
+    "edge_length": number(0.25, lo=0, lo_open=True, unit="m", doc="Voronoi mean edge length (Table 1: 0.25 m); at least 4 particle diameters"),
+    "voronoi_seed": Field("int", 2, lo=0, hi=2**31, doc="Voronoi seed (Table 1: 2)"),
+    "lloyd": Field("int", 3, lo=0, hi=50, doc="Lloyd relaxation sweeps (block uniformity)"),
+    "bond_gap": number(0.4, lo=0, hi=1, doc="neighbours bond when their surface gap <= bond_gap * mean of their radii"),
+}
+
+MATERIAL = Field("table", {}, table={
+    "rock": Field("material", "rock", doc="intact rock (density; elastic constants for reference)"),
+    "micro": Field("str", "calibrated", doc="bond micro-parameters: 'table' (the paper's values mapped directly), the name of a file in "
+                                            "workflows/materials/ ('calibrated': calibrated.toml) or a path (with a '/' or .toml) "
+                                            "to a TOML file; the file's [micro] gives all ten micro-parameters below"),
+    "override": Field("table", {}, table={k: Field(f.type, None, f.lo, f.hi, f.lo_open, f.hi_open, unit=f.unit, doc=f.doc)
+                                           for k, f in materials.MICRO_FIELDS.items()}, doc="micro-parameters to change for this case"),
+})
+
+
+def check_sample(p: dict, bytes_per_particle: float, bonds_per_particle: float, prefix: str = "sample.") -> None:
+    """The sample's sizes against each other, its material, and its particle count against the budget
+    (the kind's measured host bytes and bonds per particle)."""
+    s = p["sample"]
+    if s["edge_length"] < 8 * s["mean_radius"]:
+        raise ConfigError(prefix + "edge_length", f"must be at least 4 particle diameters = {8 * s['mean_radius']:g} m, got {s['edge_length']}")
+    for side in ("width", "height"):
+        if s[side] < 10 * s["mean_radius"]:
+            raise ConfigError(prefix + side, f"must be at least 10 mean radii = {10 * s['mean_radius']:g} m, got {s[side]}")
+        if s[side] < s["edge_length"]:
+            raise ConfigError(prefix + side, f"must be at least one Voronoi edge length = {s['edge_length']:g} m (narrower, the "
+                                             f"cells span the sample and miss the edge length by 20 % or more), got {s[side]}")
+    # solid area / mean disc area pi r^2 (1 + spread^2 / 3) (r uniform in mean_radius (1 +- spread)), as
+    # width/r x height/r: a tiny radius gives inf particles, not r^2 = 0
+    radius = s["mean_radius"]
+    particles = (s["width"] / radius) * (s["height"] / radius) * (1 - s["porosity"]) / (math.pi * (1 + s["radius_spread"] ** 2 / 3))
+    check_size(particles, bytes_per_particle, bonds_per_particle, "sample.mean_radius",
+               f"a {s['width']:g} x {s['height']:g} m sample of mean radius {s['mean_radius']:g} m", p["run"]["max_particles"])
+    materials.elastic(p["material"]["rock"], "material.rock")
+    materials.micro(p["material"]["micro"], p["material"]["override"])
+
 
 BOND_KEYS = ("kn", "ks", "tensile", "cohesion", "tan_friction")
 

@@ -5,12 +5,71 @@ a random packing would stiffen it in shear), a single pulse applied across a vis
 the left band, the right band viscous or free; velocity gauges are thin slabs across the bar.
 """
 import math
+import sys
 
 import numpy as np
 
 from .. import materials, pulse
+from ..config import MAX_PARTICLES, Field, number
+from ..errors import ConfigError
 from ..samples import make_sample
-from ._bonded import bond_lists, critical_dt, particle_mass
+from . import register
+from . import _bonded
+from ._bonded import MATERIAL, SAMPLE_FIELDS, bond_lists, check_sample, critical_dt, particle_mass
+
+KIND = "bar2d"
+SOURCES = _bonded.SOURCES + tuple(f"src/rockdyn/{m}.py" for m in ("cases/bar2d", "analysis/bar2d", "samples/network", "pulse"))
+
+SCHEMA = {
+    "kind": Field("str", choices=("bar2d",), doc="case kind"),
+    "name": Field("str", doc="case name"),
+    "description": Field("str", "", doc="free text"),
+    "sample": Field("table", table=SAMPLE_FIELDS, doc="the bar: width = its length (x), height = the y period"),
+    "material": MATERIAL,
+    "input": Field("table", table={
+        "wave": Field("str", "P", choices=("P", "S"), doc="P: axial pulse; S: transverse pulse (y)"),
+        "frequency": number(lo=0, lo_open=True, unit="Hz", doc="single pulse v = 0.5 PPV (1 - cos 2 pi f t) (Eq. 10)"),
+        "ppv": number(lo=0, lo_open=True, unit="m/s", doc="peak particle velocity of the incident wave"),
+    }),
+    "bar": Field("table", {}, table={
+        "right_end": Field("str", "viscous", choices=("viscous", "free"), doc="right boundary"),
+        "gauges": Field("gauges", {"near": 2.0, "far": 6.0}, doc="name = x position (m) of a velocity gauge slab"),
+        "band": number(None, lo=0, lo_open=True, unit="m", doc="depth of the boundary bands (default 2.5 mean radii), below width/3"),
+        "joint_criterion": Field("str", "bond", choices=("bond", "face"),
+                                 doc="joint tensile failure per bond, or per Voronoi face: all bonds of a face open when the net normal force across it exceeds its strength"),
+        "face_check_every": Field("int", 10, lo=1, hi=100000, doc="steps between face checks (joint_criterion = face)"),
+    }),
+    "run": Field("table", {}, table={
+        "duration": number(lo=0, lo_open=True, unit="s", doc="simulated time"),
+        "dt_safety": number(0.3, lo=0, hi=1, lo_open=True, doc="time step / critical time step"),
+        "samples_per_period": Field("int", 100, lo=10, hi=10000, doc="history samples per input period"),
+        "frames": Field("int", 8, lo=0, hi=1000, doc="ParaView frames over the run"),
+        "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "max_particles": MAX_PARTICLES,
+        "timeout": number(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
+        "spectrum_threshold": number(0.01, lo=0, hi=1, lo_open=True, hi_open=True, doc="as for wave1d (Eq. 1 check)"),
+        "allow_coarse": Field("bool", False, doc="run even if the particle diameter > lambda/10 (Eq. 1)"),
+    }),
+}
+
+# Host memory (bytes) per particle of building a run (the sample, its bonds, the run spec and params.json), for
+# the size budget. Measured: peak RSS (getrusage) of load_case + spec + params.json text in a fresh process at two
+# sizes of a case, the difference over the difference in particles: bar2d spall 6 x 1 and 12 x 2 m (3801 and 15205 particles:
+# 166.1 and 360.4 MB; the network's static solve is most of it); bonds per particle 2.68.
+BYTES_PER_PARTICLE = 17036
+BONDS_PER_PARTICLE = 2.7
+
+
+def check(p: dict) -> None:
+    check_sample(p, BYTES_PER_PARTICLE, BONDS_PER_PARTICLE)
+    length, band = p["sample"]["width"], p["bar"]["band"]
+    for g, x in p["bar"]["gauges"].items():
+        if not 0 < x < length:
+            raise ConfigError(f"bar.gauges.{g}", f"must be inside the bar (0, {length:g}) m, got {x}")
+    if band is not None and not band < length / 3:
+        raise ConfigError("bar.band", f"must be in (0, width/3) = (0, {length / 3:g}) m: the input and end bands leave "
+                                      f"the middle third of the bar, got {band}")
+
 
 SCRIPT = "dyn2d.py"
 
@@ -135,3 +194,6 @@ def metrics(run_dir, params: dict) -> dict:
              sample=params["sample_stats"], micro=params["micro"],
              dt=s["dt"], dt_critical=s["dt_critical"], dt_safety=s["dt_safety"], particles=len(s["x"]), bonds=len(s["bonds"]["i"]))
     return m
+
+
+register(sys.modules[__name__])

@@ -6,12 +6,63 @@ prescribed strain rate; lateral stress is held by two frictionless walls under s
 Quasi-static: YADE local damping and optional density scaling, both recorded in metrics.json.
 """
 import math
+import sys
 
 import numpy as np
 
 from .. import materials
+from ..config import MAX_PARTICLES, Field, number
+from ..errors import ConfigError
 from ..samples import make_sample
-from ._bonded import bond_lists, critical_dt, particle_mass
+from . import register
+from . import _bonded
+from ._bonded import MATERIAL, SAMPLE_FIELDS, bond_lists, check_sample, critical_dt, particle_mass
+
+KIND = "static"
+SOURCES = _bonded.SOURCES + ("src/rockdyn/cases/static.py", "src/rockdyn/analysis/static.py")
+
+SCHEMA = {
+    "kind": Field("str", choices=("static",), doc="case kind"),
+    "name": Field("str", doc="case name"),
+    "description": Field("str", "", doc="free text"),
+    "sample": Field("table", table=SAMPLE_FIELDS),
+    "material": MATERIAL,
+    "test": Field("table", table={
+        "type": Field("str", choices=("tension", "compression"), doc="direct tension or (confined) compression"),
+        "confinement": number(0.0, lo=0, hi=200e6, unit="Pa", doc="lateral stress held by servo-controlled walls (compression)"),
+        "strain_rate": number(lo=0, lo_open=True, hi=10, unit="1/s", doc="axial strain rate of the grips"),
+        "max_strain": number(lo=0, lo_open=True, hi=0.2, doc="axial strain at which the test stops"),
+        "stop_drop": number(0.0, lo=0, hi=1, doc="stop early once stress falls below this fraction of the peak (0: never)"),
+        "damping": number(0.2, lo=0, hi=1, hi_open=True, doc="YADE local (non-viscous) damping, quasi-static"),
+        "density_scale": number(1.0, lo=1, hi=1e8, doc="mass scaling for quasi-static runs"),
+        "grip_depth": number(None, lo=0, lo_open=True, unit="m", doc="depth of the bonded grip bands (default 2.5 mean radii), below height/3"),
+    }),
+    "run": Field("table", {}, table={
+        "dt_safety": number(0.3, lo=0, hi=1, lo_open=True, doc="time step / critical time step"),
+        "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "max_particles": MAX_PARTICLES,
+        "timeout": number(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
+        "records": Field("int", 400, lo=10, hi=100000, doc="history samples over the test"),
+    }),
+}
+
+# Host memory (bytes) per particle of building a run (the sample, its bonds, the run spec and params.json), for
+# the size budget. Measured: peak RSS (getrusage) of load_case + spec + params.json text in a fresh process at two
+# sizes of a case, the difference over the difference in particles: static ucs 3 x 3 and 6 x 6 m (5632 and 22529 particles:
+# 99.4 and 164.8 MB); bonds per particle 2.60-2.64.
+BYTES_PER_PARTICLE = 3874
+BONDS_PER_PARTICLE = 2.6
+
+
+def check(p: dict) -> None:
+    check_sample(p, BYTES_PER_PARTICLE, BONDS_PER_PARTICLE)
+    test, height = p["test"], p["sample"]["height"]
+    if test["type"] == "tension" and test["confinement"] > 0:
+        raise ConfigError("test.confinement", "must be 0 for a direct tension test")
+    if test["grip_depth"] is not None and not test["grip_depth"] < height / 3:
+        raise ConfigError("test.grip_depth", f"must be in (0, height/3) = (0, {height / 3:g}) m: the grips leave the middle "
+                                             f"third of the sample, where the lateral walls act, got {test['grip_depth']}")
+
 
 SCRIPT = "static2d.py"
 
@@ -79,3 +130,6 @@ def metrics(run_dir, params: dict) -> dict:
              strain_rate=params["case"]["test"]["strain_rate"], dt=s["dt"], dt_critical=s["dt_critical"],
              dt_safety=s["dt_safety"], particles=len(s["x"]), bonds=len(s["bonds"]["i"]))
     return m
+
+
+register(sys.modules[__name__])

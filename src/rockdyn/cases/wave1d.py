@@ -16,11 +16,107 @@ The left end carries the input across a viscous boundary, F(t) = 2 Z A v(t) (Eq.
 Lysmer dashpot -Z A v; the right end a dashpot or nothing (free).
 """
 import math
+import sys
 
 import numpy as np
 
 from .. import materials, pulse
+from ..config import MAX_PARTICLES, Field, check_size, number
 from ..errors import ConfigError
+from . import register
+
+
+KIND = "wave1d"
+SOURCES = tuple(f"src/rockdyn/{m}.py" for m in ("cases/wave1d", "analysis/waves", "analysis/signals", "materials", "pulse"))
+
+JOINT_FIELDS = {
+    "position": number(lo=0, lo_open=True, unit="m", doc="distance of the joint from the left end; must lie inside a bond"),
+    "angle": number(0.0, lo=0, hi=50, unit="deg", doc="angle between the joint normal and the bar axis"),
+    "properties": Field("joint", "voronoi", doc="named joint (paper Table 3: 'voronoi') or 'none' to give all values below"),
+    "kn": number(None, lo=0, lo_open=True, unit="Pa/m", doc="normal stiffness (overrides the named joint)"),
+    "ks": number(None, lo=0, lo_open=True, unit="Pa/m", doc="shear stiffness (overrides the named joint)"),
+    "tensile_strength": number(None, lo=0, inf_ok=True, unit="Pa", doc="tensile strength, inf allowed (overrides)"),
+    "cohesion": number(None, lo=0, inf_ok=True, unit="Pa", doc="cohesion, inf allowed (overrides)"),
+    "friction_angle": number(None, lo=0, hi=90, hi_open=True, unit="deg", doc="friction angle (overrides)"),
+    "behaviour": Field("str", "brittle", choices=("brittle", "plastic"),
+                       doc="at strength: 'brittle' breaks the bond (no residual cohesion or tension), "
+                           "'plastic' caps the force (perfectly plastic, Sec. 5.2 shear failure)"),
+}
+
+SCHEMA = {
+    "kind": Field("str", choices=("wave1d",), doc="case kind"),
+    "name": Field("str", doc="case name, lower case letters, digits and '-'"),
+    "description": Field("str", "", doc="free text"),
+    "bar": Field("table", table={
+        "wave": Field("str", "P", choices=("P", "S"), doc="P: axial motion only; S: transverse motion only"),
+        "spacing": number(lo=0, lo_open=True, unit="m", doc="particle (node) spacing; segment lengths must be multiples of it"),
+        "area": number(1.0, lo=0, lo_open=True, unit="m2", doc="cross-section (plane strain: bar height x 1 m)"),
+        "segments": Field("segments", doc="list of {material, length}, left to right; material is a name "
+                                          "from references/paper.toml (viscomax350, al7075t6, rock) or an inline "
+                                          "table {density, young, poisson} or {density, bulk, shear}"),
+        "right_end": Field("str", "viscous", choices=("viscous", "free"), doc="right boundary"),
+    }),
+    "joint": Field("table", None, table=JOINT_FIELDS, doc="optional single joint"),
+    "input": Field("table", table={
+        "frequency": number(lo=0, lo_open=True, unit="Hz", doc="frequency f of the single pulse v = 0.5 PPV (1 - cos 2 pi f t), 0 <= t <= 1/f (Eq. 10)"),
+        "ppv": number(None, lo=0, lo_open=True, unit="m/s", doc="peak particle velocity; give exactly one of ppv, strain, stress"),
+        "strain": number(None, lo=0, lo_open=True, hi=0.1, doc="peak strain amplitude, v = C eps (Eq. 6)"),
+        "stress": number(None, lo=0, lo_open=True, unit="Pa", doc="peak stress amplitude of the incident wave, v = sigma / (rho C)"),
+        "polarity": Field("str", "compression", choices=("compression", "tension"), doc="sign of a P pulse (S: ignored)"),
+    }),
+    "gauges": Field("gauges", doc="name = position (m); 'incident' and 'transmitted' are the ones analysed"),
+    "run": Field("table", {}, table={
+        "duration": number(lo=0, lo_open=True, unit="s", doc="simulated time"),
+        "dt_safety": number(0.5, lo=0, hi=1, lo_open=True, doc="time step / critical time step of the lattice"),
+        "samples_per_period": Field("int", 200, lo=10, hi=10000, doc="history samples per input period"),
+        "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "max_particles": MAX_PARTICLES,
+        "timeout": number(1800.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
+        "spectrum_threshold": number(0.01, lo=0, hi=1, lo_open=True, hi_open=True,
+                                 doc="highest significant frequency: last frequency where the input's amplitude spectrum exceeds this fraction of its peak"),
+        "allow_coarse": Field("bool", False, doc="run even if spacing > lambda/10 (Eq. 1); recorded in metrics.json"),
+    }),
+}
+
+# Host memory (bytes) per particle of building a run (the sample, its bonds, the run spec and params.json), for
+# the size budget. Measured: peak RSS (getrusage) of load_case + spec + params.json text in a fresh process at two
+# sizes of a case, the difference over the difference in particles: table5 at spacing 0.05 and 0.01 m (4001 and 20001 nodes: 47.0
+# and 89.3 MB).
+BYTES_PER_PARTICLE = 2644
+
+
+def check(p: dict) -> None:
+    """Checks across fields, done before any run: size, materials, geometry, input amplitude."""
+    bar = p["bar"]
+    length = math.fsum(seg["length"] for seg in bar["segments"])
+    check_size(length / bar["spacing"] + 1, BYTES_PER_PARTICLE, 1.0, "bar.spacing",
+               f"spacing {bar['spacing']:g} m over the {length:g} m bar", p["run"]["max_particles"])
+    length = 0.0
+    for i, seg in enumerate(bar["segments"]):
+        materials.elastic(seg["material"], f"bar.segments.{i}.material")
+        n = seg["length"] / bar["spacing"]
+        if abs(n - round(n)) > 1e-6 * max(1.0, n):
+            raise ConfigError(f"bar.segments.{i}.length", f"must be a multiple of bar.spacing = {bar['spacing']} m, got {seg['length']}")
+        length += seg["length"]
+    if round(length / bar["spacing"]) < 4:
+        raise ConfigError("bar.spacing", f"gives fewer than 4 bonds over the bar length {length} m")
+    given = [k for k in ("ppv", "strain", "stress") if p["input"][k] is not None]
+    if len(given) != 1:
+        raise ConfigError("input", f"give exactly one of ppv, strain, stress (got {', '.join(given) or 'none'})")
+    for g, x in p["gauges"].items():
+        if not x <= length:
+            raise ConfigError(f"gauges.{g}", f"must be in [0, {length:g}] m (the bar), got {x}")
+    j = p["joint"]
+    if j is not None:
+        if not 0 < j["position"] < length:
+            raise ConfigError("joint.position", f"must be in (0, {length:g}) m, got {j['position']}")
+        spec = None if j["properties"] == "none" else j["properties"]
+        materials.joint(spec, j, "joint")
+        if bar["wave"] == "S" and j["angle"] != 0:
+            raise ConfigError("joint.angle", "must be 0 for an S wave (inclined joints are modelled for P waves)")
+    for key in ("incident", "transmitted"):
+        if key not in p["gauges"]:
+            raise ConfigError(f"gauges.{key}", "missing; the analysis reads the incident and transmitted gauges")
 
 
 S_JOINT_GAP = 2.0   # m, see lattice(): keeps an S-joint bond within ~1 degree of the axis at 4 cm slip
@@ -185,3 +281,6 @@ def metrics(run_dir, params: dict) -> dict:
     m["dt"], m["dt_critical"], m["dt_safety"] = lat["dt"], lat["dt_critical"], lat["dt_safety"]
     m["particles"], m["bonds"] = len(lat["nodes"]["x"]), len(lat["bonds"])
     return m
+
+
+register(sys.modules[__name__])

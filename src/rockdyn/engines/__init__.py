@@ -1,8 +1,8 @@
 """The engines behind one interface: ``run(case, out, threads=None, echo=None, replace=False) -> metrics``.
 
-An engine module registers itself once, on import, with its name, the case kinds it models and its
-run function (like meshio's formats). `get` finds one by name; asking for an unknown engine, or for a
-kind an engine does not model, is a ConfigError naming what exists.
+An engine module registers itself once, on import, with its name, which case kinds it models, its run
+function and the files that shape its runs (like meshio's formats). `get` finds one by name; asking for
+an unknown engine, or for a kind an engine does not model, is a ConfigError naming what exists.
 """
 from __future__ import annotations
 
@@ -17,18 +17,27 @@ MODULES = ("yade", "checker")          # the engine modules of this package, imp
 
 @dataclass(frozen=True)
 class Engine:
-    """A registered engine: its name, the case kinds it models and its run function."""
+    """A registered engine: its name, `models(kind)` (does it model a kind module?), its run function and
+    `sources(kind)`: the files (relative to the source checkout) whose content shapes its runs of a kind
+    module (the workflow reruns a case when one changes)."""
     name: str
-    kinds: tuple
+    models: Callable
     run: Callable
+    sources: Callable
+
+    def kinds(self) -> tuple:
+        """The registered case kinds this engine models."""
+        from .. import cases
+
+        return tuple(k for k in cases.kinds() if self.models(cases.get(k)))
 
 
 _REGISTRY: dict[str, Engine] = {}
 
 
-def register(name: str, kinds, run: Callable) -> None:
+def register(name: str, models: Callable, run: Callable, sources: Callable) -> None:
     """Called once by each engine module."""
-    _REGISTRY[name] = Engine(name, tuple(kinds), run)
+    _REGISTRY[name] = Engine(name, models, run, sources)
 
 
 def get(name: str, kind: str | None = None) -> Engine:
@@ -38,7 +47,10 @@ def get(name: str, kind: str | None = None) -> Engine:
     if name not in _REGISTRY:
         importlib.import_module(f"{__name__}.{name}")
     engine = _REGISTRY[name]
-    if kind is not None and kind not in engine.kinds:
-        raise ConfigError("kind", f"the {name} engine models kinds {', '.join(repr(k) for k in engine.kinds)}, "
-                                  f"not {kind!r}")
+    if kind is not None:
+        from .. import cases
+
+        if not engine.models(cases.get(kind)):
+            raise ConfigError("kind", f"the {name} engine models kinds {', '.join(repr(k) for k in engine.kinds())}, "
+                                      f"not {kind!r}")
     return engine

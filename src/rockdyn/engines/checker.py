@@ -12,7 +12,6 @@ from .. import checker, rundir
 from . import register
 
 NAME = "checker"
-KINDS = checker.MODELLED                    # the 1D lattice, and a bar2d case's 1D spall analogue
 
 
 def run(case, out: Path, threads: int | None = None, echo: bool | None = None, replace: bool = False) -> dict:
@@ -27,4 +26,15 @@ def run(case, out: Path, threads: int | None = None, echo: bool | None = None, r
     return metrics
 
 
-register(NAME, KINDS, run)
+def sources(kind) -> list[str]:
+    """What shapes a checker run: the checker's own code and the paper's values, whatever the kind."""
+    return [f"src/rockdyn/{m}.py" for m in ("checker/__init__", "checker/lattice", "checker/spall", "checker/analytic",
+                                            "references")]
+
+
+def models(kind) -> bool:
+    """The 1D lattice (wave1d) and a bar2d case's 1D spall analogue (rockdyn.checker.MODELLED)."""
+    return kind.KIND in checker.MODELLED
+
+
+register(NAME, models, run, sources)

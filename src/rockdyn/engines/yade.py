@@ -32,7 +32,6 @@ from ..errors import Interrupted, RunFailed, YadeNotFound
 from . import register
 
 NAME = "yade"
-KINDS = ("wave1d", "static", "bar2d")      # the case kinds rockdyn's YADE scripts model
 
 INSTALL_HINT = "install it with: sudo apt-get update && sudo apt-get install -y yade  (Debian 12), or set ROCKDYN_YADE"
 
@@ -221,4 +220,14 @@ def _failure(run_dir: Path, why: str) -> str:
     return f"YADE run in {run_dir} failed: {why}\n--- last lines of {log} ---\n" + "\n".join(tail)
 
 
-register(NAME, KINDS, run)
+def sources(kind) -> list[str]:
+    """What shapes a YADE run of a kind module: its SOURCES, its YADE script and rdyade.py."""
+    return list(kind.SOURCES) + [f"yade_scripts/{kind.SCRIPT}", "yade_scripts/rdyade.py"]
+
+
+def models(kind) -> bool:
+    """YADE runs every kind that has a YADE script (SCRIPT) and a run spec for it (spec)."""
+    return hasattr(kind, "SCRIPT") and hasattr(kind, "spec")
+
+
+register(NAME, models, run, sources)
