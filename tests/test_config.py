@@ -37,7 +37,7 @@ def refused(name, overrides):
     (["bar.wave='Q'"], "bar.wave", "'P', 'S'"),
     (["bar.segments.0.length=60.05"], "bar.segments.0.length", "multiple of bar.spacing"),
     (["input.ppv=1.0"], "input", "exactly one of ppv, strain, stress"),
-    (["run.dt_safety=1.5"], "run.dt_safety", "(0, 1]"),
+    (["run.dt_safety=1.5"], "run.dt_safety", "[0.01, 1]"),
     (["run.threads=0"], "run.threads", "[1, 256]"),
     (["run.allow_coarse='yes'"], "run.allow_coarse", "true or false"),
     (["gauges.incident=-3.0"], "gauges.incident", "[0, inf) m"),

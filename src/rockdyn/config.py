@@ -95,7 +95,7 @@ WAVE1D = {
     "gauges": Field("gauges", doc="name = position (m); 'incident' and 'transmitted' are the ones analysed"),
     "run": Field("table", {}, table={
         "duration": _f(lo=0, lo_open=True, unit="s", doc="simulated time"),
-        "dt_safety": _f(0.5, lo=0, hi=1, lo_open=True, doc="time step / critical time step of the lattice"),
+        "dt_safety": _f(0.5, lo=0.01, hi=1, doc="time step / critical time step of the lattice (a smaller one only lengthens the run; 5e-324 gave dt = 0)"),
         "samples_per_period": Field("int", 200, lo=10, hi=10000, doc="history samples per input period"),
         "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
         "max_particles": MAX_PARTICLES,
@@ -157,7 +157,7 @@ STATIC = {
         "grip_depth": _f(None, lo=0, lo_open=True, unit="m", doc="depth of the bonded grip bands (default 2.5 mean radii), below height/3"),
     }),
     "run": Field("table", {}, table={
-        "dt_safety": _f(0.3, lo=0, hi=1, lo_open=True, doc="time step / critical time step"),
+        "dt_safety": _f(0.3, lo=0.01, hi=1, doc="time step / critical time step (a smaller one only lengthens the run)"),
         "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
         "max_particles": MAX_PARTICLES,
         "timeout": _f(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
@@ -186,7 +186,7 @@ BAR2D = {
     }),
     "run": Field("table", {}, table={
         "duration": _f(lo=0, lo_open=True, unit="s", doc="simulated time"),
-        "dt_safety": _f(0.3, lo=0, hi=1, lo_open=True, doc="time step / critical time step"),
+        "dt_safety": _f(0.3, lo=0.01, hi=1, doc="time step / critical time step (a smaller one only lengthens the run)"),
         "samples_per_period": Field("int", 100, lo=10, hi=10000, doc="history samples per input period"),
         "frames": Field("int", 8, lo=0, hi=1000, doc="ParaView frames over the run"),
         "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
