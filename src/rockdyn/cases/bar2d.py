@@ -41,7 +41,7 @@ SCHEMA = {
     }),
     "run": Field("table", {}, table={
         "duration": number(lo=0, lo_open=True, unit="s", doc="simulated time"),
-        "dt_safety": number(0.3, lo=0, hi=1, lo_open=True, doc="time step / critical time step"),
+        "dt_safety": number(0.3, lo=0.01, hi=1, doc="time step / critical time step (a smaller one only lengthens the run)"),
         "samples_per_period": Field("int", 100, lo=10, hi=10000, doc="history samples per input period"),
         "frames": Field("int", 8, lo=0, hi=1000, doc="ParaView frames over the run"),
         "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),

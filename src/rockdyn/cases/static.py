@@ -38,7 +38,7 @@ SCHEMA = {
         "grip_depth": number(None, lo=0, lo_open=True, unit="m", doc="depth of the bonded grip bands (default 2.5 mean radii), below height/3"),
     }),
     "run": Field("table", {}, table={
-        "dt_safety": number(0.3, lo=0, hi=1, lo_open=True, doc="time step / critical time step"),
+        "dt_safety": number(0.3, lo=0.01, hi=1, doc="time step / critical time step (a smaller one only lengthens the run)"),
         "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
         "max_particles": MAX_PARTICLES,
         "timeout": number(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),

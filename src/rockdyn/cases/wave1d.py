@@ -67,7 +67,7 @@ SCHEMA = {
     "gauges": Field("gauges", doc="name = position (m); 'incident' and 'transmitted' are the ones analysed"),
     "run": Field("table", {}, table={
         "duration": number(lo=0, lo_open=True, unit="s", doc="simulated time"),
-        "dt_safety": number(0.5, lo=0, hi=1, lo_open=True, doc="time step / critical time step of the lattice"),
+        "dt_safety": number(0.5, lo=0.01, hi=1, doc="time step / critical time step of the lattice (a smaller one only lengthens the run; 5e-324 gave dt = 0)"),
         "samples_per_period": Field("int", 200, lo=10, hi=10000, doc="history samples per input period"),
         "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
         "max_particles": MAX_PARTICLES,
