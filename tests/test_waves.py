@@ -89,3 +89,27 @@ def test_adequacy_recorded(yade_metrics):
     for m in yade_metrics.values():
         assert m["adequacy"]["adequate"] and not m["adequacy"]["override"]
         assert m["adequacy"]["spacing"] <= m["adequacy"]["spacing_needed"]
+
+
+SOFT = ["joint.kn=2e9", "joint.ks=0.925e9", "input.frequency=250"]     # ten times softer than joint-soft, a lower f
+
+
+def test_a_record_that_cuts_the_joint_tail_is_refused():
+    # issue 11: spectral_transmission came out 40 % low when run.duration cut off a soft joint's tail
+    from rockdyn import ConfigError, load_case
+
+    with pytest.raises(ConfigError, match=r"run.duration: must hold the transmitted pulse and the joint's tail: at least 0.0213 s"):
+        load_case("joint-soft", SOFT)
+
+
+def test_soft_joint_spectrum_with_the_whole_tail(tmp_path):
+    # with the record the refusal asks for, the checker's |T| at f/4 is Pyrak-Nolte's 1/sqrt(1 + (omega Z/2k)^2)
+    # (references/analytic.md); 2 %: the window's own leakage at the lowest analysed frequency
+    from rockdyn import check_case, load_case
+    from rockdyn.checker.analytic import joint_transmission
+    from rockdyn.materials import elastic
+
+    m = check_case(load_case("joint-soft", SOFT + ["run.duration=0.0225"]), tmp_path / "c")
+    z = elastic("rock", "rock")["zp"]
+    f0 = m["spectral_frequencies"][0]
+    assert m["spectral_transmission"][0] == pytest.approx(joint_transmission(2 * math.pi * f0, z, 2e9), rel=0.02)

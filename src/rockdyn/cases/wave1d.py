@@ -106,17 +106,69 @@ def check(p: dict) -> None:
     for g, x in p["gauges"].items():
         if not x <= length:
             raise ConfigError(f"gauges.{g}", f"must be in [0, {length:g}] m (the bar), got {x}")
+    for key in ("incident", "transmitted"):
+        if key not in p["gauges"]:
+            raise ConfigError(f"gauges.{key}", "missing; the analysis reads the incident and transmitted gauges")
     j = p["joint"]
     if j is not None:
         if not 0 < j["position"] < length:
             raise ConfigError("joint.position", f"must be in (0, {length:g}) m, got {j['position']}")
+        _check_inside_a_bond(j["position"], bar["spacing"], length)
         spec = None if j["properties"] == "none" else j["properties"]
-        materials.joint(spec, j, "joint")
+        props = materials.joint(spec, j, "joint")
         if bar["wave"] == "S" and j["angle"] != 0:
             raise ConfigError("joint.angle", "must be 0 for an S wave (inclined joints are modelled for P waves)")
-    for key in ("incident", "transmitted"):
-        if key not in p["gauges"]:
-            raise ConfigError(f"gauges.{key}", "missing; the analysis reads the incident and transmitted gauges")
+        _check_record_holds_the_tail(p, props, length)
+
+
+def _check_inside_a_bond(position: float, dx: float, length: float) -> None:
+    """A joint lies inside one bond: refuse a position on a node, naming the positions and blocks that work."""
+    if abs(position / dx - round(position / dx)) >= 1e-6:
+        return
+    k = int(round(position / dx))
+    lo, hi = (k - 0.5) * dx, (k + 0.5) * dx
+    raise ConfigError("joint.position", f"must lie inside a bond, not on a node (a multiple of spacing {dx:g} m): try "
+                                        f"{lo:g} or {hi:g} m, blocks of {length - lo:g} or {length - hi:g} m to the "
+                                        f"{length:g} m bar's end. At this spacing a block (bar end - position) is "
+                                        f"(n + 1/2) x {dx:g} m; for another block length choose bar.spacing so that "
+                                        f"it is an odd multiple of half the spacing")
+
+
+TAIL_DECAYS = math.log(100.0)   # time constants until a joint's transmitted tail is below 1 % of its step
+
+
+def _check_record_holds_the_tail(p: dict, props: dict, length: float) -> None:
+    """Refuse a record that ends before the transmitted pulse has passed the transmitted gauge.
+
+    A joint of stiffness k (Pa/m, per unit bar area in the direction of motion) between rock of impedance
+    Z on both sides passes a wave as a first-order low-pass (displacement discontinuity, Pyrak-Nolte et al.
+    1990): behind the pulse it leaves a tail decaying as exp(-t / tau), tau = Z / (2 k). A record cut before
+    the tail has decayed gives transmission ratios (spectral_transmission) that are too low at low
+    frequencies (40 % at 62.5 Hz for a 2 GPa/m joint at 250 Hz). When nothing reflects from beyond the
+    transmitted gauge, its window is the record, so the record must last the travel to the gauge, the
+    pulse (1/f) and ln(100) tau.
+    """
+    bar, x_t = p["bar"], p["gauges"]["transmitted"]
+    edges = [math.fsum(s["length"] for s in bar["segments"][:i + 1]) for i in range(len(bar["segments"]) - 1)]
+    if bar["right_end"] != "viscous" or any(e > x_t for e in edges) or p["joint"]["position"] > x_t:
+        return                                   # the window ends at a reflection, not at the record's end
+    mats = [materials.elastic(s["material"], f"bar.segments.{i}.material") for i, s in enumerate(bar["segments"])]
+    at = mats[sum(e <= p["joint"]["position"] for e in edges)]          # the rock the joint lies in
+    speed_key, z_key = ("cp", "zp") if bar["wave"] == "P" else ("cs", "zs")
+    a = math.radians(p["joint"]["angle"])
+    k = ((props["kn"] * math.cos(a) ** 2 + props["ks"] * math.sin(a) ** 2) / math.cos(a) if bar["wave"] == "P"
+         else props["ks"])
+    tau = at[z_key] / (2 * k)
+    arrival, x0 = 0.0, 0.0
+    for seg, mat in zip(bar["segments"], mats):         # travel time to the transmitted gauge
+        x1 = min(x0 + seg["length"], x_t)
+        arrival += max(0.0, x1 - x0) / mat[speed_key]
+        x0 += seg["length"]
+    needed = arrival + 1.0 / p["input"]["frequency"] + TAIL_DECAYS * tau
+    if p["run"]["duration"] < needed:
+        raise ConfigError("run.duration", f"must hold the transmitted pulse and the joint's tail: at least {needed:.4g} s "
+                                          f"(arrival at the transmitted gauge {arrival:.4g} s + pulse {1 / p['input']['frequency']:.4g} s "
+                                          f"+ {TAIL_DECAYS:.1f} x tau, tau = Z / 2k = {tau:.3g} s), got {p['run']['duration']:g} s")
 
 
 S_JOINT_GAP = 2.0   # m, see lattice(): keeps an S-joint bond within ~1 degree of the axis at 4 cm slip
@@ -153,15 +205,6 @@ def lattice(case) -> dict:
         spec = None if jp["properties"] == "none" else jp["properties"]
         props = materials.joint(spec, jp, "joint")
         k = int(math.floor(jp["position"] / dx))
-        if abs(jp["position"] / dx - round(jp["position"] / dx)) < 1e-6:
-            k = int(round(jp["position"] / dx))
-            length = n_bonds * dx
-            lo, hi = (k - 0.5) * dx, (k + 0.5) * dx
-            raise ConfigError("joint.position", f"must lie inside a bond, not on a node (a multiple of spacing {dx:g} m): try "
-                                                f"{lo:g} or {hi:g} m, blocks of {length - lo:g} or {length - hi:g} m to the "
-                                                f"{length:g} m bar's end. At this spacing a block (bar end - position) is "
-                                                f"(n + 1/2) x {dx:g} m; for another block length choose bar.spacing so that "
-                                                f"it is an odd multiple of half the spacing")
         a = math.radians(jp["angle"])
         c, s = math.cos(a), math.sin(a)
         rock = bond_mat[k][free_modulus] * area / dx
