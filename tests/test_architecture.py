@@ -8,8 +8,9 @@ import rockdyn
 SRC = Path(rockdyn.__file__).resolve().parent
 PKG = "rockdyn"
 
-# what the checker may use besides itself: the error family, the paper's values, the data folders
-CHECKER_MAY_IMPORT = {f"{PKG}.errors", f"{PKG}.references", f"{PKG}._paths"}
+# what the checker may use besides itself: the error family, the paper's values, the data folders, the generic
+# validator and the one reader of material files (neither imports anything of the YADE path: checked below)
+CHECKER_MAY_IMPORT = {f"{PKG}.errors", f"{PKG}.references", f"{PKG}._paths", f"{PKG}.config", f"{PKG}.materialfile"}
 YADE_PATH = (f"{PKG}.cases", f"{PKG}.engines.yade", f"{PKG}.samples", f"{PKG}.materials", f"{PKG}.analysis",
              f"{PKG}.frames", f"{PKG}.pulse")
 
@@ -77,6 +78,12 @@ def test_checker_imports_nothing_of_the_yade_path():
         if _within(m, [f"{PKG}.checker"]):
             foreign = {d for d in deps if not _within(d, [f"{PKG}.checker"]) and d not in CHECKER_MAY_IMPORT}
             assert not foreign, f"{m} imports {sorted(foreign)}"
+
+
+def test_what_the_checker_may_import_is_neutral():
+    graph = _graph()
+    for m in CHECKER_MAY_IMPORT:
+        assert graph[m] <= CHECKER_MAY_IMPORT, f"{m} imports {sorted(graph[m] - CHECKER_MAY_IMPORT)}"
 
 
 def test_yade_path_imports_nothing_of_the_checker():

@@ -3,10 +3,10 @@
 Units: Pa, kg/m3, m/s, Pa/m for joint stiffness, degrees for friction angles.
 """
 import math
-from pathlib import Path
 
-from .config import Field, number, read_toml, validate_table
+from . import materialfile
 from .errors import ConfigError
+from .materialfile import MICRO_FIELDS
 from .references import paper
 
 
@@ -90,23 +90,6 @@ def _poisson(values, field):
 
 
 # ---------------------------------------------------------------- bonded-particle micro-parameters
-MICRO_FIELDS = {
-    "bond_modulus": number(lo=0, lo_open=True, unit="Pa", doc="intact bond modulus E_b: kn = E_b * 2 r_min T / (r_i + r_j)"),
-    "shear_ratio": number(lo=0, hi=1, doc="bond ks / kn"),
-    "intact_tensile_strength": number(lo=0, inf_ok=True, unit="Pa", doc="intact bond tensile strength (Table 2: inf)"),
-    "intact_cohesion": number(lo=0, inf_ok=True, unit="Pa", doc="intact bond cohesion (Table 2: 16 MPa), inf allowed"),
-    "intact_friction_angle": number(lo=0, hi=90, hi_open=True, unit="deg", doc="intact bond friction angle (Table 2: 32)"),
-    "joint_kn": number(lo=0, lo_open=True, unit="Pa/m", doc="joint normal stiffness, in series with the bond (Table 3: 292 GPa/m)"),
-    "joint_ks": number(lo=0, lo_open=True, unit="Pa/m", doc="joint shear stiffness (Table 3: 135 GPa/m)"),
-    "joint_tensile_strength": number(lo=0, inf_ok=True, unit="Pa", doc="joint bond tensile strength (Table 3: 0.5 MPa, residual 0)"),
-    "joint_cohesion": number(lo=0, inf_ok=True, unit="Pa", doc="joint bond cohesion (Table 3: 16 MPa, residual 0)"),
-    "joint_friction_angle": number(lo=0, hi=90, hi_open=True, unit="deg", doc="joint friction angle, peak and residual (Table 3: 32)"),
-}
-
-MATERIAL_FILE = {       # workflows/materials/*.toml, as `rockdyn calibrate` writes it; only [micro] is read
-    "micro": Field("table", table=MICRO_FIELDS, doc="the bond micro-parameters"),
-    **{part: Field("record", None, doc="written by rockdyn calibrate, not read") for part in ("targets", "achieved", "errors", "runs")},
-}
 MICRO_KEYS = tuple(MICRO_FIELDS)
 DEFAULT_SHEAR_RATIO = 0.3   # ks/kn before calibration (not a paper value)
 
@@ -125,39 +108,13 @@ def table_micro() -> dict:
             "joint_friction_angle": t3["friction_angle"]}
 
 
-def micro_file(spec: str, field: str = "material.micro") -> Path:
-    """The material file that micro = `spec` names: a bare name is a file of workflows/materials/
-    (``calibrated`` -> workflows/materials/calibrated.toml); a spec with a '/' or a .toml suffix is a path."""
-    from ._paths import data_dir
-
-    folder = data_dir("materials")
-    if "/" in spec or spec.endswith(".toml"):
-        path = Path(spec)
-    elif spec and spec not in (".", ".."):
-        path = folder / f"{spec}.toml"
-    else:
-        path = None
-    if path is None or not path.is_file():
-        known = ", ".join(sorted(p.stem for p in folder.glob("*.toml"))) or "none yet"
-        hint = " (run `rockdyn calibrate` first, or use micro = 'table')" if spec == "calibrated" else ""
-        raise ConfigError(field, f"no material file {path or repr(spec)}{hint}; give 'table', the name of a file "
-                                 f"in {folder} ({known}) or the path of a TOML file")
-    return path
-
-
 def micro(spec: str, override: dict, field: str = "material.micro") -> dict:
     """Bond micro-parameters: 'table', a material file of workflows/materials/ by name ('calibrated') or a
-    TOML path; the file is validated like a case file (MATERIAL_FILE: its [micro] gives all ten)."""
+    TOML path, read by rockdyn.materialfile (validated like a case file: its [micro] gives all ten)."""
     if spec == "table":
         values = table_micro()
     else:
-        path = micro_file(spec, field)
-        try:
-            values = validate_table(read_toml(path, field), MATERIAL_FILE)["micro"]
-        except ConfigError as exc:
-            if exc.field == field:
-                raise
-            raise ConfigError(field, f"{path}: {exc}") from None
+        values = materialfile.read(spec, field)["micro"]
     values = dict(values)
     values.update({k: v for k, v in override.items() if v is not None})
     missing = [k for k in MICRO_KEYS if k not in values]

@@ -79,7 +79,7 @@ def spec(case) -> dict:
     sp, inp, bar, run = p["sample"], p["input"], p["bar"], p["run"]
     micro = materials.micro(p["material"]["micro"], p["material"]["override"])
     rock = materials.elastic(p["material"]["rock"], "material.rock")
-    expected = static_wave_speeds(micro, rock)
+    expected = static_wave_speeds(p["material"]["micro"], rock)
     # Eq. 1: the particle diameter is the element size; the slowest wave of the rock is S
     adequacy = pulse.adequacy(2 * sp["mean_radius"], expected["cs"], inp["frequency"], run["spectrum_threshold"], run["allow_coarse"])
     sample = make_sample(sp, periodic_y=True)
@@ -154,17 +154,13 @@ def network_wave_speeds(sample, bonds: dict, mass, thickness: float, left, right
             "source": "rockdyn.samples.network (static solve of the bar's own network)"}
 
 
-def static_wave_speeds(micro: dict, rock: dict) -> dict:
-    """Wave speeds implied by the static macro properties the micro-parameters were calibrated to
-    (calibrated.toml [achieved]: slope E' and nu of the plane-strain model), density of the rock."""
-    import tomllib
+def static_wave_speeds(spec: str, rock: dict) -> dict:
+    """Wave speeds implied by the static macro properties the case's micro-parameters were calibrated to
+    (their material file's [achieved]: slope E' and nu of the plane-strain model), density of the rock."""
+    from .. import materialfile
 
-    from .._paths import data_dir
-
-    achieved = {}
-    path = data_dir("materials") / "calibrated.toml"
-    if path.exists():
-        achieved = tomllib.loads(path.read_text()).get("achieved", {})
+    achieved = {} if spec == "table" else (materialfile.read(spec)["achieved"] or {})
+    achieved = {k: v for k, v in achieved.items() if v is not None}
     if "modulus_2d" in achieved and "poisson" in achieved:
         nu = achieved["poisson"]
         young = achieved["modulus_2d"] * (1 - nu ** 2)
@@ -175,7 +171,7 @@ def static_wave_speeds(micro: dict, rock: dict) -> dict:
     rho = rock["density"]
     return {"young": young, "poisson": nu, "shear": shear, "constrained": m,
             "cp": math.sqrt(m / rho), "cs": math.sqrt(shear / rho),
-            "source": "calibrated.toml [achieved]" if "modulus_2d" in achieved else "Table 2 (intact; not calibrated)"}
+            "source": f"{spec} [achieved]" if "modulus_2d" in achieved else "Table 2 (intact; not calibrated)"}
 
 
 def metrics(run_dir, params: dict) -> dict:

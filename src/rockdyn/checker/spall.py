@@ -14,13 +14,11 @@ particle, no YADE.
 from __future__ import annotations
 
 import math
-import tomllib
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .._paths import data_dir
+from .. import materialfile
 from ..errors import ConfigError
 from .lattice import CheckResult, _adequacy, _material
 
@@ -126,11 +124,14 @@ def run(case, dx: float = 0.01, joint_springs: bool = False) -> CheckResult:
 
 
 def _micro(name) -> dict:
-    """Micro-parameters and the achieved static E' and nu of a materials file (the checker reads it itself)."""
+    """Micro-parameters and the achieved static E' and nu of a material file (rockdyn.materialfile, the one
+    reader; it holds no YADE-path code)."""
     if not isinstance(name, str) or name == "table":
         raise ConfigError("material.micro", "the checker's spall analogue needs a calibrated materials file (its [achieved] E', nu)")
-    path = data_dir("materials") / f"{name}.toml" if "/" not in name and not name.endswith(".toml") else name
-    d = tomllib.loads(Path(path).read_text())
+    d = materialfile.read(name)
+    achieved = d["achieved"] or {}
+    if achieved.get("modulus_2d") is None or achieved.get("poisson") is None:
+        raise ConfigError("material.micro", f"{name}: the checker's spall analogue needs [achieved] modulus_2d and poisson")
     micro = dict(d["micro"])
-    micro["_modulus_2d"], micro["_poisson"] = d["achieved"]["modulus_2d"], d["achieved"]["poisson"]
+    micro["_modulus_2d"], micro["_poisson"] = achieved["modulus_2d"], achieved["poisson"]
     return micro
