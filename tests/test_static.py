@@ -77,7 +77,7 @@ def test_final_frame_reads_back_in_meshio(static_runs, tmp_path):
     from rockdyn.frames import write_frame
     import numpy as np
     bonds = np.array([[0, 1], [1, 2], [2, 3]])
-    path = write_frame(tmp_path / "f.vtu", np.arange(4.0), np.zeros(4), np.full(4, 0.1), np.ones((4, 2)),
+    path = write_frame(tmp_path / "f.vtu", np.column_stack([np.arange(4.0), np.zeros(4)]), np.full(4, 0.1), np.ones((4, 2)),
                        np.array([0, 0, 1, 1]), bonds, np.array([0, 1, 0]), np.array([0, 1, 0]))
     mesh = meshio.read(path)
     assert mesh.points.shape == (4, 3)

@@ -21,14 +21,21 @@ def fragments(n: int, bonds: np.ndarray, intact: np.ndarray) -> np.ndarray:
     return connected_components(graph, directed=False)[1]
 
 
-def write_frame(path, x, y, r, velocity, cell, bonds, state, joint) -> Path:
-    """One frame: particles (vertex cells) and bonds (line cells)."""
-    n = len(x)
-    points = np.column_stack([x, y, np.zeros(n)])
+def _as_3d(a: np.ndarray) -> np.ndarray:
+    """(n, dim) -> (n, 3): a plane's vectors get z = 0."""
+    a = np.asarray(a, float)
+    return np.column_stack([a, np.zeros((a.shape[0], 3 - a.shape[1]))])
+
+
+def write_frame(path, positions, r, velocity, cell, bonds, state, joint) -> Path:
+    """One frame: particles (vertex cells) and bonds (line cells); positions (m) and velocities (m/s) of
+    shape (n, dim), dim 2 or 3."""
+    points = _as_3d(positions)
+    n = len(points)
     state = np.asarray(state, dtype=int)
     bonds = np.asarray(bonds, dtype=int)
     frag = fragments(n, bonds, state == 0)
-    vel = np.column_stack([velocity[:, 0], velocity[:, 1], np.zeros(n)])
+    vel = _as_3d(velocity)
     mesh = meshio.Mesh(points, [("vertex", np.arange(n).reshape(-1, 1)), ("line", bonds)],
                        point_data={"radius": np.asarray(r, float), "velocity": vel, "cell_id": np.asarray(cell, int),
                                    "fragment_id": frag},
@@ -55,7 +62,7 @@ def static_final_frame(run_dir) -> Path:
     final = pd.read_csv(run_dir / "final.csv")
     bonds = pd.read_csv(run_dir / "bonds.csv")
     (run_dir / "frames").mkdir(exist_ok=True)
-    write_frame(run_dir / "frames" / "final.vtu", final.x.to_numpy(), final.y.to_numpy(), final.r.to_numpy(),
+    write_frame(run_dir / "frames" / "final.vtu", final[["x", "y"]].to_numpy(), final.r.to_numpy(),
                 final[["vx", "vy"]].to_numpy(), final.cell.to_numpy(int), bonds[["i", "j"]].to_numpy(int),
                 bonds.state.to_numpy(int), bonds.joint.to_numpy(int))
     import json
@@ -77,7 +84,7 @@ def dynamic_frames(run_dir, setup: dict) -> Path:
         tag = f"f{k:03d}"
         p = pd.read_csv(run_dir / "frames_raw" / f"{tag}.csv")
         intact = pd.read_csv(run_dir / "frames_raw" / f"{tag}-bonds.csv").intact.to_numpy(int)
-        write_frame(run_dir / "frames" / f"{tag}.vtu", p.x.to_numpy(), p.y.to_numpy(), np.asarray(setup["r"]),
+        write_frame(run_dir / "frames" / f"{tag}.vtu", p[["x", "y"]].to_numpy(), np.asarray(setup["r"]),
                     p[["vx", "vy"]].to_numpy(), np.asarray(setup["cell"], int), bonds, 1 - intact, joint)
         listed.append((float(t), f"frames/{tag}.vtu"))
     return write_pvd(run_dir / "frames.pvd", listed)

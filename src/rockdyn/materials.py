@@ -123,10 +123,18 @@ def micro(spec: str, override: dict, field: str = "material.micro") -> dict:
     return {k: float(values[k]) for k in MICRO_KEYS}
 
 
-def bond_table(sample, micro: dict, thickness: float) -> dict:
-    """Per-bond stiffness (N/m) and strengths (N) for a Voronoi-clustered sample.
+def bond_area(r_min, dim: int, thickness: float | None = None):
+    """Cross-section (m2) of a bond whose smaller particle has radius r_min (m): 2 r_min T, the contact width
+    times the thickness, between the discs of a plane-strain monolayer (dim 2); pi r_min^2 between spheres."""
+    import numpy as np
 
-    Intact bond: kn = E_b A / L with A = 2 r_min T (contact width times thickness) and L = r_i + r_j;
+    return 2 * np.asarray(r_min) * thickness if dim == 2 else np.pi * np.asarray(r_min) ** 2
+
+
+def bond_table(sample, micro: dict, thickness: float) -> dict:
+    """Per-bond stiffness (N/m) and strengths (N) for a Voronoi-clustered sample (dimension from the sample).
+
+    Intact bond: kn = E_b A / L with A = bond_area (2 r_min T in 2D, pi r_min^2 in 3D) and L = r_i + r_j;
     ks = shear_ratio kn; strengths are stresses times A. Joint bond: the same bond in series with
     the joint springs kn_j A, ks_j A (Table 3); joint strengths times A, brittle (residual tension and
     cohesion 0, friction kept). Intact bonds are brittle too: CohFrictMat cannot soften the cohesion
@@ -136,7 +144,7 @@ def bond_table(sample, micro: dict, thickness: float) -> dict:
 
     i, j = sample.bonds[:, 0], sample.bonds[:, 1]
     rmin = np.minimum(sample.r[i], sample.r[j])
-    area = 2 * rmin * thickness
+    area = bond_area(rmin, sample.dim, thickness)
     length = sample.r[i] + sample.r[j]
     kn = micro["bond_modulus"] * area / length
     ks = micro["shear_ratio"] * kn

@@ -62,20 +62,28 @@ def check_sample(p: dict, bytes_per_particle: float, bonds_per_particle: float, 
 BOND_KEYS = ("kn", "ks", "tensile", "cohesion", "tan_friction")
 
 
-def particle_mass(sample, density: float, thickness: float, scale: float = 1.0) -> np.ndarray:
-    """Masses (kg) of the discs of a plane-strain monolayer: (rho / solid fraction) pi r^2 T, so the
-    sample weighs rho times its area times T; `scale` is density scaling for quasi-static runs."""
-    return density / (1 - sample.stats["porosity"]) * np.pi * sample.r ** 2 * thickness * scale
+def particle_mass(sample, density: float, thickness: float | None, scale: float = 1.0) -> np.ndarray:
+    """Masses (kg): (rho / solid fraction) times the particle's volume, pi r^2 T for the discs of a plane-strain
+    monolayer of thickness T (dim 2), 4/3 pi r^3 for spheres (dim 3), so the sample weighs rho times its bulk
+    volume; `scale` is density scaling for quasi-static runs."""
+    volume = np.pi * sample.r ** 2 * thickness if sample.dim == 2 else 4 / 3 * np.pi * sample.r ** 3
+    return density / (1 - sample.stats["porosity"]) * volume * scale
+
+
+def inertia_factor(dim: int) -> float:
+    """Moment of inertia over m r^2: 1/2 for a disc (dim 2), 2/5 for a sphere (dim 3)."""
+    return 0.5 if dim == 2 else 0.4
 
 
 def critical_dt(sample, bonds: dict, mass: np.ndarray) -> float:
     """Critical time step (s): Gershgorin bound on the translations (2 sum kn / m) and rotations
-    (4 sum ks / m, discs of inertia m r^2 / 2) of every particle."""
+    (2 sum ks r^2 / I = 2 sum ks / (c m), inertia c m r^2: 4 sum ks / m for discs) of every particle."""
     n = sample.x.size
     i, j = sample.bonds[:, 0], sample.bonds[:, 1]
     kt = np.bincount(i, bonds["kn"], n) + np.bincount(j, bonds["kn"], n)
     kr = np.bincount(i, bonds["ks"], n) + np.bincount(j, bonds["ks"], n)
-    return 2 / math.sqrt(float(np.max(np.maximum(2 * kt / mass, 4 * kr / mass))))
+    rot = 2 / inertia_factor(sample.dim)
+    return 2 / math.sqrt(float(np.max(np.maximum(2 * kt / mass, rot * kr / mass))))
 
 
 def bond_lists(sample, bonds: dict) -> dict:

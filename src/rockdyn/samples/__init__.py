@@ -22,7 +22,8 @@ from . import packing, voronoi
 @dataclass
 class Sample:
     """Particles (x, y, r in m; cell index), cell seeds, bonds (i, j), bond kind (True = joint), joint normals
-    and the pair of cells whose face each joint bond crosses."""
+    and the pair of cells whose face each joint bond crosses. The dimension follows the arrays: a plane-strain
+    monolayer of discs (dim 2) unless z is given (spheres, dim 3)."""
     width: float
     height: float
     x: np.ndarray
@@ -35,20 +36,33 @@ class Sample:
     normal: np.ndarray
     face: np.ndarray
     stats: dict = field(default_factory=dict)
+    z: np.ndarray | None = None
+
+    @property
+    def dim(self) -> int:
+        """2 for the plane-strain monolayer, 3 when the particles have a z coordinate."""
+        return 2 if self.z is None else 3
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Particle centres (m), shape (n, dim)."""
+        return np.column_stack([self.x, self.y] + ([] if self.z is None else [self.z]))
 
     def save(self, path) -> Path:
         """Write the sample as .npz (arrays) with its statistics as JSON inside."""
         path = Path(path)
+        extra = {} if self.z is None else {"z": self.z}
         np.savez_compressed(path, width=self.width, height=self.height, x=self.x, y=self.y, r=self.r,
                             cell=self.cell, seeds=self.seeds, bonds=self.bonds, joint=self.joint,
-                            normal=self.normal, face=self.face, stats=json.dumps(self.stats))
+                            normal=self.normal, face=self.face, stats=json.dumps(self.stats), **extra)
         return path
 
     @classmethod
     def load(cls, path) -> "Sample":
         d = np.load(path)
         return cls(float(d["width"]), float(d["height"]), d["x"], d["y"], d["r"], d["cell"], d["seeds"],
-                   d["bonds"], d["joint"], d["normal"], d["face"], json.loads(str(d["stats"])))
+                   d["bonds"], d["joint"], d["normal"], d["face"], json.loads(str(d["stats"])),
+                   d["z"] if "z" in d.files else None)
 
 
 def make_sample(p: dict, periodic_y: bool = False, max_sweeps: int = 20000) -> Sample:
