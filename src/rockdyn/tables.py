@@ -19,7 +19,8 @@ from pathlib import Path
 import pandas as pd
 
 DIGITS = 4          # significant digits of a value shown in a table
-PERCENT_DIGITS = 3  # ... and of a percentage (a deviation of 0.123 % against a 0.5 % tolerance)
+PERCENT_DIGITS = 3  # ... and of a percentage (a deviation of 0.123 % against a 0.5 % tolerance),
+PERCENT_DECIMALS = 3  # with no more decimals than this (-0.001 %, not -0.00115 %)
 
 # SI unit of a stored value -> its display units (name, scale), smallest first. A column (or a single value)
 # takes the largest display unit its largest |value| reaches, else the first: stresses in MPa, moduli
@@ -48,14 +49,17 @@ def mark(ok: bool) -> str:
     return "PASS" if ok else "FAIL"
 
 
-def number(v: float, digits: int = DIGITS) -> str:
-    """v with `digits` significant digits, in fixed point (3048, 21.89, 0.001240); exponent form only far
-    from 1."""
+def number(v: float, digits: int = DIGITS, max_decimals: int | None = None) -> str:
+    """v with `digits` significant digits in fixed point (3048, 21.89, 0.001240), without the trailing zeros
+    of a value that is exactly that short (an input: 20, 0.24); exponent form only far from 1."""
     if v == 0 or not math.isfinite(v):
         return "0" if v == 0 else "-"
-    if not 1e-4 <= abs(v) < 1e7:
+    if not 1e-4 <= abs(v) < 1e7 and max_decimals is None:
         return f"{v:.{digits - 1}e}"
-    return f"{v:.{max(0, digits - 1 - math.floor(math.log10(abs(v))))}f}"
+    decimals = max(0, digits - 1 - math.floor(math.log10(abs(v))))
+    text = f"{v:.{decimals if max_decimals is None else min(decimals, max_decimals)}f}"
+    exact = abs(float(text) - v) <= 1e-12 * abs(v)
+    return text.rstrip("0").rstrip(".") if "." in text and exact else text
 
 
 def display_unit(unit: str, values=()) -> tuple[str, float]:
@@ -75,7 +79,7 @@ def show(value, unit: str = "", digits: int | None = None) -> str:
     if not _is_number(value):
         return _text(value)
     name, scale = display_unit(unit, [value])
-    text = _scaled(value, scale, digits or _digits(unit))
+    text = _scaled(value, scale, unit, digits)
     return f"{text} {name}" if name and text != "-" else text
 
 
@@ -108,8 +112,8 @@ def markdown(columns: list[str], rows: list[list]) -> str:
         plain = [v for j, v in enumerate(row) if not units[j]]
         row_name, row_scale = display_unit(row_unit, plain)
         cells = [_relabel(v, row_unit, row_name) if j == label
-                 else _scaled(v, col_scale[j][1], _digits(units[j])) if units[j]
-                 else _scaled(v, row_scale, _digits(row_unit)) for j, v in enumerate(row)]
+                 else _scaled(v, col_scale[j][1], units[j]) if units[j]
+                 else _scaled(v, row_scale, row_unit) for j, v in enumerate(row)]
         out.append("| " + " | ".join(cells) + " |")
     return "\n".join(out) + "\n"
 
@@ -142,10 +146,6 @@ def _parse(text: str):
     return text == "True" if text in ("True", "False") else float(text) if text else math.nan
 
 
-def _digits(unit: str) -> int:
-    return PERCENT_DIGITS if unit == "%" else DIGITS
-
-
 def _is_number(v) -> bool:
     return isinstance(v, numbers.Real) and not isinstance(v, bool)
 
@@ -156,12 +156,17 @@ def _text(v) -> str:
     return "-" if v is None else str(v)
 
 
-def _scaled(v, scale: float, digits: int) -> str:
+def _scaled(v, scale: float, unit: str, digits: int | None = None) -> str:
+    """The number v (SI `unit`) divided by its display scale, as text."""
     if isinstance(v, numbers.Integral) and not isinstance(v, bool) and scale == 1.0:
         return str(v)                                   # counts, seeds
     if not _is_number(v):
         return _text(v)
-    return "-" if math.isnan(v) else number(v / scale, digits)
+    if math.isnan(v):
+        return "-"
+    if unit == "%":
+        return number(v / scale, digits or PERCENT_DIGITS, PERCENT_DECIMALS)
+    return number(v / scale, digits or DIGITS)
 
 
 def _relabel(label: str, unit: str, shown: str) -> str:
