@@ -24,7 +24,7 @@ PERCENT_DECIMALS = 3  # with no more decimals than this (-0.001 %, not -0.00115 
 
 # SI unit of a stored value -> its display units (name, scale), smallest first. A column (or a single value)
 # takes the largest display unit its largest |value| reaches, else the first: stresses in MPa, moduli
-# (1 GPa and above) in GPa. "%" marks a ratio or relative deviation stored as a fraction (0.012 -> 1.2 %).
+# (1 GPa and above) in GPa. "%" marks a ratio or relative deviation stored as a fraction (0.012 -> +1.2 %).
 DISPLAY = {
     "Pa": (("MPa", 1e6), ("GPa", 1e9)),
     "Pa/m": (("GPa/m", 1e9),),
@@ -84,8 +84,8 @@ def show(value, unit: str = "", digits: int | None = None) -> str:
 
 
 def within(tolerance: float, unit: str = "%") -> str:
-    """A tolerance as the summary shows it: within(0.005) -> "± 0.50 %"."""
-    return "± " + show(tolerance, unit, digits=2)
+    """A tolerance as the tables show it: within(0.005) -> "± 0.5 %"."""
+    return "± " + show(tolerance, unit, digits=2).lstrip("+")
 
 
 def split_unit(label) -> tuple[str, str]:
@@ -164,8 +164,9 @@ def _scaled(v, scale: float, unit: str, digits: int | None = None) -> str:
         return _text(v)
     if math.isnan(v):
         return "-"
-    if unit == "%":
-        return number(v / scale, digits or PERCENT_DIGITS, PERCENT_DECIMALS)
+    if unit == "%":                                     # mostly deviations: signed
+        text = number(v / scale, digits or PERCENT_DIGITS, PERCENT_DECIMALS)
+        return "+" + text if v > 0 else text
     return number(v / scale, digits or DIGITS)
 
 
