@@ -58,7 +58,7 @@ def main():
         v0 = g[(g.engine == "yade") & (g.fraction == "0")].ejection_velocity
         rows.append([f, ppv, closed, ty, tc, (ty - closed) / closed, float(v0.iloc[0]) / (2 * ppv) if len(v0) else float("nan")])
     cols = ["f (Hz)", "PPV (m/s)", "threshold, closed form (Pa)", "threshold, YADE (Pa)", "threshold, checker (Pa)",
-            "YADE vs closed form", "v_eject(0) / 2 PPV (YADE)"]
+            "YADE vs closed form (%)", "v_eject(0) / 2 PPV (YADE)"]
     fit_rows = []
     for ppv in sorted({k[1] for k in thr}):
         fs = np.array(sorted(k[0] for k in thr if k[1] == ppv))
@@ -75,7 +75,7 @@ def main():
                         / np.sum((y.tensile_strength * y.joint_area) ** 2)) if len(y) else float("nan")
     text = ("## Ejecting block (Sec. 5.4, Figs 17-20)\n\n"
             "Threshold: bisection on the joint tensile strength to a 0.5 % bracket, in YADE and on the checker "
-            "(rockdyn.sweeps.ejection_threshold); the closed form only sets the first upper bracket.\n\n" + markdown(cols, [r[:5] + [f"{100 * r[5]:+.1f} %", r[6]] for r in rows])
+            "(rockdyn.sweeps.ejection_threshold); the closed form only sets the first upper bracket.\n\n" + markdown(cols, rows)
             + "\n" + markdown(["PPV (m/s)", "slope d(threshold)/df (Pa s)", "intercept (Pa)", "R^2", "slope / PPV"], fit_rows)
             + f"\nm a at failure against sigma_t A (YADE, through the origin): slope {force_slope:.4f} (paper Fig 20: 1).\n\n"
             + DERIVATION)

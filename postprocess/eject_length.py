@@ -4,7 +4,7 @@
 Usage: python postprocess/eject_length.py --runs runs --out results
 Reads runs/{checker,yade}/eject-length/L<length>-<joint>/threshold.json (bisected thresholds at one f and PPV;
 joint "voronoi": Table 3's joint, "stiff": kn = 1e16 Pa/m, no joint compliance);
-writes results/eject_length.csv, eject_length.md, fig_eject_length.png.
+writes results/eject_length.csv, eject_length.md, eject_length_checks.csv, fig_eject_length.png.
 """
 import argparse
 import json
@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from rockdyn.tables import markdown  # noqa: E402
+from rockdyn.tables import Check, markdown, show, within, write_checks  # noqa: E402
 
 SHORT = 0.05          # a block "much shorter than the wavelength": L / lambda below this
 TOLERANCE = 0.05      # issue 4: the model within 5 % of the closed form for such blocks
@@ -49,21 +49,27 @@ def main():
     table.to_csv(out / "eject_length.csv", index=False)
     short = table[(table.ratio < SHORT) & (table.joint == "voronoi")]
     stiff = table[table.joint == "stiff"]
-    ok = bool(len(short)) and bool((short.deviation.abs() <= TOLERANCE).all())
+    checks = [Check("Ejection vs block length",
+                    f"{r.engine}, block {r.block_length:g} m (L/lambda {r.ratio:.3f}): threshold vs rigid block",
+                    r.threshold, r.rigid_block, "Pa", within(TOLERANCE), abs(r.deviation) <= TOLERANCE) for r in short.itertuples()]
+    checks = checks or [Check("Ejection vs block length", f"a block shorter than {SHORT:g} lambda (none ran)", float("nan"),
+                              float("nan"), "Pa", within(TOLERANCE), False)]
+    write_checks(out / "eject_length_checks.csv", checks)
+    ok = all(c.passed for c in checks)
     f, ppv = table.frequency.iloc[0], table.ppv.iloc[0]
     (out / "eject_length.md").write_text(
         f"## Ejection threshold against block length / wavelength (f = {f:g} Hz, PPV = {ppv:g} m/s)\n\n"
         + markdown(["engine", "joint", "block length (m)", "L / lambda", "threshold, model (Pa)", "rigid block 2 pi f PPV m/A (Pa)",
-                    "vs rigid block", "1D wave limit (Pa)", "vs wave limit"],
-                   [[r.engine, r.joint, r.block_length, r.ratio, r.threshold, r.rigid_block, f"{100 * r.deviation:+.2f} %", r.wave_limit,
-                     f"{100 * r.deviation_wave:+.2f} %"] for r in table.itertuples()])
+                    "vs rigid block (%)", "1D wave limit (Pa)", "vs wave limit (%)"],
+                   [[r.engine, r.joint, r.block_length, r.ratio, r.threshold, r.rigid_block, r.deviation, r.wave_limit,
+                     r.deviation_wave] for r in table.itertuples()])
         + f"\nBlocks shorter than {SHORT:g} lambda within {100 * TOLERANCE:g} % of the rigid-block closed form: "
           f"**{'pass' if ok else 'FAIL'}**. The rigid-block estimate grows without bound with the block; the joint of a "
           "long block never sees more than the incident stress sigma0 = rho C PPV: the largest net tension at depth L "
           "behind a free surface is sigma0 sin(2 pi L / lambda) for L <= lambda/4 and sigma0 beyond (derivation in "
           "references/analytic.md; its small-L limit is the rigid block). With Table 3's joint the model lies a few per "
           "cent above that limit where the block is short: the block rings on the compliant joint spring. With a stiff "
-          f"joint (kn = 1e16 Pa/m) the deviation from the wave limit is at most {100 * stiff.deviation_wave.abs().max():.2f} %.\n")
+          f"joint (kn = 1e16 Pa/m) the deviation from the wave limit is at most {show(stiff.deviation_wave.abs().max(), '%')}.\n")
     fig, ax = plt.subplots(figsize=(6, 4))
     for engine, mark in (("checker", "o-"), ("yade", "s")):
         sel = table[(table.engine == engine) & (table.joint == "voronoi")]

@@ -1,7 +1,7 @@
 """Single-joint tests (paper Sec. 5.2, Figs 10-13): transmission, shear failure, tensile failure.
 
 Usage: python postprocess/joints.py --runs runs --out results
-Writes results/joints.csv, joints.md, fig11_joints.png, fig13_shear_failure.png,
+Writes results/joints.csv, joints.md, joints_checks.csv, fig11_joints.png, fig13_shear_failure.png,
 fig_soft_joint.png, fig_joint_tension.png.
 """
 import argparse
@@ -17,7 +17,7 @@ import pandas as pd  # noqa: E402
 from rockdyn import load_case, materials  # noqa: E402
 from rockdyn.checker import analytic  # noqa: E402
 from rockdyn.references import paper  # noqa: E402
-from rockdyn.tables import deviation, load_metrics, markdown, mark  # noqa: E402
+from rockdyn.tables import Check, deviation, load_metrics, mark, markdown, within, write_checks  # noqa: E402
 
 
 def joint_props(name):
@@ -28,9 +28,20 @@ def joint_props(name):
     return case, jp, props, rock
 
 
+def _within(name, what, value, reference, unit, tolerance):
+    return Check("Single joint", f"{name}: {what}", value, reference, unit, within(tolerance),
+                 abs(deviation(value, reference)) <= tolerance)
+
+
 def rows_for(runs):
+    """The table's rows and the checks behind each row's result (a row passes when all its checks do)."""
     get = lambda kind, name: load_metrics(runs / kind / name)  # noqa: E731
-    rows = []
+    rows, checks = [], []
+
+    def add(row, tolerance, row_checks):
+        rows.append(row + [tolerance, mark(all(c.passed for c in row_checks))])
+        checks.extend(row_checks)
+
     for name, label in (("joint-p", "P, joint at 0 deg"), ("joint-p45", "P, joint at 45 deg"), ("joint-s", "S, joint at 0 deg")):
         case, jp, props, rock = joint_props(name)
         wave = case.params["bar"]["wave"]
@@ -38,31 +49,36 @@ def rows_for(runs):
         z = rock["zp"] if wave == "P" else rock["zs"]
         t = analytic.joint_transmission(2 * math.pi * case.params["input"]["frequency"], z, k)
         y, c = get("yade", name), get("checker", name)
-        rows.append([name, f"{label}: transmitted/incident stress", "virtually unaltered", t,
-                     y["transmission_stress"], c["transmission_stress"], deviation(y["transmission_stress"], t),
-                     ">= 0.99", mark(y["transmission_stress"] >= 0.99 and c["transmission_stress"] >= 0.99)])
+        add([name, f"{label}: transmitted/incident stress", "virtually unaltered", t,
+             y["transmission_stress"], c["transmission_stress"], deviation(y["transmission_stress"], t)], "≥ 0.99",
+            [Check("Single joint", f"{name}: transmitted/incident stress, {engine}", m["transmission_stress"], t, "", "≥ 0.99",
+                   m["transmission_stress"] >= 0.99) for engine, m in (("YADE", y), ("checker", c))])
     case, jp, props, rock = joint_props("joint-soft")
     y, c = get("yade", "joint-soft"), get("checker", "joint-soft")
     i = y["spectral_frequencies"].index(case.params["input"]["frequency"])
-    t = analytic.joint_transmission(2 * math.pi * y["spectral_frequencies"][i], rock["zp"], props["kn"])
-    rows.append(["joint-soft", f"soft joint kn = {props['kn'] / 1e9:g} GPa/m: T magnitude at {y['spectral_frequencies'][i]:g} Hz",
-                 "(beyond the paper)", t, y["spectral_transmission"][i], c["spectral_transmission"][i],
-                 deviation(y["spectral_transmission"][i], t), "2 %",
-                 mark(abs(deviation(y["spectral_transmission"][i], t)) <= 0.02)])
+    f = y["spectral_frequencies"][i]
+    t = analytic.joint_transmission(2 * math.pi * f, rock["zp"], props["kn"])
+    add(["joint-soft", f"soft joint kn = {props['kn'] / 1e9:g} GPa/m: T magnitude at {f:g} Hz",
+         "(beyond the paper)", t, y["spectral_transmission"][i], c["spectral_transmission"][i],
+         deviation(y["spectral_transmission"][i], t)], within(0.02),
+        [_within("joint-soft", f"|T| at {f:g} Hz, YADE", y["spectral_transmission"][i], t, "", 0.02)])
     ref = paper()["joint_tests"]
     y, c = get("yade", "joint-shear-failure"), get("checker", "joint-shear-failure")
     t = analytic.shear_transmitted(y["incident_stress"], ref["shear_failure_cohesion"])
     for key, what in (("transmitted_stress", "raw"), ("transmitted_stress_filtered", "low-pass 5 f")):
-        rows.append(["joint-shear-failure", f"transmitted peak shear stress, {what} (Pa)", ref["shear_failure_transmitted"], t,
-                     y[key], c[key], deviation(y[key], t), "5 %", mark(abs(deviation(y[key], t)) <= 0.05)])
+        add(["joint-shear-failure", f"transmitted peak shear stress, {what} (Pa)", ref["shear_failure_transmitted"], t,
+             y[key], c[key], deviation(y[key], t)], within(0.05),
+            [_within("joint-shear-failure", f"transmitted peak shear stress, {what}, YADE", y[key], t, "Pa", 0.05)])
     strength = paper()["joints"]["voronoi"]["tensile_strength"]
     for name in ("joint-tension", "joint-tension-reflection"):
         y, c = get("yade", name), get("checker", name)
-        rows.append([name, "joint normal stress at failure (Pa); bar split at joint", strength, strength,
-                     y["failure_stress_normal"], c["failure_stress_normal"], deviation(y["failure_stress_normal"], strength),
-                     "2 %, split", mark(y["split_at_joint"] and c["split_at_joint"]
-                                        and abs(deviation(y["failure_stress_normal"], strength)) <= 0.02)])
-    return rows
+        split = bool(y["split_at_joint"] and c["split_at_joint"])
+        add([name, "joint normal stress at failure (Pa); bar split at joint", strength, strength,
+             y["failure_stress_normal"], c["failure_stress_normal"], deviation(y["failure_stress_normal"], strength)],
+            within(0.02) + ", split",
+            [_within(name, "joint normal stress at failure, YADE", y["failure_stress_normal"], strength, "Pa", 0.02),
+             Check("Single joint", f"{name}: bar split at the joint, YADE and checker", split, True, "", "-", split)])
+    return rows, checks
 
 
 def main():
@@ -72,12 +88,12 @@ def main():
     args = ap.parse_args()
     runs, out = Path(args.runs), Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows = rows_for(runs)
+    rows, checks = rows_for(runs)
     cols = ["case", "quantity", "paper", "analytic", "rockdyn YADE", "rockdyn checker", "YADE vs analytic", "tolerance", "result"]
     pd.DataFrame(rows, columns=cols).to_csv(out / "joints.csv", index=False)
-    shown = [r[:6] + [f"{100 * r[6]:+.2f} %"] + r[7:] for r in rows]
+    write_checks(out / "joints_checks.csv", checks)
     (out / "joints.md").write_text(
-        "## Single joint (Sec. 5.2)\n\n" + markdown(cols, shown)
+        "## Single joint (Sec. 5.2)\n\n" + markdown([c if c != "YADE vs analytic" else "YADE vs analytic (%)" for c in cols], rows)
         + "\nAnalytic: displacement-discontinuity transmission |T| = 1/sqrt(1 + (omega Z/2k)^2) (Pyrak-Nolte et al. 1990) "
           "with k the joint stiffness in the bar's free direction; for the shear failure, min(incident, c); for tension, "
           "the joint's tensile strength (Table 3).\n")

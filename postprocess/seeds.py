@@ -33,7 +33,8 @@ def main():
     cols = ["property", *[f"seed {s}" for s in args.seeds], "mean", "std", "cov"]
     pd.DataFrame(rows, columns=cols).to_csv(out / "seeds.csv", index=False)
     (out / "seeds.md").write_text("## Voronoi seed sensitivity (seeds " + ", ".join(map(str, args.seeds)) + ")\n\n"
-                                  + markdown(cols, rows) + "\nstd is the sample standard deviation; cov = std / mean.\n")
+                                  + markdown(cols[:-1] + ["cov (%)"], rows)
+                                  + "\nstd is the sample standard deviation; cov = std / mean.\n")
     fig, axes = plt.subplots(1, len(values), figsize=(3 * len(values), 3))
     for ax, (label, v) in zip(axes, values.items()):
         ax.plot(args.seeds, v, "o-")

@@ -2,7 +2,9 @@
 velocity against 2 PPV, ejection velocity against depth, fragment table.
 
 Usage: python postprocess/spall.py --runs runs --out results --cases spall spall-t0.1MPa ...
-Writes results/spall.csv, spall.md, fragments.csv, fig21_spall.png.
+Writes results/spall.csv, spall.md, spall_checks.csv, fragments.csv, fig21_spall.png. spall.md shows the
+columns of spall.csv in two narrower tables (ejected length, ejection velocity) and leaves out the checker's
+1D values and the ejected mass.
 """
 import argparse
 import json
@@ -15,7 +17,18 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
-from rockdyn.tables import deviation, load_metrics, markdown  # noqa: E402
+from rockdyn.tables import Check, deviation, load_metrics, markdown, show, within, write_checks  # noqa: E402
+
+PERCENT = ("vs lambda/2", "ejected vs lambda/2", "vs 2 PPV", "tail behind the pulse")      # ratios in spall.csv
+LENGTH_COLUMNS = ["case", "Voronoi seed", "joint tensile strength (Pa)", "lambda/2 (m)", "ejection depth (m)", "vs lambda/2",
+                  "ejected length (m)", "ejected vs lambda/2", "theory on these fragments (m)", "ejected fragments"]
+VELOCITY_COLUMNS = ["case", "peak ejection velocity (m/s)", "2 PPV (m/s)", "vs 2 PPV", "profile amplitude A (m/s)",
+                    "deep fragments rms (m/s)", "tail behind the pulse"]
+
+
+def shown(rows, columns) -> str:
+    """Some columns of the spall table in Markdown, the ratios in %."""
+    return markdown([f"{c} (%)" if c in PERCENT else c for c in columns], [[r[c] for c in columns] for r in rows])
 
 
 def main():
@@ -45,31 +58,39 @@ def main():
             "tail behind the pulse": m["tail_near"]})
     table = pd.DataFrame(rows)
     table.to_csv(out / "spall.csv", index=False)
-    percent = ("vs lambda/2", "ejected vs lambda/2", "vs 2 PPV", "tail behind the pulse")
-    md_rows = [[f"{100 * v:+.1f} %" if k in percent else v for k, v in r.items()] for r in rows]
     paper_case = rows[0]
     frags = pd.read_csv(runs / args.cases[0] / "fragments.csv")
     first = frags.sort_values("depth").iloc[0]
     slab = first.velocity / first.theory_velocity - 1
     chord = np.pi * np.sqrt(3) / 4 * samples[args.cases[0]]["edge_length"]
-    mark = lambda ok: "**pass**" if ok else "**FAIL**"  # noqa: E731
-    verdict = (f"`{args.cases[0]}` against the paper (ejected width = lambda/2, peak = 2 PPV): ejection depth "
-               f"{100 * paper_case['vs lambda/2']:+.1f} % of lambda/2, tolerance 10 % (issue 4): "
-               f"{mark(abs(paper_case['vs lambda/2']) <= 0.10)}; ejected length within one cell ({chord:.2f} m) of "
-               f"lambda/2: {mark(abs(paper_case['ejected length (m)'] - paper_case['lambda/2 (m)']) <= chord)}; "
-               f"free-end slab {first.velocity:.2f} m/s against the theory on its particles {first.theory_velocity:.2f} m/s "
-               f"({100 * slab:+.1f} %, tolerance 5 %): {mark(abs(slab) <= 0.05)}.\n")
+    name, half = args.cases[0], paper_case["lambda/2 (m)"]
+    depth, length = paper_case["ejection depth (m)"], paper_case["ejected length (m)"]
+    checks = [Check("Spall", f"{name}: ejection depth vs lambda/2", depth, half, "m", within(0.10),      # issue 4
+                    abs(paper_case["vs lambda/2"]) <= 0.10),
+              Check("Spall", f"{name}: ejected length vs lambda/2", length, half, "m", within(chord, "m") + " (one cell)",
+                    abs(length - half) <= chord),
+              Check("Spall", f"{name}: free-end slab velocity vs theory on its particles", first.velocity,
+                    first.theory_velocity, "m/s", within(0.05), abs(slab) <= 0.05)]
+    write_checks(out / "spall_checks.csv", checks)
+    mark = lambda check: "**pass**" if check.passed else "**FAIL**"  # noqa: E731
+    verdict = (f"`{name}` against the paper (ejected width = lambda/2, peak = 2 PPV): ejection depth "
+               f"{show(paper_case['vs lambda/2'], '%')} of lambda/2, tolerance 10 % (issue 4): {mark(checks[0])}; "
+               f"ejected length within one cell ({show(chord, 'm')}) of lambda/2: {mark(checks[1])}; "
+               f"free-end slab {show(first.velocity, 'm/s')} against the theory on its particles "
+               f"{show(first.theory_velocity, 'm/s')} ({show(slab, '%')}, tolerance 5 %): {mark(checks[2])}.\n")
     free = table[table["joint tensile strength (Pa)"] == 0]          # joints of no tensile strength, every seed
+    depth_vs, length_vs = free["vs lambda/2"], free["ejected vs lambda/2"]
     spread = (f"Joints of no tensile strength over Voronoi seeds {', '.join(str(x) for x in free['Voronoi seed'])}: "
-              f"ejection depth vs lambda/2 {100 * free['vs lambda/2'].mean():+.1f} % on average (sd "
-              f"{100 * free['vs lambda/2'].std():.1f} %, {100 * free['vs lambda/2'].min():+.1f} to "
-              f"{100 * free['vs lambda/2'].max():+.1f} %); ejected length {100 * free['ejected vs lambda/2'].mean():+.1f} % "
-              f"(sd {100 * free['ejected vs lambda/2'].std():.1f} %).\n") if len(free) > 1 else ""
+              f"ejection depth vs lambda/2 {show(depth_vs.mean(), '%')} on average (sd {show(depth_vs.std(), '%').lstrip('+')}, "
+              f"{show(depth_vs.min(), '%')} to {show(depth_vs.max(), '%')}); ejected length {show(length_vs.mean(), '%')} "
+              f"(sd {show(length_vs.std(), '%').lstrip('+')}).\n") if len(free) > 1 else ""
     frags.to_csv(out / "fragments.csv", index=False)
-    shown = frags[frags.ejected].sort_values("depth")
+    ejected = frags[frags.ejected].sort_values("depth")
+    fragment_columns = ["fragment", "particles", "mass", "velocity", "theory_velocity", "kinetic_energy", "depth"]
     (out / "spall.md").write_text(
         "## Spall of the bar end (Sec. 5.5, Fig 21)\n\n"
-        + markdown(list(table.columns), md_rows)
+        + "Ejected length against lambda/2:\n\n" + shown(rows, LENGTH_COLUMNS)
+        + "\nEjection velocity against 2 PPV:\n\n" + shown(rows, VELOCITY_COLUMNS)
         + "\n" + verdict + "\n" + spread
         + "\nlambda = Cp / f with Cp of the bar's own network (rockdyn.checker.network, static; Table 6). Joints open per "
           "Voronoi face (bar.joint_criterion = \"face\"): all bonds of a face go when the net normal force across it exceeds "
@@ -86,13 +107,13 @@ def main():
           "Deep fragments rms: velocity scatter of the fragments deeper than one wavelength, which the theory leaves at "
           "rest. Tail behind the pulse: the most negative velocity within one period after the pulse at the near gauge, "
           "over its peak (tension behind a compression pulse: it opens joints of no tensile strength anywhere it passes). "
-          "Checker 1D: rockdyn.checker.spall, a chain with the "
+          "Checker 1D (in spall.csv, with the ejected mass): rockdyn.checker.spall, a chain with the "
           "calibrated static modulus and joints at the mean chord of hexagonal cells of the case's edge length "
           f"({checker[args.cases[0]].get('joint_spacing', float('nan')):.3g} m); its own lambda/2 is "
           f"{checker[args.cases[0]].get('half_wavelength', float('nan')):.3g} m.\n\n"
         + f"### Ejected fragments of `{args.cases[0]}` (depth from the free end)\n\n"
         + markdown(["fragment", "particles", "mass (kg)", "velocity (m/s)", "theory, sigma_t = 0 (m/s)", "kinetic energy (J)", "depth (m)"],
-                   shown[["fragment", "particles", "mass", "velocity", "theory_velocity", "kinetic_energy", "depth"]].values.tolist()))
+                   [list(r) for r in ejected[fragment_columns].itertuples(index=False)]))
     figure(runs / args.cases[0], frags, checker[args.cases[0]], metrics[args.cases[0]], out / "fig21_spall.png")
 
 

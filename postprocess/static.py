@@ -3,7 +3,7 @@ Mohr-Coulomb fit of peak and residual strengths.
 
 Usage: python postprocess/static.py --runs runs --out results --tension direct-tension --compression ucs triaxial-2MPa ...
 Writes results/static.csv, static.md, fig03_sample.png, fig04_tension.png, fig05_compression.png,
-fig06_failure.png, fig07_velocity.png.
+fig06_failure.png, fig07_velocity.png. No pass/fail checks: the paper sets no tolerance for these.
 """
 import argparse
 import json
@@ -67,8 +67,8 @@ def main():
               for name, m in [(args.tension, t)] + comp]
     (out / "static.md").write_text(
         "## Static behaviour (Sec. 4)\n\n"
-        + markdown(["property", "paper", "rockdyn", "paper source", "deviation"],
-                   [r + [f"{100 * d:+.1f} %" if not math.isnan(d) else "-"] for r, d in zip(rows, table["deviation"])])
+        + markdown(["property", "paper", "rockdyn", "paper source", "deviation (%)"],
+                   [r + [d] for r, d in zip(rows, table["deviation"])])
         + "\n" + markdown(["case", "confinement (Pa)", "peak (Pa)", "residual (Pa)", "slope E' (Pa)", "nu", "broken joint bonds",
                            "broken intact bonds"], curves)
         + f"\nQuasi-static: local damping {t['damping']}, density scale {t['density_scale']}, strain rates "

@@ -1,7 +1,7 @@
 """Table 5 and Figure 9: P wave through the steel/aluminium interface (paper Sec. 5.1).
 
 Usage: python postprocess/table5.py --runs runs --out results
-Writes results/table5.csv, results/table5.md, results/fig09_table5.png.
+Writes results/table5.csv, table5.md, table5_checks.csv, fig09_table5.png.
 """
 import argparse
 from pathlib import Path
@@ -14,7 +14,7 @@ import pandas as pd  # noqa: E402
 from rockdyn import load_case, materials  # noqa: E402
 from rockdyn.checker import analytic  # noqa: E402
 from rockdyn.references import paper  # noqa: E402
-from rockdyn.tables import deviation, load_metrics, markdown  # noqa: E402
+from rockdyn.tables import Check, deviation, load_metrics, markdown, within, write_checks  # noqa: E402
 
 TOLERANCE = 0.005   # issue 2: reflected and transmitted strain within 0.5 % of the correct analytic
 
@@ -48,10 +48,13 @@ def main():
         table[f"{k}_deviation"] = [deviation(v, exact[k]) for v in table[f"{k}_strain"]]
     table.to_csv(out / "table5.csv", index=False)
 
-    cols = ["Value type", "Incident", "Reflected", "Transmitted", "dev. reflected", "dev. transmitted"]
-    md_rows = [[r[0], r[1], r[2], r[3], f"{100 * deviation(r[2], exact['reflected']):+.3f} %",
-                f"{100 * deviation(r[3], exact['transmitted']):+.3f} %"] for r in rows]
-    ok = all(abs(deviation(m[f"{k}_strain"], exact[k])) <= TOLERANCE for m in (yade, check) for k in ("reflected", "transmitted"))
+    cols = ["Value type", "Incident", "Reflected", "Transmitted", "dev. reflected (%)", "dev. transmitted (%)"]
+    md_rows = [[r[0], r[1], r[2], r[3], deviation(r[2], exact["reflected"]), deviation(r[3], exact["transmitted"])] for r in rows]
+    checks = [Check("Table 5", f"{k} strain, {engine}", m[f"{k}_strain"], exact[k], "", within(TOLERANCE),
+                    abs(deviation(m[f"{k}_strain"], exact[k])) <= TOLERANCE)
+              for engine, m in (("YADE", yade), ("checker", check)) for k in ("reflected", "transmitted")]
+    write_checks(out / "table5_checks.csv", checks)
+    ok = all(c.passed for c in checks)
     text = ("## Table 5: strain amplitudes at a steel/aluminium interface (compression positive)\n\n"
             + markdown(cols, md_rows)
             + f"\nDeviations are from the correct analytic strain. Tolerance {100 * TOLERANCE:.1f} %: "

@@ -1,10 +1,9 @@
 """Table 6: wave speeds and elastic constants back-calculated in the Voronoi rock (paper Sec. 5.3).
 
 Usage: python postprocess/table6.py --runs runs --out results
-Writes results/table6.csv, table6.md, fig14_wavespeed.png.
+Writes results/table6.csv, table6.md, table6_checks.csv, fig14_wavespeed.png.
 """
 import argparse
-import math
 from pathlib import Path
 
 import matplotlib
@@ -13,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from rockdyn.references import paper  # noqa: E402
-from rockdyn.tables import deviation, load_metrics, markdown  # noqa: E402
+from rockdyn.tables import Check, deviation, load_metrics, markdown, show, split_unit, within, write_checks  # noqa: E402
 
 TOLERANCE = 0.05    # the paper's claim: within 5 % of the static values (Sec. 5.3)
 
@@ -73,15 +72,18 @@ def main():
     table["deviation_from_network"] = [deviation(r[2], r[4]) if r[4] else float("nan") for r in rows]
     table["deviation_from_calibration"] = [deviation(r[2], r[5]) if r[5] else float("nan") for r in rows]
     table.to_csv(out / "table6.csv", index=False)
-    ok_net = all(abs(d) <= TOLERANCE for d in table.deviation_from_network[:2])
-    ok_cal = all(abs(d) <= TOLERANCE for d in table.deviation_from_calibration[:2])
-    pct = lambda d: f"{100 * d:+.1f} %" if not math.isnan(d) else "-"  # noqa: E731
-    md = [r + [pct(a), pct(b)] for r, a, b in zip(rows, table.deviation_from_network, table.deviation_from_calibration)]
+    checks = {static: [Check("Table 6", f"{split_unit(r[0])[0]} vs static, {static}", r[2], r[column], "m/s", within(TOLERANCE),
+                             abs(deviation(r[2], r[column])) <= TOLERANCE) for r in rows[:2]]
+              for static, column in (("same bar network", 4), ("calibration sample", 5))}
+    write_checks(out / "table6_checks.csv", checks["same bar network"] + checks["calibration sample"])
+    ok_net = all(c.passed for c in checks["same bar network"])
+    ok_cal = all(c.passed for c in checks["calibration sample"])
+    md = [r + [a, b] for r, a, b in zip(rows, table.deviation_from_network, table.deviation_from_calibration)]
     m_cal = st["constrained"]
     check = tension_check(runs / "direct-tension")
     (out / "table6.md").write_text(
         "## Table 6: dynamic properties of the Voronoi rock (Sec. 5.3)\n\n"
-        + markdown(columns + ["vs same network", "vs calibration"], md)
+        + markdown(columns + ["vs same network (%)", "vs calibration (%)"], md)
         + f"\nThe paper's claim is agreement of the wave speeds within {100 * TOLERANCE:.0f} % of the static values. "
           f"Against the static moduli of the **same bar network** (rockdyn.checker.network: a direct sparse solve of the "
           f"bar's discs and bonds under uniaxial strain and simple shear, no YADE; M = {net['constrained'] / 1e9:.2f} GPa, "
@@ -90,7 +92,8 @@ def main():
           f"with nu' = nu/(1 - nu) of the plane-strain model): **{'pass' if ok_cal else 'FAIL'}**. The difference "
           f"between the two static columns is not dynamics: the same solver gives the calibration sample's direct-tension "
           f"slope E' = {check['network'] / 1e9:.2f} GPa against YADE's {check['yade'] / 1e9:.2f} GPa "
-          f"({pct(check['network'] / check['yade'] - 1)}), and the bar's own network is {100 * (net['constrained'] / m_cal - 1):+.1f} % in M: another "
+          f"({show(check['network'] / check['yade'] - 1, '%')}), and the bar's own network is "
+          f"{show(net['constrained'] / m_cal - 1, '%')} in M: another "
           f"realisation of the Voronoi joints (tests/test_bar2d.py, report: Where rockdyn departs). "
           f"The paper's own Cp and Cs imply E = {e_paper / 1e9:.1f} GPa and nu = {nu_paper:.2f} (Eqs 8-9), not the "
           f"printed {t6['young'] / 1e9:.1f} GPa. The damping ratio here is the apparent one from the amplitude decay "
