@@ -2,19 +2,24 @@
 
 Usage: python postprocess/report.py --runs runs --out results --fidelity default [--partial]
 
+report.md links the figures; report.html embeds them (data: URIs), so it is one file to mail. The summary at
+the top lists every pass/fail check of the tables (results/*_checks.csv, written by the table scripts).
+
 Every run folder holding failed.json (a YADE crash, timeout or blow-up, or a failed read-out) is listed
 as FAILED with its reason. With --partial (after a workflow with failed jobs) a table that could not be
 made is marked as not produced instead of stopping the report.
 """
 import argparse
+import base64
 import datetime
-import html
 import json
-import re
 import subprocess
 from pathlib import Path
 
+from markdown_it import MarkdownIt
+
 from rockdyn import __version__
+from rockdyn.tables import deviation, mark, markdown, read_checks, show
 
 DERIVATION = """## Where rockdyn departs from the paper
 
@@ -78,6 +83,27 @@ value uses a Gaussian low-pass with -3 dB at 5 f, which cannot overshoot.
 """
 
 
+# Each table of the report (results/<name>.md, and results/<name>_checks.csv if it makes pass/fail checks)
+# with its figures, in the order of the paper.
+TABLES = (
+    ("static", False, ["fig03_sample.png", "fig04_tension.png", "fig05_compression.png", "fig06_failure.png",
+                       "fig07_velocity.png"]),
+    ("ratecheck", True, []),
+    ("seeds", False, ["fig_seeds.png"]),
+    ("table5", True, ["fig09_table5.png"]),
+    ("joints", True, ["fig11_joints.png", "fig13_shear_failure.png", "fig_soft_joint.png", "fig_joint_tension.png"]),
+    ("table6", True, ["fig14_wavespeed.png"]),
+    ("eject", False, ["fig17_threshold.png", "fig18_velocity.png", "fig19_acceleration.png", "fig20_force.png"]),
+    ("eject_length", True, ["fig_eject_length.png"]),
+    ("spall", True, ["fig21_spall.png"]),
+)
+STYLE = ("body{font-family:sans-serif;max-width:75em;margin:2em auto;padding:0 1em;line-height:1.4}"
+         "div.table{overflow-x:auto;margin:0.5em 0}table{border-collapse:collapse}"
+         "td,th{border:1px solid #bbb;padding:3px 6px;font-size:90%;vertical-align:top}th{background:#eee}"
+         "td.fail{background:#fcc;font-weight:bold}td.pass{color:#060}img{max-width:100%}"
+         "pre{background:#f6f6f6;padding:0.5em;overflow-x:auto}")
+
+
 def git_commit():
     try:
         return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
@@ -95,6 +121,56 @@ def failed_runs(runs: Path) -> list[dict]:
     return found
 
 
+def header(fidelity, yade_versions, failed) -> str:
+    text = (f"# rockdyn paper report\n\nRaffaldi & Loken (2016), reproduced with YADE. "
+            f"rockdyn {__version__}, git {git_commit()}, YADE {', '.join(yade_versions) or '-'}, "
+            f"fidelity `{fidelity}`, made {datetime.datetime.now().isoformat(timespec='seconds')}.\n\n"
+            f"Every table gives the paper's value (references/paper.toml), the analytic value, rockdyn's YADE "
+            f"value and the independent numpy checker's, the deviation and, where the paper or an issue sets one, "
+            f"a tolerance and its verdict. Stresses in MPa, moduli in GPa, speeds in m/s, deviations in %; the "
+            f"CSV tables in this folder keep SI units.\n")
+    if failed:
+        text += f"\n**{len(failed)} run(s) FAILED**: see the section Failed runs at the end; tables that needed them are missing.\n"
+    return text
+
+
+def summary(checks, failed, missing) -> str:
+    """Every check of the tables, one row each, and the counts."""
+    passed = sum(c.passed for c in checks)
+    rows = [[c.table, c.check, show(c.value, c.unit), show(c.reference, c.unit), _deviation(c), c.tolerance, mark(c.passed)]
+            for c in checks]
+    return ("## Summary\n\n"
+            f"**{passed} passed, {len(checks) - passed} failed** of {len(checks)} checks; {len(failed)} run(s) FAILED; "
+            f"tables not produced: {', '.join(missing) or 'none'}.\n\n"
+            + markdown(["table", "check", "value", "reference", "deviation", "tolerance", "result"], rows))
+
+
+def _deviation(check) -> str:
+    """(value - reference) / |reference| of a numeric check, in %; "-" for a yes/no check."""
+    if isinstance(check.value, bool) or isinstance(check.reference, bool):
+        return "-"
+    return show(deviation(check.value, check.reference), "%")
+
+
+def not_produced(name) -> str:
+    return (f"## {name}: not produced\n\nThis table was not made: a run it needs failed or did not run "
+            f"(see Failed runs below and runs/logs/).\n")
+
+
+def failed_section(failed) -> str:
+    return "## Failed runs\n\n" + markdown(["run", "status", "reason", "log"],
+                                            [[f["run"], "FAIL", f["reason"], f"{f['run']}/{f.get('log', 'yade.log')}"] for f in failed])
+
+
+def run_times(runs: Path, metrics: dict) -> str:
+    sweeps = sorted(runs.glob("*/eject/*/metrics.json"))
+    rows = [[case, engine, m.get("wall_time", 0.0)] for (case, engine), m in sorted(metrics.items())]
+    for engine in ("yade", "checker"):
+        mine = [p for p in sweeps if p.parts[-4] == engine]
+        rows.append([f"ejection sweep ({len(mine)} runs)", engine, sum(json.loads(p.read_text()).get("wall_time", 0.0) for p in mine)])
+    return "## Run times\n\n" + markdown(["case", "engine", "wall time (s)"], rows)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--runs", default="runs")
@@ -105,79 +181,52 @@ def main():
     runs, out = Path(args.runs), Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     failed = failed_runs(runs)
-    metrics = {p.parent.name + "/" + p.parent.parent.name: json.loads(p.read_text()) for p in sorted(runs.glob("*/*/metrics.json"))}
-    sweeps = sorted(runs.glob("*/eject/*/metrics.json"))
-    eject_wall = {e: sum(json.loads(p.read_text()).get("wall_time", 0.0) for p in sweeps if p.parts[-4] == e) for e in ("yade", "checker")}
+    metrics = {(p.parent.name, p.parent.parent.name): json.loads(p.read_text()) for p in sorted(runs.glob("*/*/metrics.json"))}
     yade_versions = sorted({m.get("yade_version") for m in metrics.values() if m.get("yade_version")})
-    wall = {k: m.get("wall_time", 0.0) for k, m in metrics.items()}
-    rows = "\n".join(f"| {k.split('/')[0]} | {k.split('/')[1]} | {v:.2f} |" for k, v in sorted(wall.items()))
-    rows += "".join(f"\n| ejection sweep ({sum(1 for p in sweeps if p.parts[-4] == e)} runs) | {e} | {w:.2f} |" for e, w in eject_wall.items())
-    header = (f"# rockdyn paper report\n\nRaffaldi & Loken (2016), reproduced with YADE. "
-              f"rockdyn {__version__}, git {git_commit()}, YADE {', '.join(yade_versions) or '-'}, "
-              f"fidelity `{args.fidelity}`, made {datetime.datetime.now().isoformat(timespec='seconds')}.\n\n"
-              f"Every row gives the paper's value (references/paper.toml), the analytic value, rockdyn's YADE "
-              f"value and the independent numpy checker's, the deviation and a pass/fail mark with its tolerance.\n")
-    if failed:
-        header += f"\n**{len(failed)} run(s) FAILED**: see the section Failed runs at the end; tables that needed them are missing.\n"
-    body = [header]
-    for name, figs in (("static.md", ["fig03_sample.png", "fig04_tension.png", "fig05_compression.png", "fig06_failure.png",
-                                      "fig07_velocity.png"]),
-                       ("ratecheck.md", []),
-                       ("seeds.md", ["fig_seeds.png"]),
-                       ("table5.md", ["fig09_table5.png"]),
-                       ("joints.md", ["fig11_joints.png", "fig13_shear_failure.png", "fig_soft_joint.png", "fig_joint_tension.png"]),
-                       ("table6.md", ["fig14_wavespeed.png"]),
-                       ("eject.md", ["fig17_threshold.png", "fig18_velocity.png", "fig19_acceleration.png", "fig20_force.png"]),
-                       ("eject_length.md", ["fig_eject_length.png"]),
-                       ("spall.md", ["fig21_spall.png"])):
-        if not (out / name).exists() and args.partial:
-            body.append(f"## {name[:-3]}: not produced\n\nThis table was not made: a run it needs failed or did not run "
-                        f"(see Failed runs below and runs/logs/).\n")
+    sections, checks, missing = [], [], []
+    for name, checked, figs in TABLES:
+        if not (out / f"{name}.md").exists() and args.partial:
+            missing.append(name)
+            sections.append(not_produced(name))
             continue
-        body.append((out / name).read_text())
-        body += [f"![{f}]({f})\n" for f in figs if (out / f).exists() or not args.partial]
-    body.append(DERIVATION)
+        sections.append((out / f"{name}.md").read_text())
+        sections += [f"![{f}]({f})\n" for f in figs if (out / f).exists() or not args.partial]
+        if checked:
+            checks += read_checks(out / f"{name}_checks.csv")
+    parts = [header(args.fidelity, yade_versions, failed), summary(checks, failed, missing), *sections, DERIVATION]
     if failed:
-        body.append("## Failed runs\n\n| run | status | reason | log |\n|---|---|---|---|\n" + "\n".join(
-            f"| {f['run']} | FAIL | {f['reason'].replace('|', '/')} | {f['run']}/{f.get('log', 'yade.log')} |" for f in failed) + "\n")
-    body.append("## Run times (wall, s)\n\n| case | engine | wall time |\n|---|---|---|\n" + rows + "\n")
-    text = "\n".join(body)
+        parts.append(failed_section(failed))
+    parts.append(run_times(runs, metrics))
+    text = "\n".join(parts)
     (out / "report.md").write_text(text)
-    (out / "report.html").write_text(to_html(text))
+    (out / "report.html").write_text(to_html(text, out))
 
 
-def to_html(md: str) -> str:
-    """Just enough Markdown for this report: headings, tables, images, code blocks, paragraphs."""
-    lines, out, i = md.splitlines(), [], 0
-    inline = lambda s: re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", re.sub(r"`(.+?)`", r"<code>\1</code>", html.escape(s)))  # noqa: E731
-    while i < len(lines):
-        line = lines[i]
-        if line.startswith("#"):
-            level = len(line) - len(line.lstrip("#"))
-            out.append(f"<h{level}>{inline(line.lstrip('#').strip())}</h{level}>")
-        elif line.startswith("|"):
-            rows = []
-            while i < len(lines) and lines[i].startswith("|"):
-                if not re.fullmatch(r"\|(---\|)+", lines[i]):
-                    rows.append([c.strip() for c in lines[i].strip("|").split("|")])
-                i += 1
-            out.append("<table>" + "".join("<tr>" + "".join(f"<{'th' if r == 0 else 'td'} class='{'fail' if c == 'FAIL' else ''}'>{inline(c)}</{'th' if r == 0 else 'td'}>" for c in row) + "</tr>" for r, row in enumerate(rows)) + "</table>")
-            continue
-        elif m := re.fullmatch(r"!\[(.*)\]\((.*)\)", line.strip()):
-            out.append(f"<p><img src='{html.escape(m.group(2))}' alt='{html.escape(m.group(1))}' style='max-width:100%'></p>")
-        elif line.startswith("    "):
-            block = []
-            while i < len(lines) and (lines[i].startswith("    ") or not lines[i].strip()):
-                block.append(lines[i][4:])
-                i += 1
-            out.append("<pre>" + html.escape("\n".join(block).rstrip()) + "</pre>")
-            continue
-        elif line.strip():
-            out.append(f"<p>{inline(line)}</p>")
-        i += 1
-    style = ("body{font-family:sans-serif;max-width:70em;margin:2em auto;line-height:1.4}table{border-collapse:collapse}"
-             "td,th{border:1px solid #bbb;padding:3px 6px;font-size:90%}td.fail{background:#fcc;font-weight:bold}")
-    return f"<!doctype html><html><head><meta charset='utf-8'><title>rockdyn report</title><style>{style}</style></head><body>{''.join(out)}</body></html>\n"
+def to_html(md: str, folder: Path) -> str:
+    """The report as one HTML file: CommonMark with tables, each figure embedded as a data: URI, wide tables
+    scrolling inside their own box, FAIL and PASS cells marked."""
+    parser = MarkdownIt("commonmark").enable("table")
+    parser.add_render_rule("image", _embedded_image)
+    parser.add_render_rule("td_open", _verdict_cell)
+    parser.add_render_rule("table_open", lambda self, tokens, i, options, env: "<div class='table'>" + self.renderToken(tokens, i, options, env))
+    parser.add_render_rule("table_close", lambda self, tokens, i, options, env: self.renderToken(tokens, i, options, env) + "</div>")
+    body = parser.render(md, {"folder": folder})
+    return (f"<!doctype html><html><head><meta charset='utf-8'><title>rockdyn report</title><style>{STYLE}</style></head>"
+            f"<body>{body}</body></html>\n")
+
+
+def _embedded_image(self, tokens, i, options, env):
+    token = tokens[i]
+    png = (env["folder"] / token.attrGet("src")).read_bytes()
+    token.attrSet("src", "data:image/png;base64," + base64.b64encode(png).decode("ascii"))
+    return self.image(tokens, i, options, env)
+
+
+def _verdict_cell(self, tokens, i, options, env):
+    content = tokens[i + 1].content if i + 1 < len(tokens) and tokens[i + 1].type == "inline" else ""
+    if content in ("PASS", "FAIL"):
+        tokens[i].attrSet("class", content.lower())
+    return self.renderToken(tokens, i, options, env)
 
 
 if __name__ == "__main__":

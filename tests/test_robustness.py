@@ -72,4 +72,4 @@ def test_failed_run_is_marked_and_the_report_still_written(tmp_path):
     assert "1 run(s) FAILED" in report and "## static: not produced" in report
     row = [line for line in report.splitlines() if line.startswith(f"| {run_dir} |")]
     assert row and "| FAIL |" in row[0] and "timed out" in row[0]
-    assert "class='fail'>FAIL<" in (results / "report.html").read_text()
+    assert 'class="fail">FAIL<' in (results / "report.html").read_text()

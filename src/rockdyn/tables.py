@@ -105,7 +105,7 @@ def markdown(columns: list[str], rows: list[list]) -> str:
     col_scale = [display_unit(u, [r[j] for r in rows]) for j, u in enumerate(units)]
     header = [_relabel(c, u, col_scale[j][0]) for j, (c, u) in enumerate(zip(columns, units))]
     numeric = [all(_is_number(r[j]) for r in rows) for j in range(len(columns))]          # right-aligned
-    out = ["| " + " | ".join(header) + " |", "|" + "".join("---:|" if n else "---|" for n in numeric)]
+    out = [_row(header), "|" + "".join("---:|" if n else "---|" for n in numeric)]
     for row in rows:
         label = next((j for j, v in enumerate(row) if split_unit(v)[1]), None)
         row_unit = split_unit(row[label])[1] if label is not None else ""
@@ -114,8 +114,13 @@ def markdown(columns: list[str], rows: list[list]) -> str:
         cells = [_relabel(v, row_unit, row_name) if j == label
                  else _scaled(v, col_scale[j][1], units[j]) if units[j]
                  else _scaled(v, row_scale, row_unit) for j, v in enumerate(row)]
-        out.append("| " + " | ".join(cells) + " |")
+        out.append(_row(cells))
     return "\n".join(out) + "\n"
+
+
+def _row(cells: list[str]) -> str:
+    """One Markdown table row; a | inside a cell (|T|) is escaped, a line break becomes a space."""
+    return "| " + " | ".join(c.replace("|", "\\|").replace("\n", " ") for c in cells) + " |"
 
 
 @dataclass
