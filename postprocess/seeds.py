@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from rockdyn.tables import load_metrics, markdown  # noqa: E402
+from rockdyn.tables import display_unit, load_metrics, markdown, split_unit  # noqa: E402
 
 PROPS = [("direct-tension", "peak_stress", "tensile strength (Pa)"), ("direct-tension", "modulus_2d", "tension slope E' (Pa)"),
          ("ucs", "peak_stress", "UCS (Pa)"), ("ucs", "modulus_2d", "compression slope E' (Pa)"), ("ucs", "poisson", "Poisson's ratio")]
@@ -37,9 +37,11 @@ def main():
                                   + "\nstd is the sample standard deviation; cov = std / mean.\n")
     fig, axes = plt.subplots(1, len(values), figsize=(3 * len(values), 3))
     for ax, (label, v) in zip(axes, values.items()):
-        ax.plot(args.seeds, v, "o-")
-        ax.axhline(v.mean(), color="grey", lw=0.8)
-        ax.set_title(label, fontsize=8)
+        name, unit = split_unit(label)
+        shown, scale = display_unit(unit, v)
+        ax.plot(args.seeds, v / scale, "o-")
+        ax.axhline(v.mean() / scale, color="grey", lw=0.8)
+        ax.set_title(f"{name} ({shown})" if unit else label, fontsize=8)
         ax.set_xlabel("Voronoi seed")
     fig.tight_layout()
     fig.savefig(out / "fig_seeds.png", dpi=110)

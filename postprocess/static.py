@@ -88,8 +88,8 @@ def figures(runs, tension, comp, out):
     plot(Sample.load(runs / tension / "sample.npz"), out / "fig03_sample.png")
     h = _curve(runs / tension)
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(-1e3 * h.axial_strain, -h.axial_stress / 1e6)
-    ax.set_xlabel("axial strain (x 1e-3)")
+    ax.plot(-1e6 * h.axial_strain, -h.axial_stress / 1e6)
+    ax.set_xlabel("axial strain (10⁻⁶)")
     ax.set_ylabel("tensile stress (MPa)")
     ax.set_title("Fig 4 equivalent: direct tension")
     fig.tight_layout()
@@ -103,7 +103,7 @@ def figures(runs, tension, comp, out):
         load = h.axial_strain > 0
         ax.plot(1e3 * h.axial_strain[load], h.axial_stress[load] / 1e6, color=cmap(k / max(1, len(comp) - 1)),
                 label=f"{m['confinement'] / 1e6:g} MPa")
-    ax.set_xlabel("axial strain (x 1e-3)")
+    ax.set_xlabel("axial strain (10⁻³)")
     ax.set_ylabel("axial stress (MPa)")
     ax.set_title("Fig 5 equivalent: compression at confinement 0-10 MPa")
     ax.legend(title="confinement", fontsize=8)
