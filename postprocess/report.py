@@ -100,6 +100,7 @@ TABLES = (
 STYLE = ("body{font-family:sans-serif;max-width:75em;margin:2em auto;padding:0 1em;line-height:1.4}"
          "div.table{overflow-x:auto;margin:0.5em 0}table{border-collapse:collapse}"
          "td,th{border:1px solid #bbb;padding:3px 6px;font-size:90%;vertical-align:top}th{background:#eee}"
+         "td:first-child{white-space:nowrap}"
          "td.fail{background:#fcc;font-weight:bold}td.pass{color:#060}img{max-width:100%}"
          "pre{background:#f6f6f6;padding:0.5em;overflow-x:auto}")
 
@@ -158,8 +159,8 @@ def not_produced(name) -> str:
 
 
 def failed_section(failed) -> str:
-    return "## Failed runs\n\n" + markdown(["run", "status", "reason", "log"],
-                                            [[f["run"], "FAIL", f["reason"], f"{f['run']}/{f.get('log', 'yade.log')}"] for f in failed])
+    rows = [[f["run"], "FAIL", f["reason"], f"{f['run']}/{f.get('log', 'yade.log')}"] for f in failed]
+    return "## Failed runs\n\n" + markdown(["run", "status", "reason", "log"], rows)
 
 
 def run_times(runs: Path, metrics: dict) -> str:
