@@ -3,7 +3,7 @@ Mohr-Coulomb fit of peak and residual strengths.
 
 Usage: python postprocess/static.py --runs runs --out results --tension direct-tension --compression ucs triaxial-2MPa ...
 Writes results/static.csv, static.md, fig03_sample.png, fig04_tension.png, fig05_compression.png,
-fig06_failure.png, fig07_velocity.png.
+fig06_failure.png, fig07_velocity.png. No pass/fail checks: the paper sets no tolerance for these.
 """
 import argparse
 import json
@@ -67,8 +67,8 @@ def main():
               for name, m in [(args.tension, t)] + comp]
     (out / "static.md").write_text(
         "## Static behaviour (Sec. 4)\n\n"
-        + markdown(["property", "paper", "rockdyn", "paper source", "deviation"],
-                   [r + [f"{100 * d:+.1f} %" if not math.isnan(d) else "-"] for r, d in zip(rows, table["deviation"])])
+        + markdown(["property", "paper", "rockdyn", "paper source", "deviation (%)"],
+                   [r + [d] for r, d in zip(rows, table["deviation"])])
         + "\n" + markdown(["case", "confinement (Pa)", "peak (Pa)", "residual (Pa)", "slope E' (Pa)", "nu", "broken joint bonds",
                            "broken intact bonds"], curves)
         + f"\nQuasi-static: local damping {t['damping']}, density scale {t['density_scale']}, strain rates "
@@ -88,8 +88,8 @@ def figures(runs, tension, comp, out):
     plot(Sample.load(runs / tension / "sample.npz"), out / "fig03_sample.png")
     h = _curve(runs / tension)
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(-1e3 * h.axial_strain, -h.axial_stress / 1e6)
-    ax.set_xlabel("axial strain (x 1e-3)")
+    ax.plot(-1e6 * h.axial_strain, -h.axial_stress / 1e6)
+    ax.set_xlabel("axial strain (10⁻⁶)")
     ax.set_ylabel("tensile stress (MPa)")
     ax.set_title("Fig 4 equivalent: direct tension")
     fig.tight_layout()
@@ -103,7 +103,7 @@ def figures(runs, tension, comp, out):
         load = h.axial_strain > 0
         ax.plot(1e3 * h.axial_strain[load], h.axial_stress[load] / 1e6, color=cmap(k / max(1, len(comp) - 1)),
                 label=f"{m['confinement'] / 1e6:g} MPa")
-    ax.set_xlabel("axial strain (x 1e-3)")
+    ax.set_xlabel("axial strain (10⁻³)")
     ax.set_ylabel("axial stress (MPa)")
     ax.set_title("Fig 5 equivalent: compression at confinement 0-10 MPa")
     ax.legend(title="confinement", fontsize=8)
