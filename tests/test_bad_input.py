@@ -11,7 +11,7 @@ import os
 import tomllib
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import rockdyn.checker
@@ -345,12 +345,16 @@ def test_generated_cases_pass_the_pre_run_stage_or_are_refused(kind, examples, t
     """Mutated numbers (scaled, one or two): validation then spec raise nothing but ConfigError."""
     paths = list(schema_paths(SCHEMAS[kind]))
 
+    outcomes = []
+
     @settings(max_examples=examples, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
     @given(ops=st.lists(st.tuples(st.just("scale"), st.sampled_from(paths), SCALE), min_size=1, max_size=2))
+    @example(ops=[("scale", ("run", "duration"), 1.001)])      # a valid case: spec runs at least once
     def check(ops):
-        only_config_errors(kind, mutate(base_raw(kind), ops), True, tmp_path_factory.mktemp(kind))
+        outcomes.append(only_config_errors(kind, mutate(base_raw(kind), ops), True, tmp_path_factory.mktemp(kind)))
 
     check()
+    assert "ran spec" in outcomes, outcomes
 
 
 @pytest.mark.slow
