@@ -6,6 +6,7 @@ from each kind's schema (mutations of a paper case) and asks that validation and
 (`builder(kind).spec`) raise nothing but ConfigError. No test here launches YADE or the checker: writing
 a YADE run folder, YADE and the checker are replaced by a tripwire that fails the test if reached.
 """
+import copy
 import math
 import os
 import tomllib
@@ -221,7 +222,7 @@ BASES = {   # paper cases, made small enough that their pre-run stage takes abou
 def base_raw(kind):
     name, changes = BASES[kind]
     raw = paper_raw(name)
-    for table, values in changes.items():
+    for table, values in copy.deepcopy(changes).items():     # a copy: mutations must not change BASES
         raw.setdefault(table, {}).update(values)
     return raw
 
