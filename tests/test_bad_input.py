@@ -6,12 +6,13 @@ from each kind's schema (mutations of a paper case) and asks that validation and
 (`builder(kind).spec`) raise nothing but ConfigError. No test here launches YADE or the checker: writing
 a YADE run folder, YADE and the checker are replaced by a tripwire that fails the test if reached.
 """
+import copy
 import math
 import os
 import tomllib
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import rockdyn.checker
@@ -223,7 +224,7 @@ BASES = {   # paper cases, made small enough that their pre-run stage takes abou
 def base_raw(kind):
     name, changes = BASES[kind]
     raw = paper_raw(name)
-    for table, values in changes.items():
+    for table, values in copy.deepcopy(changes).items():     # a copy: mutations must not change BASES
         raw.setdefault(table, {}).update(values)
     return raw
 
@@ -347,12 +348,16 @@ def test_generated_cases_pass_the_pre_run_stage_or_are_refused(kind, examples, t
     """Mutated numbers (scaled, one or two): validation then spec raise nothing but ConfigError."""
     paths = list(schema_paths(get(kind).SCHEMA))
 
+    outcomes = []
+
     @settings(max_examples=examples, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
     @given(ops=st.lists(st.tuples(st.just("scale"), st.sampled_from(paths), SCALE), min_size=1, max_size=2))
+    @example(ops=[("scale", ("run", "duration"), 1.001)])      # a valid case: spec runs at least once
     def check(ops):
-        only_config_errors(kind, mutate(base_raw(kind), ops), True, tmp_path_factory.mktemp(kind))
+        outcomes.append(only_config_errors(kind, mutate(base_raw(kind), ops), True, tmp_path_factory.mktemp(kind)))
 
     check()
+    assert "ran spec" in outcomes, outcomes
 
 
 @pytest.mark.slow
