@@ -18,10 +18,10 @@ def refused(name, overrides):
 
 @pytest.mark.parametrize("override, field, words", [
     (["bar.colour=1"], "bar.colour", "unknown field"),
-    (["input.frequency=-5"], "input.frequency", "(0, inf)"),
-    (["input.frequency=0"], "input.frequency", "(0, inf)"),
+    (["input.frequency=-5"], "input.frequency", "(0, 1e+100]"),
+    (["input.frequency=0"], "input.frequency", "(0, 1e+100]"),
     (["input.frequency='fast'"], "input.frequency", "must be a number"),
-    (["bar.spacing=0"], "bar.spacing", "(0, inf)"),
+    (["bar.spacing=0"], "bar.spacing", "(0, 1e+100]"),
     (["bar.segments.0.material={density = -1.0, young = 1e9, poisson = 0.2}"], "bar.segments.0.material.density", "> 0"),
     (["bar.segments.0.material={density = 2700.0, young = 1e9, poisson = 0.5}"], "bar.segments.0.material.poisson", "(-1, 0.5)"),
     (["bar.segments.0.material={density = 2700.0, young = 1e9, poisson = -1.2}"], "bar.segments.0.material.poisson", "(-1, 0.5)"),
@@ -39,7 +39,7 @@ def refused(name, overrides):
     (["run.dt_safety=1.5"], "run.dt_safety", "[0.01, 1]"),
     (["run.threads=0"], "run.threads", "[1, 256]"),
     (["run.allow_coarse='yes'"], "run.allow_coarse", "true or false"),
-    (["gauges.incident=-3.0"], "gauges.incident", "[0, inf) m"),
+    (["gauges.incident=-3.0"], "gauges.incident", "[0, 1e+100] m"),
 ])
 def test_bad_field_is_named_with_its_range(override, field, words):
     err = refused("joint-tension", override)

@@ -39,7 +39,7 @@ class Field:
     table: dict | None = None     # sub-schema when type == "table"
 
     def range_text(self) -> str:
-        """The allowed range as an interval: '(0, inf)' excludes inf, '[0, inf]' allows it."""
+        """The allowed range as an interval: "(0, 1e+100]" is finite, "[0, inf]" allows inf."""
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         if self.lo is None and self.hi is None:
@@ -51,9 +51,15 @@ class Field:
         return f"{left}{lo}, {hi}{right}"
 
 
+LARGEST = 1e100    # no SI input of a rock model comes near; beyond it the arithmetic overflows (bar.area 6e296: inf stiffness)
+
+
 def number(default=REQUIRED, lo=None, hi=None, lo_open=False, hi_open=False, unit="", doc="", inf_ok=False):
-    """A float field; without an upper bound it must be finite, '(lo, inf)', unless `inf_ok` ('[lo, inf]')."""
-    return Field("float", default, lo, hi, lo_open, hi_open or (hi is None and not inf_ok), unit=unit, doc=doc)
+    """A float field; without an upper bound it is at most LARGEST, '(lo, 1e+100]', unless `inf_ok`: then inf
+    (the model's 'unbreakable' or 'no limit') is allowed too, '[lo, inf]'."""
+    if hi is None and not inf_ok:
+        hi = LARGEST
+    return Field("float", default, lo, hi, lo_open, hi_open, unit=unit, doc=doc)
 
 
 MAX_PARTICLES = Field("int", 4_000_000, lo=1, hi=10 ** 9,
