@@ -151,15 +151,15 @@ def _cases(args) -> int:
 def _sweep(args) -> int:
     from . import sweeps
     from .cases import get, load_case
-    from .config import check_option
+    from .config import check_option, number
     from .rundir import check_out
 
     wave1d = get("wave1d").SCHEMA
     f = check_option(args.frequency, wave1d, "input.frequency", "--frequency")
     ppv = check_option(args.ppv, wave1d, "input.ppv", "--ppv")
     fractions = args.fractions.split(",")
-    for frac in fractions:
-        check_option(frac, wave1d, "joint.tensile_strength", "--fractions")   # a fraction >= 0 of the threshold, inf allowed
+    for frac in fractions:      # a fraction >= 0 of the rigid-block threshold, inf: unbreakable
+        check_option(frac, {"fraction": number(lo=0, inf_ok=True)}, "fraction", "--fractions")
     case = load_case(args.case, args.overrides)
     if case.kind != "wave1d" or case.params["joint"] is None:
         raise ConfigError("--case", f"an ejecting-block case (kind 'wave1d' with a [joint]), got {case.name} of kind {case.kind!r}")

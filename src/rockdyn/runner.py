@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import engines
+from . import engines, rundir
 from .config import Case
 
 
@@ -16,7 +16,8 @@ def run_case(case: Case, out: str | Path, threads: int | None = None, echo: bool
 
     `out` is emptied first if it holds an earlier run of this case; another case's run is refused
     unless `replace` (rundir.prepare). A kind the engine does not model is a ConfigError."""
-    return engines.get(engine, case.kind).run(case, Path(out), threads=threads, echo=echo, replace=replace)
+    runner = engines.get(engine, case.kind)
+    return runner.run(case, rundir.check_out(out), threads=threads, echo=echo, replace=replace)
 
 
 def check_case(case: Case, out: str | Path, replace: bool = False) -> dict:
