@@ -41,7 +41,7 @@ def rockdyn_run(n, threads, steps):
     rate = case.params["test"]["strain_rate"]
     # a fixed step count: max_strain such that the run lasts `steps` steps
     # records every 100 steps, as the paper's static runs do (40k-80k steps, 400 records)
-    case = load_case("direct-tension", sample_for(n) + ["test.stop_drop=0", f"test.max_strain={steps * spec['setup']['dt'] * rate!r}",
+    case = load_case("direct-tension", sample_for(n) + ["test.stop_drop=0", f"test.max_strain={steps * spec['model'].run.dt * rate!r}",
                                                         f"run.records={max(10, steps // 100)}"])
     out = WORK / f"n{n}-j{threads}"
     t0 = time.time()

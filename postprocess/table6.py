@@ -30,16 +30,10 @@ def tension_check(run_dir):
     same discs and bonds (from the run's params.json)."""
     import json
 
-    import numpy as np
-
+    from rockdyn.model import Model
     from rockdyn.samples import network
 
-    S = json.loads((run_dir / "params.json").read_text())["setup"]
-    B = S["bonds"]
-    arr = lambda k: np.asarray(S[k])  # noqa: E731
-    res = network.tension_test(arr("x"), arr("y"), arr("r"), np.column_stack([B["i"], B["j"]]), np.asarray(B["kn"]),
-                               np.asarray(B["ks"]), S["width"], S["thickness"], arr("bottom_grip"), arr("top_grip"),
-                               arr("left_edge"), arr("right_edge"))
+    res = network.model_tension_test(Model.from_json(json.loads((run_dir / "params.json").read_text())["model"]))
     return {"network": res["modulus_2d"], "yade": load_metrics(run_dir)["modulus_2d"]}
 
 

@@ -25,11 +25,10 @@ def _hex_bar(columns=40, rows=4, d=0.04):
 
 @pytest.mark.parametrize("ratchet", [True, False])
 def test_rigid_motions_load_no_bond(ratchet):
-    S = static.spec(load_case("direct-tension", ["sample.width=0.4", "sample.height=0.8", "sample.porosity=0.19"]))["setup"]
-    x, y, r = (np.asarray(S[k]) for k in ("x", "y", "r"))
-    B = S["bonds"]
-    kn, ks = np.asarray(B["kn"]), np.asarray(B["ks"])
-    K = network.stiffness(x, y, r, np.column_stack([B["i"], B["j"]]), kn, ks, ratchet=ratchet)
+    model = static.build(load_case("direct-tension", ["sample.width=0.4", "sample.height=0.8", "sample.porosity=0.19"]))
+    (x, y), r = model.particles.positions.T, model.particles.radius
+    kn, ks = model.bonds.law["kn"], model.bonds.law["ks"]
+    K = network.stiffness(x, y, r, model.bonds.pairs, kn, ks, ratchet=ratchet)
     w = 1e-3
     rotation = np.column_stack([-w * y, w * x, np.full(x.size, w)]).ravel()
     translation = np.column_stack([np.full(x.size, 1e-3), np.full(x.size, -2e-3), np.zeros(x.size)]).ravel()

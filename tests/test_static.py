@@ -44,16 +44,10 @@ def test_network_solve_gives_the_yade_tension_slope(static_runs):
     # rockdyn.samples.network solves the same discs and bonds statically (no YADE, no time). YADE's slope is
     # a fit over the pre-crack window of a dynamic run at a finite rate; on the 1 x 2 m paper sample the two
     # agree to 0.5 % in E' and 0.4 % in nu' (Table 6 notes), so 2 % and 3 % here.
-    import numpy as np
-
     from rockdyn.cases import static
     from rockdyn.samples import network
 
-    S = static.spec(load_case("direct-tension", SMALL))["setup"]
-    B = S["bonds"]
-    res = network.tension_test(*(np.asarray(S[k]) for k in ("x", "y", "r")), np.column_stack([B["i"], B["j"]]),
-                               np.asarray(B["kn"]), np.asarray(B["ks"]), S["width"], S["thickness"],
-                               *(np.asarray(S[k]) for k in ("bottom_grip", "top_grip", "left_edge", "right_edge")))
+    res = network.model_tension_test(static.build(load_case("direct-tension", SMALL)))
     m = static_runs["tension"]
     assert res["modulus_2d"] == pytest.approx(m["modulus_2d"], rel=0.02)
     assert res["poisson_2d"] == pytest.approx(m["poisson_2d"], rel=0.03)

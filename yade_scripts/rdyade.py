@@ -2,7 +2,8 @@
 
 The run directory holds params.json (read here), the case script, this file, histories and,
 written last, done.json. A run that dies leaves no done.json, so it never looks complete.
-The pieces a script assembles: bond_material, add_particles, bonded_interactions, pulse_input,
+The pieces a script assembles (from params.json's "model", rockdyn.model): bond_material, add_particles
+(add_model_particles), bond_columns, records, bonded_interactions, pulse_input,
 lysmer_dashpots, bond_sample; recorders particle_state, slab_velocity, save_table; guards
 check_finite, EnergyGuard; Progress; finish.
 """
@@ -113,18 +114,37 @@ def bond_material(young, friction_angle=30.0, label="rock"):
                                           momentRotationLaw=False, label=label))
 
 
-def add_particles(x, y, r, mass, material, blocked="zXY", inertia=0.5, z=0.0):
-    """Spheres at (x, y, z) of radii r (m) and masses (kg) set by hand; inertia = `inertia` m r^2 on every
-    axis (0.5: the discs of a plane-strain monolayer; 0.4: a sphere). blockedDOFs 'zXY': in-plane motion
-    and spin only. Returns their ids."""
+def add_particles(positions, radius, mass, inertia, material, blocked="zXY", z=0.0):
+    """Spheres at `positions` ((x, y) at height z, or (x, y, z); m) of radii (m), masses (kg) and moments of
+    inertia (kg m^2, the same on every axis) set by hand. blockedDOFs 'zXY': in-plane motion and spin only.
+    Returns their ids."""
     ids = []
-    for xi, yi, ri, mi in zip(x, y, r, mass):
-        b = utils.sphere((xi, yi, z), radius=ri, material=material)
+    for p, ri, mi, ii in zip(positions, radius, mass, inertia):
+        b = utils.sphere((p[0], p[1], p[2] if len(p) > 2 else z), radius=ri, material=material)
         b.state.blockedDOFs = blocked
         b.state.mass = mi
-        b.state.inertia = (inertia * mi * ri * ri,) * 3
+        b.state.inertia = (ii,) * 3
         ids.append(O.bodies.append(b))
     return ids
+
+
+def add_model_particles(model, material, z=0.0):
+    """The model's particles (params.json "model"), at height z when 2D. Returns their ids."""
+    P = model["particles"]
+    return add_particles(P["positions"], P["radius"], P["mass"], P["inertia"], material, blocked=P["blocked"], z=z)
+
+
+def records(model, part, type_):
+    """The model's records of a type (e.g. "Dashpot") among its loads, boundaries or recorders (`part`)."""
+    return [r for r in model[part] if r["type"] == type_]
+
+
+def bond_columns(model):
+    """The model's bonds as the columns bond_sample reads: i, j, joint and the bond law's parameters."""
+    Bm = model["bonds"]
+    B = {"i": [p[0] for p in Bm["pairs"]], "j": [p[1] for p in Bm["pairs"]], "joint": Bm["joint"]}
+    B.update(Bm["law"])
+    return B
 
 
 def bonded_interactions(detect, ratcheting=True, walls=False):

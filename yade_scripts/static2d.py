@@ -14,44 +14,50 @@ from yade.wrapper import FrictMat, ForceResetter, NewtonIntegrator, PyRunner
 sys.path.insert(0, os.getcwd())   # rdyade.py sits beside this script in the run directory
 import rdyade  # noqa: E402
 
-P = rdyade.load_params()
-S = P["setup"]
-T = S["thickness"]
-confined = S["test"] == "compression" and S["confinement"] > 0
+M = rdyade.load_params()["model"]      # rockdyn.model.Model as plain lists
+T = M["thickness"]
+W0, H0 = M["size"]
+E = M["extra"]                          # test ('tension' or 'compression'), max_strain, stop_drop
+G = M["groups"]
+grips = rdyade.records(M, "loads", "Velocity")
+servo_walls = rdyade.records(M, "loads", "ServoWalls")
+SW = servo_walls[0] if servo_walls else None
+confined = SW is not None
+recorder = rdyade.records(M, "recorders", "Recorder")[0]
+contact_young = M["bonds"]["contact_young"]
 
 # ------------------------------------------------------------------ bodies
-rock = rdyade.bond_material(S["contact_young"])
-wallMat = O.materials.append(FrictMat(young=S["contact_young"], poisson=0.25, density=1000.0, frictionAngle=0.0, label="wall"))
-rdyade.add_particles(S["x"], S["y"], S["r"], S["mass"], rock)   # plane strain monolayer: in-plane motion and spin only
-bottom, top = S["bottom_grip"], S["top_grip"]
-for ids, sign in ((bottom, -1.0), (top, 1.0)):
-    for i in ids:
+rock = rdyade.bond_material(contact_young)
+wallMat = O.materials.append(FrictMat(young=contact_young, poisson=0.25, density=1000.0, frictionAngle=0.0, label="wall"))
+rdyade.add_model_particles(M, rock)   # plane strain monolayer: in-plane motion and spin only
+bottom, top = G["bottom_grip"], G["top_grip"]
+for grip in grips:                      # grips: bonded bands moved at a prescribed velocity
+    for i in grip["ids"]:
         O.bodies[i].state.blockedDOFs = "xyzXYZ"
 walls = []
 if confined:
-    for pos, sense in ((S["x_min"], 1.0), (S["x_max"], -1.0)):
-        walls.append(O.bodies.append(utils.wall(pos, axis=0, sense=0, material=wallMat)))
+    for pos in SW["positions"]:
+        walls.append(O.bodies.append(utils.wall(pos, axis=SW["axis"], sense=0, material=wallMat)))
 
 # ------------------------------------------------------------------ engines
-detect = S["detect"]
+detect = M["bonds"]["reach"]
 O.engines = [ForceResetter()] + rdyade.bonded_interactions(detect, walls=True) + [
-    NewtonIntegrator(damping=S["damping"], gravity=(0, 0, 0)),
-    PyRunner(iterPeriod=S["servo_every"], command="servo()", label="servoRunner"),
-    PyRunner(iterPeriod=S["record_every"], command="record()", label="recorder"),
+    NewtonIntegrator(damping=M["run"]["damping"], gravity=(0, 0, 0)),
+] + ([PyRunner(iterPeriod=SW["every"], command="servo()", label="servoRunner")] if confined else []) + [
+    PyRunner(iterPeriod=recorder["every"], command="record()", label="recorder"),
     PyRunner(iterPeriod=200, command="progress()"),
 ]
 
 # ------------------------------------------------------------------ bonds
-B = S["bonds"]
+B = rdyade.bond_columns(M)
 rdyade.bond_sample(B, skip=walls)
-O.dt = S["dt"]
+O.dt = M["run"]["dt"]
 
 # ------------------------------------------------------------------ measurements
-H0, W0 = S["height"], S["width"]
 y_bottom0 = sum(O.bodies[i].state.pos[1] for i in bottom) / len(bottom)
 y_top0 = sum(O.bodies[i].state.pos[1] for i in top) / len(top)
 gauge_len = y_top0 - y_bottom0
-left, right = S["left_edge"], S["right_edge"]
+left, right = G["left_edge"], G["right_edge"]
 xl0 = sum(O.bodies[i].state.pos[0] for i in left) / len(left)
 xr0 = sum(O.bodies[i].state.pos[0] for i in right) / len(right)
 state = {"phase": "consolidate" if confined else "load", "peak": 0.0, "stop": False, "consolidated_at": 0.0}
@@ -86,33 +92,31 @@ def lateral():
     return ((xr - xl) - (xr0 - xl0)) / (xr0 - xl0), 0.0
 
 
-def set_grip_velocity(v):
-    """Grips move apart at +v (tension) or together at -v (m/s, relative)."""
-    for i in top:
-        O.bodies[i].state.vel = (0, 0.5 * v, 0)
-    for i in bottom:
-        O.bodies[i].state.vel = (0, -0.5 * v, 0)
+def set_grip_velocities():
+    """Each grip moves at its prescribed velocity (m/s)."""
+    for grip in grips:
+        v = tuple(grip["velocity"]) + (0.0,) * (3 - len(grip["velocity"]))
+        for i in grip["ids"]:
+            O.bodies[i].state.vel = v
 
 
 def servo():
-    if not walls:
-        return
     # the confinement ramps up over ramp_steps and walls move at most v_max: a slammed wall would
     # send a stress wave through the sample and break the weak joint bonds before the test starts
-    ramp = min(1.0, O.iter / float(S["ramp_steps"]))
-    target = ramp * S["confinement"] * H0 * (1 - axial_strain()) * T
-    dt_s = S["servo_every"] * O.dt
-    vmax = S["servo_vmax"]
+    ramp = min(1.0, O.iter / float(SW["ramp_steps"]))
+    target = ramp * SW["stress"] * H0 * (1 - axial_strain()) * T
+    dt_s = SW["every"] * O.dt
+    vmax = SW["vmax"]
     for w, sense in ((walls[0], 1.0), (walls[1], -1.0)):
         f = -sense * O.forces.f(w, sync=True)[0]         # > 0: the sample pushes the wall outwards
-        k = sum(i.phys.kn for i in O.interactions.withBody(w) if i.isReal) or S["contact_young"] * T
-        v = S["servo_gain"] * (target - f) / (k * dt_s)
+        k = sum(i.phys.kn for i in O.interactions.withBody(w) if i.isReal) or contact_young * T
+        v = SW["gain"] * (target - f) / (k * dt_s)
         O.bodies[w].state.vel = (sense * max(-vmax, min(vmax, v)), 0, 0)
     if state["phase"] == "consolidate":
         # the grips already move at the loading rate; strain counts from the moment the axial
         # stress reaches the confinement with the lateral stress held at it
         _, sl = lateral()
-        if ramp >= 1 and abs(sl / S["confinement"] - 1) < 0.02 and grip_force() >= S["confinement"] * W0 * T:
+        if ramp >= 1 and abs(sl / SW["stress"] - 1) < 0.02 and grip_force() >= SW["stress"] * W0 * T:
             state["phase"] = "load"
             state["consolidated_at"] = axial_strain()
             print("rockdyn: confinement %.4g Pa reached after %d steps" % (sl, O.iter), flush=True)
@@ -170,24 +174,24 @@ def record():
     rdyade.check_finite([sa, ea, ke], "axial stress / strain / kinetic energy")
     if state["phase"] != "load":
         return
-    sense = 1.0 if S["test"] == "compression" else -1.0     # stress and strain along the loading, positive
+    sense = 1.0 if E["test"] == "compression" else -1.0     # stress and strain along the loading, positive
     s, e = sense * sa, sense * hist["axial_strain"][-1]
     state["peak"] = max(state["peak"], s)
-    if e >= S["max_strain"]:
+    if e >= E["max_strain"]:
         state["stop"] = True
-    if S["stop_drop"] > 0 and state["peak"] > 0 and s < S["stop_drop"] * state["peak"] and e > 0:
+    if E["stop_drop"] > 0 and state["peak"] > 0 and s < E["stop_drop"] * state["peak"] and e > 0:
         state["stop"] = True
     if state["stop"]:
         O.pause()
 
 
-set_grip_velocity(S["grip_velocity"])
-progress = rdyade.Progress(S["max_steps"])
-O.run(S["max_steps"], True)
+set_grip_velocities()
+progress = rdyade.Progress(M["run"]["steps"])
+O.run(M["run"]["steps"], True)
 record()
 
 rdyade.save_table("histories.csv", hist)
-final = dict(rdyade.particle_state(len(S["x"])), r=S["r"], cell=S["cell"])
+final = dict(rdyade.particle_state(len(M["particles"]["radius"])), r=M["particles"]["radius"], cell=M["particles"]["cell"])
 rdyade.save_table("final.csv", final)
 rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_state, "time": bond_time})
 rdyade.finish({"stopped_early": bool(state["stop"]), "peak": state["peak"]})

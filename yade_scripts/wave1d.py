@@ -22,7 +22,8 @@ radius = lat["nodes"]["radius"]
 # ------------------------------------------------------------------ bodies
 bondMat = rdyade.bond_material(1e9, friction_angle=0.0, label="bond")
 nodes = lat["nodes"]
-rdyade.add_particles(nodes["x"], nodes["y"], [radius] * len(nodes["x"]), nodes["mass"], bondMat, blocked=blocked, inertia=0.4)
+rdyade.add_particles(list(zip(nodes["x"], nodes["y"])), [radius] * len(nodes["x"]), nodes["mass"],
+                     [0.4 * m * radius * radius for m in nodes["mass"]], bondMat, blocked=blocked)   # spheres: I = 2/5 m r^2
 
 # ------------------------------------------------------------------ engines
 detect = 1.05 / math.cos(math.radians(lat["joint"]["angle"])) if lat["joint"] else 1.05

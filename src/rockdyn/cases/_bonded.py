@@ -1,5 +1,5 @@
 """What the bonded-sample cases (static, bar2d) share: the [sample] and [material] fields and their
-checks, particle masses, the critical time step and the bond table as YADE's scripts read it."""
+checks, particle masses, the critical time step and the model's particles and bonds."""
 import math
 
 import numpy as np
@@ -7,6 +7,7 @@ import numpy as np
 from .. import materials
 from ..config import Field, check_size, number
 from ..errors import ConfigError
+from ..model import Bonds, Particles
 
 # the files (relative to the source checkout) whose content shapes every bonded-sample run: the workflow
 # reruns a case when one of them changes (the plumbing, config, runner and engines, is left out)
@@ -84,6 +85,20 @@ def critical_dt(sample, bonds: dict, mass: np.ndarray) -> float:
     kr = np.bincount(i, bonds["ks"], n) + np.bincount(j, bonds["ks"], n)
     rot = 2 / inertia_factor(sample.dim)
     return 2 / math.sqrt(float(np.max(np.maximum(2 * kt / mass, rot * kr / mass))))
+
+
+def model_particles(sample, mass: np.ndarray, blocked: str = "zXY") -> Particles:
+    """The sample's particles for the model: centres, radii, cells, masses (kg) and inertia (kg m^2,
+    inertia_factor m r^2); `blocked` 'zXY': in-plane motion and spin only (plane strain)."""
+    inertia = inertia_factor(sample.dim) * mass * sample.r * sample.r
+    return Particles(sample.positions, sample.r, mass, inertia, sample.cell, blocked)
+
+
+def model_bonds(sample, bonds: dict, bond_gap: float, contact_young: float) -> Bonds:
+    """The sample's bond table for the model: pairs, joint flags and the per-bond micro-parameters; every
+    pair lies within 1 + bond_gap + 0.05 radii sums (a neighbour bonds when its gap is <= bond_gap times the
+    mean of the radii)."""
+    return Bonds(sample.bonds, sample.joint, {k: bonds[k] for k in BOND_KEYS}, 1.0 + bond_gap + 0.05, contact_young)
 
 
 def bond_lists(sample, bonds: dict) -> dict:

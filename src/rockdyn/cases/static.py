@@ -13,10 +13,11 @@ import numpy as np
 from .. import materials
 from ..config import MAX_PARTICLES, Field, number
 from ..errors import ConfigError
+from ..model import Model, Recorder, Run, ServoWalls, Velocity
 from ..samples import make_sample
 from . import register
 from . import _bonded
-from ._bonded import MATERIAL, SAMPLE_FIELDS, bond_lists, check_sample, critical_dt, particle_mass
+from ._bonded import MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, model_bonds, model_particles, particle_mass
 
 KIND = "static"
 SOURCES = _bonded.SOURCES + ("src/rockdyn/cases/static.py", "src/rockdyn/analysis/static.py")
@@ -67,7 +68,19 @@ def check(p: dict) -> None:
 SCRIPT = "static2d.py"
 
 
+def build(case) -> Model:
+    """The code-neutral model of a static test (see `spec`)."""
+    return _build(case)[0]
+
+
 def spec(case) -> dict:
+    """The run spec: the case, its model and what the metrics report besides the run's own output."""
+    model, sample, micro = _build(case)
+    return {"case": case.params, "model": model, "micro": micro, "sample_stats": sample.stats, "_sample": sample}
+
+
+def _build(case):
+    """The model, the sample it is made of and the bond micro-parameters."""
     p = case.params
     sp, test, run = p["sample"], p["test"], p["run"]
     sample = make_sample(sp)
@@ -77,40 +90,37 @@ def spec(case) -> dict:
     bonds = materials.bond_table(sample, micro, T)
     mass = particle_mass(sample, rock["density"], T, test["density_scale"])
     grip = test["grip_depth"] or 2.5 * sp["mean_radius"]
-    bottom = np.nonzero(sample.y - sample.r < grip)[0]
-    top = np.nonzero(sample.y + sample.r > sp["height"] - grip)[0]
     mid = np.abs(sample.y - 0.5 * sp["height"]) < sp["height"] / 6
     edge = 2.5 * sp["mean_radius"]
-    left = np.nonzero(mid & (sample.x - sample.r < edge))[0]
-    right = np.nonzero(mid & (sample.x + sample.r > sp["width"] - edge))[0]
+    groups = {"bottom_grip": np.nonzero(sample.y - sample.r < grip)[0],
+              "top_grip": np.nonzero(sample.y + sample.r > sp["height"] - grip)[0],
+              "left_edge": np.nonzero(mid & (sample.x - sample.r < edge))[0],
+              "right_edge": np.nonzero(mid & (sample.x + sample.r > sp["width"] - edge))[0]}
     dt_crit = critical_dt(sample, bonds, mass)
     dt = run["dt_safety"] * dt_crit
     rate = test["strain_rate"]
     sign = 1.0 if test["type"] == "tension" else -1.0
     duration = test["max_strain"] / rate
+    grip_velocity = sign * rate * sp["height"]          # relative: the grips move apart (tension) at it
+    loads = [Velocity(groups["bottom_grip"], np.array([0.0, -0.5 * grip_velocity])),
+             Velocity(groups["top_grip"], np.array([0.0, 0.5 * grip_velocity]))]
     consolidation = 0.0
     if test["type"] == "compression" and test["confinement"] > 0:
         # the grips load from the start: allow the strain to reach the confinement (E' ~ 0.5 E_b) and the ramp
         consolidation = max(2000 * dt, 2 * test["confinement"] / (0.5 * micro["bond_modulus"]) / rate)
+        walls = np.array([np.min(sample.x - sample.r), np.max(sample.x + sample.r)])
+        loads.append(ServoWalls(axis=0, positions=walls, stress=test["confinement"], gain=0.2, every=10, ramp_steps=2000,
+                                vmax=20 * rate * sp["height"]))
     max_steps = int(math.ceil((duration + consolidation) / dt))
-    setup = {
-        "test": test["type"], "confinement": test["confinement"], "thickness": T,
-        "width": sp["width"], "height": sp["height"],
-        "x": sample.x.tolist(), "y": sample.y.tolist(), "r": sample.r.tolist(), "mass": mass.tolist(),
-        "cell": sample.cell.tolist(),
-        "bonds": bond_lists(sample, bonds),
-        "bottom_grip": bottom.tolist(), "top_grip": top.tolist(), "left_edge": left.tolist(), "right_edge": right.tolist(),
-        "x_min": float(np.min(sample.x - sample.r)), "x_max": float(np.max(sample.x + sample.r)),
-        "detect": 1.0 + sp["bond_gap"] + 0.05,
-        "contact_young": micro["bond_modulus"],
-        "servo_gain": 0.2, "servo_every": 10, "ramp_steps": 2000,
-        "servo_vmax": 20 * rate * sp["height"],
-        "grip_velocity": sign * rate * sp["height"], "max_strain": test["max_strain"], "stop_drop": test["stop_drop"],
-        "damping": test["damping"], "density_scale": test["density_scale"],
-        "dt": dt, "dt_critical": dt_crit, "dt_safety": run["dt_safety"], "max_steps": max_steps,
-        "record_every": max(1, int(max_steps / run["records"])),
-    }
-    return {"case": case.params, "setup": setup, "micro": micro, "sample_stats": sample.stats, "_sample": sample}
+    model = Model(
+        particles=model_particles(sample, mass), bonds=model_bonds(sample, bonds, sp["bond_gap"], micro["bond_modulus"]),
+        groups=groups, loads=loads, boundaries=[],
+        recorders=[Recorder("stress_strain", list(groups), every=max(1, int(max_steps / run["records"])))],
+        run=Run(dt=dt, dt_critical=dt_crit, dt_safety=run["dt_safety"], steps=max_steps, damping=test["damping"]),
+        size=np.array([sp["width"], sp["height"]]), thickness=T,
+        # the stop criteria of a static test; the test type gives the sense of the loading
+        extra={"test": test["type"], "max_strain": test["max_strain"], "stop_drop": test["stop_drop"]})
+    return model, sample, micro
 
 
 def metrics(run_dir, params: dict) -> dict:
@@ -120,15 +130,16 @@ def metrics(run_dir, params: dict) -> dict:
 
     hist = pd.read_csv(f"{run_dir}/histories.csv")
     bonds = pd.read_csv(f"{run_dir}/bonds.csv")
-    s = params["setup"]
-    m = static.metrics(hist, bonds, s["test"], s["confinement"])
+    test, model = params["case"]["test"], params["model"]
+    m = static.metrics(hist, bonds, test["type"], test["confinement"])
     from ..frames import fragments, static_final_frame
 
     static_final_frame(run_dir)            # ParaView: frames.pvd -> frames/final.vtu
-    m["fragments"] = int(fragments(len(s["x"]), bonds[["i", "j"]].to_numpy(int), bonds.state.to_numpy() == 0).max() + 1)
-    m.update(sample=params["sample_stats"], micro=params["micro"], damping=s["damping"], density_scale=s["density_scale"],
-             strain_rate=params["case"]["test"]["strain_rate"], dt=s["dt"], dt_critical=s["dt_critical"],
-             dt_safety=s["dt_safety"], particles=len(s["x"]), bonds=len(s["bonds"]["i"]))
+    n = model.particles.radius.size
+    m["fragments"] = int(fragments(n, bonds[["i", "j"]].to_numpy(int), bonds.state.to_numpy() == 0).max() + 1)
+    m.update(sample=params["sample_stats"], micro=params["micro"], damping=test["damping"], density_scale=test["density_scale"],
+             strain_rate=test["strain_rate"], dt=model.run.dt, dt_critical=model.run.dt_critical,
+             dt_safety=model.run.dt_safety, particles=n, bonds=len(model.bonds.pairs))
     return m
 
 

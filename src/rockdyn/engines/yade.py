@@ -29,6 +29,7 @@ from pathlib import Path
 from .. import rundir
 from .._paths import data_dir
 from ..errors import Interrupted, RunFailed, YadeNotFound
+from ..model import Model
 from . import register
 
 NAME = "yade"
@@ -65,15 +66,16 @@ def run(case, out: Path, threads: int | None = None, echo: bool | None = None, r
 
 # ------------------------------------------------------------------ template
 def write_inputs(run_dir: Path, script: str, params: dict) -> Path:
-    """Write the YADE inputs into a run directory made by rundir.prepare: params.json, run.py (a copy
-    of yade_scripts/<script>), rdyade.py and launch.py."""
+    """Write the YADE inputs into a run directory made by rundir.prepare: params.json (the run spec, its
+    code-neutral Model as plain lists under "model"), run.py (a copy of yade_scripts/<script>), rdyade.py
+    and launch.py."""
     run_dir = Path(run_dir)
     src = data_dir("yade_scripts")
     shutil.copyfile(src / script, run_dir / "run.py")
     for helper in ("rdyade.py", "launch.py"):
         shutil.copyfile(src / helper, run_dir / helper)
-    (run_dir / "params.json").write_text(json.dumps({k: v for k, v in params.items() if not k.startswith("_")},
-                                                    indent=1, allow_nan=True))
+    plain = {k: v.to_json() if isinstance(v, Model) else v for k, v in params.items() if not k.startswith("_")}
+    (run_dir / "params.json").write_text(json.dumps(plain, indent=1, allow_nan=True))
     return run_dir
 
 

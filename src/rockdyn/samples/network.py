@@ -99,3 +99,10 @@ def tension_test(x, y, r, bonds, kn, ks, width: float, thickness: float, bottom,
     force = 0.5 * (np.sum(R[3 * top + 1]) - np.sum(R[3 * bottom + 1]))
     lateral = (np.mean(u[3 * right]) - np.mean(u[3 * left])) / (np.mean(x[right]) - np.mean(x[left]))
     return {"modulus_2d": force / (width * thickness * strain), "poisson_2d": -lateral / strain}
+
+
+def model_tension_test(model, **kw) -> dict:
+    """tension_test on a static case's model (rockdyn.model.Model): its discs, bonds, grips and edges."""
+    P, B, G = model.particles, model.bonds, model.groups
+    return tension_test(P.positions[:, 0], P.positions[:, 1], P.radius, B.pairs, B.law["kn"], B.law["ks"], model.size[0],
+                        model.thickness, G["bottom_grip"], G["top_grip"], G["left_edge"], G["right_edge"], **kw)
