@@ -14,49 +14,54 @@ from yade.wrapper import ForceResetter, NewtonIntegrator, PyRunner
 sys.path.insert(0, os.getcwd())   # rdyade.py sits beside this script in the run directory
 import rdyade  # noqa: E402
 
-P = rdyade.load_params()
-S = P["setup"]
-N = len(S["x"])
-rmax = max(S["r"])
+M = rdyade.load_params()["model"]      # rockdyn.model.Model as plain lists
+N = len(M["particles"]["radius"])
+radius = M["particles"]["radius"]
+rmax = max(radius)
+G = M["groups"]
 
 # ------------------------------------------------------------------ periodic cell, bodies
 O.periodic = True
+(cell,) = rdyade.records(M, "boundaries", "Periodic")
 zc = 6.0 * rmax                      # the z period must exceed twice any enlarged bounding box
-O.cell.hSize = Matrix3(S["cell_length"], 0, 0, 0, S["height"], 0, 0, 0, 2 * zc)
-rock = rdyade.bond_material(S["contact_young"])
-rdyade.add_particles(S["x"], S["y"], S["r"], S["mass"], rock, z=zc)
+O.cell.hSize = Matrix3(cell["lengths"][0], 0, 0, 0, cell["lengths"][1], 0, 0, 0, 2 * zc)
+rock = rdyade.bond_material(M["bonds"]["contact_young"])
+rdyade.add_model_particles(M, rock, z=zc)
 
 # ------------------------------------------------------------------ engines
-detect = S["detect"]
-direction = (1.0, 0.0, 0.0) if S["wave"] == "P" else (0.0, 1.0, 0.0)
-left, right = S["left_band"], S["right_band"]
+detect = M["bonds"]["reach"]
+(source,) = rdyade.records(M, "loads", "ForceTable")
+direction = tuple(source["direction"]) + (0.0,)
+right = G["right_band"]
+slabs, frames = rdyade.records(M, "recorders", "Recorder")    # gauge slab velocities; frame times
 # Lysmer dashpots, one per band particle, each its share (Z A / n) of the boundary's impedance
-dashpots = rdyade.lysmer_dashpots(left, [S["dashpot_left"]] * len(left), [S["r"][i] for i in left])
-if S["right_end"] == "viscous":
-    dashpots += rdyade.lysmer_dashpots(right, [S["dashpot_right"]] * len(right), [S["r"][i] for i in right])
+dashpots = []
+for d in rdyade.records(M, "boundaries", "Dashpot"):
+    dashpots += rdyade.lysmer_dashpots(d["ids"], d["coefficient"], [radius[i] for i in d["ids"]])
 O.engines = [ForceResetter()] + rdyade.bonded_interactions(detect) + [
     # stress input across the viscous boundary, F = 2 Z A v(t) (Eq. 7), shared by the band particles
-    rdyade.pulse_input(left, S["input_times"], S["input_forces"], direction),
+    rdyade.pulse_input(source["ids"], source["times"], source["forces"], direction),
 ] + dashpots + [
-    NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
-    PyRunner(iterPeriod=S["record_every"], command="record()"),
+    NewtonIntegrator(damping=M["run"]["damping"], gravity=(0, 0, 0)),
+    PyRunner(iterPeriod=slabs["every"], command="record()"),
     PyRunner(iterPeriod=200, command="progress()"),
 ]
-if S["joint_criterion"] == "face":
-    O.engines = O.engines + [PyRunner(iterPeriod=S["face_check_every"], command="check_faces()")]
+E = M["extra"]                       # "faces", "face_check_every": the joint faces of joint_criterion = "face"
+if "faces" in E:
+    O.engines = O.engines + [PyRunner(iterPeriod=E["face_check_every"], command="check_faces()")]
 
 # ------------------------------------------------------------------ bonds
-B = S["bonds"]
+B = rdyade.bond_columns(M)
 rdyade.bond_sample(B)
-O.dt = S["dt"]
+O.dt = M["run"]["dt"]
 
 # ------------------------------------------------------------------ histories and frames
-gauges = S["gauges"]          # name -> particle ids of a thin slab
+gauges = {name: G[name] for name in slabs["groups"]}          # name -> particle ids of a thin slab
 hist = {"t": []}
 for name in gauges:
     hist[name + "_vx"], hist[name + "_vy"] = [], []
 hist["end_vx"] = []
-frame_times = list(S["frame_times"])
+frame_times = list(frames["times"])
 os.makedirs("frames_raw", exist_ok=True)
 frames_written = []
 
@@ -65,7 +70,7 @@ frames_written = []
 # A Voronoi face opens as a whole: when the net normal force its bonds carry across it is tensile beyond
 # its strength, every bond of the face is removed (touching particles meet again as frictional contacts).
 # A random packing carries local tension at single contacts under a compression wave; a face does not.
-F = S["faces"] or {"bonds": [], "face": [], "nx": [], "ny": [], "strength": []}
+F = E.get("faces") or {"bonds": [], "face": [], "nx": [], "ny": [], "strength": []}
 face_open_time = [-1.0] * len(F["strength"])
 face_members = [[] for _ in F["strength"]]
 for k, f in zip(F["bonds"], F["face"]):
@@ -122,14 +127,14 @@ def record():
         write_frame("f%03d" % len(frames_written))
 
 
-energy_guard = rdyade.EnergyGuard(S["input_times"][-1])
-progress = rdyade.Progress(S["steps"])
-O.run(S["steps"], True)
+energy_guard = rdyade.EnergyGuard(source["times"][-1])
+progress = rdyade.Progress(M["run"]["steps"])
+O.run(M["run"]["steps"], True)
 
 rdyade.save_table("histories.csv", hist)
 rdyade.save_table("frames_raw/index.csv", {"time": [f[0] for f in frames_written], "frame": list(range(len(frames_written)))})
-rdyade.save_table("final.csv", dict(rdyade.particle_state(N), r=S["r"], cell=S["cell"], mass=S["mass"]))
+rdyade.save_table("final.csv", dict(rdyade.particle_state(N), r=radius, cell=M["particles"]["cell"], mass=M["particles"]["mass"]))
 rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_states()})
-if S["joint_criterion"] == "face":
+if "faces" in E:
     rdyade.save_table("faces.csv", {"strength": F["strength"], "open_time": face_open_time})
 rdyade.finish()

@@ -70,21 +70,22 @@ def static_final_frame(run_dir) -> Path:
     return write_pvd(run_dir / "frames.pvd", [(t, "frames/final.vtu")])
 
 
-def dynamic_frames(run_dir, setup: dict) -> Path:
-    """frames_raw/*.csv of a dynamic bar run -> frames/fNNN.vtu and frames.pvd (velocity, cell, fragment, bonds)."""
+def dynamic_frames(run_dir, model) -> Path:
+    """frames_raw/*.csv of a dynamic bar run of `model` (rockdyn.model.Model) -> frames/fNNN.vtu and frames.pvd
+    (velocity, cell, fragment, bonds)."""
     import pandas as pd
 
     run_dir = Path(run_dir)
     index = pd.read_csv(run_dir / "frames_raw" / "index.csv")
     (run_dir / "frames").mkdir(exist_ok=True)
-    bonds = np.column_stack([setup["bonds"]["i"], setup["bonds"]["j"]]).astype(int)
-    joint = np.asarray(setup["bonds"]["joint"], int)
+    bonds = model.bonds.pairs.astype(int)
+    joint = model.bonds.joint.astype(int)
     listed = []
     for t, k in zip(index.time, index.frame.astype(int)):
         tag = f"f{k:03d}"
         p = pd.read_csv(run_dir / "frames_raw" / f"{tag}.csv")
         intact = pd.read_csv(run_dir / "frames_raw" / f"{tag}-bonds.csv").intact.to_numpy(int)
-        write_frame(run_dir / "frames" / f"{tag}.vtu", p[["x", "y"]].to_numpy(), np.asarray(setup["r"]),
-                    p[["vx", "vy"]].to_numpy(), np.asarray(setup["cell"], int), bonds, 1 - intact, joint)
+        write_frame(run_dir / "frames" / f"{tag}.vtu", p[["x", "y"]].to_numpy(), model.particles.radius,
+                    p[["vx", "vy"]].to_numpy(), model.particles.cell.astype(int), bonds, 1 - intact, joint)
         listed.append((float(t), f"frames/{tag}.vtu"))
     return write_pvd(run_dir / "frames.pvd", listed)

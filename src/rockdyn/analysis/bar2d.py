@@ -39,16 +39,17 @@ def tail(t, v, frequency: float) -> float:
 
 
 def metrics(run_dir, params, hist: pd.DataFrame) -> dict:
-    s = params["setup"]
-    comp = "vx" if s["wave"] == "P" else "vy"
+    case = params["case"]
+    wave, right_end, positions = case["input"]["wave"], case["bar"]["right_end"], case["bar"]["gauges"]
+    comp = "vx" if wave == "P" else "vy"
     t = hist["t"].to_numpy()
-    names = sorted(s["gauge_positions"], key=lambda g: s["gauge_positions"][g])
+    names = sorted(positions, key=lambda g: positions[g])
     near, far = names[0], names[-1]
-    distance = s["gauge_positions"][far] - s["gauge_positions"][near]
+    distance = positions[far] - positions[near]
     f = params["case"]["input"]["frequency"]
     a, b = hist[f"{near}_{comp}"].to_numpy(), hist[f"{far}_{comp}"].to_numpy()
     tails = {"tail_near": tail(t, a, f), "tail_far": tail(t, b, f)}
-    if s["right_end"] == "free":    # keep only the incident pulse at the far gauge, before the reflection returns
+    if right_end == "free":    # keep only the incident pulse at the far gauge, before the reflection returns
         t_end = first_arrival(t, b) + 1.0 / f
         cut = t <= t_end
         a, b, t = a[cut], b[cut], t[cut]
@@ -58,11 +59,11 @@ def metrics(run_dir, params, hist: pd.DataFrame) -> dict:
     amp_near, amp_far = float(np.max(np.abs(a))), float(np.max(np.abs(b)))
     omega = 2 * math.pi * f
     damping = speed * math.log(amp_near / amp_far) / (omega * distance) if amp_far > 0 else float("nan")
-    m = {"wave": s["wave"], "frequency": f, "gauge_distance": distance, "delay": delay, "wave_speed": speed,
+    m = {"wave": wave, "frequency": f, "gauge_distance": distance, "delay": delay, "wave_speed": speed,
          "wave_speed_first_arrival": distance / fa if fa > 0 else float("nan"),
          "amplitude_near": amp_near, "amplitude_far": amp_far, "damping_ratio": damping,
          "ppv": params["case"]["input"]["ppv"], **tails}
-    if s["right_end"] == "free":
+    if right_end == "free":
         m.update(spall(run_dir, params, hist))
     return m
 
@@ -71,15 +72,14 @@ def spall(run_dir, params, hist) -> dict:
     """Fragments (connected components over intact bonds) and the ejected part at the free end."""
     from ..frames import fragments
 
-    s = params["setup"]
     final = pd.read_csv(f"{run_dir}/final.csv")
     bonds = pd.read_csv(f"{run_dir}/bonds.csv")
     n = len(final)
     frag = fragments(n, bonds[["i", "j"]].to_numpy(int), bonds.state.to_numpy() == 0)
     mass = final["mass"].to_numpy()
     vx = final["vx"].to_numpy()
-    x0 = np.asarray(s["x"])
-    length = s["width"]
+    x0 = params["model"].particles.positions[:, 0]
+    length = params["case"]["sample"]["width"]
     ppv = params["case"]["input"]["ppv"]
     rows = []
     for k in range(frag.max() + 1):

@@ -100,8 +100,3 @@ def model_bonds(sample, bonds: dict, bond_gap: float, contact_young: float) -> B
     mean of the radii)."""
     return Bonds(sample.bonds, sample.joint, {k: bonds[k] for k in BOND_KEYS}, 1.0 + bond_gap + 0.05, contact_young)
 
-
-def bond_lists(sample, bonds: dict) -> dict:
-    """The bonds as lists for params.json: i, j, joint (0/1) and the per-bond micro-parameters."""
-    return {"i": sample.bonds[:, 0].tolist(), "j": sample.bonds[:, 1].tolist(), "joint": sample.joint.astype(int).tolist(),
-            **{k: bonds[k].tolist() for k in BOND_KEYS}}

@@ -12,10 +12,11 @@ import numpy as np
 from .. import materials, pulse
 from ..config import MAX_PARTICLES, Field, number
 from ..errors import ConfigError
+from ..model import Dashpot, ForceTable, Model, Periodic, Recorder, Run
 from ..samples import make_sample
 from . import register
 from . import _bonded
-from ._bonded import MATERIAL, SAMPLE_FIELDS, bond_lists, check_sample, critical_dt, particle_mass
+from ._bonded import MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, model_bonds, model_particles, particle_mass
 
 KIND = "bar2d"
 SOURCES = _bonded.SOURCES + tuple(f"src/rockdyn/{m}.py" for m in ("cases/bar2d", "analysis/bar2d", "samples/network", "pulse"))
@@ -64,6 +65,8 @@ def check(p: dict) -> None:
     check_sample(p, BYTES_PER_PARTICLE, BONDS_PER_PARTICLE)
     length, band = p["sample"]["width"], p["bar"]["band"]
     for g, x in p["bar"]["gauges"].items():
+        if g in ("left_band", "right_band"):
+            raise ConfigError(f"bar.gauges.{g}", "is the name of a boundary band: name the gauge otherwise")
         if not 0 < x < length:
             raise ConfigError(f"bar.gauges.{g}", f"must be inside the bar (0, {length:g}) m, got {x}")
     if band is not None and not band < length / 3:
@@ -74,7 +77,18 @@ def check(p: dict) -> None:
 SCRIPT = "dyn2d.py"
 
 
+def build(case) -> Model:
+    """The code-neutral model of a dynamic bar (see `spec`)."""
+    return _build(case)["model"]
+
+
 def spec(case) -> dict:
+    """The run spec: the case, its model and what the metrics report besides the run's own output (the
+    expected and the network's wave speeds, Eq. 1's adequacy, the micro-parameters, the sample)."""
+    return _build(case)
+
+
+def _build(case) -> dict:
     p = case.params
     sp, inp, bar, run = p["sample"], p["input"], p["bar"], p["run"]
     micro = materials.micro(p["material"]["micro"], p["material"]["override"])
@@ -93,11 +107,12 @@ def spec(case) -> dict:
     # calibration sample's, the input would give 2 Z_in/(Z_in + Z_bar) = 1.04 PPV and the ends would reflect
     network = network_wave_speeds(sample, bonds, mass, T, left, right)
     speed = network["cp"] if inp["wave"] == "P" else network["cs"]
-    faces = None
+    extra = {}
     if bar["joint_criterion"] == "face":
         # floor: a face carries 1e-4 of the incident stress in tension before it opens, else the round-off of
         # force-free bonds (1e-17 m of overlap) opens zero-strength faces before the wave arrives
-        faces = joint_faces(sample, bonds, floor=1e-4 * rock["density"] * speed * inp["ppv"])
+        extra = {"faces": joint_faces(sample, bonds, floor=1e-4 * rock["density"] * speed * inp["ppv"]),
+                 "face_check_every": bar["face_check_every"]}
         bonds = dict(bonds, tensile=np.where(sample.joint, 1e30, bonds["tensile"]))   # no joint bond opens on its own
     area = sp["height"] * T
     z = rock["density"] * speed
@@ -106,25 +121,26 @@ def spec(case) -> dict:
     dt_crit = critical_dt(sample, bonds, mass)
     dt = run["dt_safety"] * dt_crit
     steps = int(math.ceil(run["duration"] / dt))
-    gauges = {g: np.nonzero(np.abs(sample.x - x) < 2.5 * sp["mean_radius"])[0].tolist() for g, x in bar["gauges"].items()}
-    setup = {
-        "wave": inp["wave"], "right_end": bar["right_end"], "height": sp["height"], "width": sp["width"],
-        "cell_length": sp["width"] + 40 * sp["mean_radius"], "thickness": T,
-        "x": sample.x.tolist(), "y": sample.y.tolist(), "r": sample.r.tolist(), "mass": mass.tolist(), "cell": sample.cell.tolist(),
-        "bonds": bond_lists(sample, bonds),
-        "left_band": left.tolist(), "right_band": right.tolist(),
-        "dashpot_left": z * area / left.size, "dashpot_right": z * area / right.size,
-        "input_times": t_tab.tolist(), "input_forces": force.tolist(),
-        "gauges": gauges, "gauge_positions": bar["gauges"],
-        "joint_criterion": bar["joint_criterion"], "faces": faces, "face_check_every": bar["face_check_every"],
-        "detect": 1.0 + sp["bond_gap"] + 0.05, "contact_young": micro["bond_modulus"],
-        "dt": dt, "dt_critical": dt_crit, "dt_safety": run["dt_safety"], "steps": steps,
-        "record_every": max(1, int(1.0 / f / run["samples_per_period"] / dt)),
-        "frame_times": ((np.arange(run["frames"]) + 0.5) * steps * dt / max(1, run["frames"])).tolist(),
-    }
-    return {"case": p, "setup": setup, "micro": micro, "expected": expected, "adequacy": adequacy,
-            "network_static": network,
-            "sample_stats": sample.stats, "_sample": sample}
+    gauges = {g: np.nonzero(np.abs(sample.x - x) < 2.5 * sp["mean_radius"])[0] for g, x in bar["gauges"].items()}
+    # Lysmer dashpots, one per band particle, each its share (Z A / n) of the boundary's impedance
+    boundaries = [Periodic(np.array([sp["width"] + 40 * sp["mean_radius"], sp["height"]])),
+                  Dashpot(left, np.full(left.size, z * area / left.size))]
+    if bar["right_end"] == "viscous":
+        boundaries.append(Dashpot(right, np.full(right.size, z * area / right.size)))
+    frame_times = (np.arange(run["frames"]) + 0.5) * steps * dt / max(1, run["frames"])
+    model = Model(
+        particles=model_particles(sample, mass), bonds=model_bonds(sample, bonds, sp["bond_gap"], micro["bond_modulus"]),
+        groups={"left_band": left, "right_band": right, **gauges},
+        # stress input across the viscous boundary, F = 2 Z A v(t) (Eq. 7), shared by the band particles
+        loads=[ForceTable(left, t_tab, force, np.array([1.0, 0.0]) if inp["wave"] == "P" else np.array([0.0, 1.0]))],
+        boundaries=boundaries,
+        recorders=[Recorder("slab_velocity", list(gauges), every=max(1, int(1.0 / f / run["samples_per_period"] / dt))),
+                   Recorder("frames", times=frame_times)],
+        run=Run(dt=dt, dt_critical=dt_crit, dt_safety=run["dt_safety"], steps=steps, damping=0.0),
+        size=np.array([sp["width"], sp["height"]]), thickness=T,
+        extra=extra)   # the joint faces of joint_criterion = "face"
+    return {"case": p, "model": model, "micro": micro, "expected": expected, "adequacy": adequacy,
+            "network_static": network, "sample_stats": sample.stats, "_sample": sample}
 
 
 def joint_faces(sample, bonds: dict, floor: float = 0.0) -> dict:
@@ -183,12 +199,12 @@ def metrics(run_dir, params: dict) -> dict:
 
     hist = pd.read_csv(f"{run_dir}/histories.csv")
     m = bar2d.metrics(run_dir, params, hist)
-    if params["setup"]["frame_times"]:
-        dynamic_frames(run_dir, params["setup"])      # ParaView: frames.pvd -> frames/fNNN.vtu
-    s = params["setup"]
+    model = params["model"]
+    if params["case"]["run"]["frames"]:
+        dynamic_frames(run_dir, model)      # ParaView: frames.pvd -> frames/fNNN.vtu
     m.update(adequacy=params["adequacy"], expected=params["expected"], network_static=params["network_static"],
-             sample=params["sample_stats"], micro=params["micro"],
-             dt=s["dt"], dt_critical=s["dt_critical"], dt_safety=s["dt_safety"], particles=len(s["x"]), bonds=len(s["bonds"]["i"]))
+             sample=params["sample_stats"], micro=params["micro"], dt=model.run.dt, dt_critical=model.run.dt_critical,
+             dt_safety=model.run.dt_safety, particles=len(model.particles.radius), bonds=len(model.bonds.pairs))
     return m
 
 
