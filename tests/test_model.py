@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rockdyn import load_case, materials
-from rockdyn.cases import bar2d, static
+from rockdyn.cases import bar2d, static, wave1d
 from rockdyn.model import Dashpot, ForceTable, Model, Periodic, Recorder, ServoWalls, Velocity
 
 SMALL = ["sample.width=0.4", "sample.height=0.8", "sample.porosity=0.19"]
@@ -94,6 +94,25 @@ def test_bar2d_model_round_trips_with_its_loads_and_boundaries():
     gauges, frames = model.of_type("recorders", Recorder)
     assert gauges.groups == ["near", "far"] and all(model.groups[g].size for g in gauges.groups) and frames.times.size == 2
     _assert_same(model, Model.from_json(json.loads(json.dumps(model.to_json()))))
+
+
+def test_wave1d_model_is_the_lattice():
+    # S wave across a joint: the far node is laid apart and bonded by hand (a remote bond)
+    case = load_case("joint-s")
+    lat = wave1d.lattice(case)
+    model = wave1d.build(case)
+    n = len(lat["nodes"]["x"])
+    assert model.dim == 2 and model.particles.positions.shape == (n, 2) and model.particles.blocked == "xzXYZ"
+    assert np.array_equal(model.particles.positions[:, 0], lat["nodes"]["x"])
+    assert np.array_equal(model.particles.mass, lat["nodes"]["mass"])
+    assert np.array_equal(model.bonds.pairs, np.column_stack([np.arange(n - 1), np.arange(1, n)]))
+    k = lat["joint"]["bond"]
+    assert np.flatnonzero(model.bonds.joint).tolist() == [k] and model.extra["remote"] == [k]
+    assert model.bonds.law["kn"][k] == 0.0 and model.bonds.law["ks"][k] == lat["bonds"][k]["ks"]
+    assert np.array_equal(model.groups["block"], np.arange(k + 1, n))
+    (dashpot,) = model.boundaries
+    assert dashpot.ids.tolist() == [0, n - 1]
+    _assert_same(model, Model.from_json(json.loads(json.dumps(model.to_json(), allow_nan=True))))
 
 
 def test_a_gauge_may_not_take_a_band_name():

@@ -1,9 +1,8 @@
 """rockdyn 1D wave: a bonded particle chain with viscous ends (paper Sec. 5.1-5.2).
 
 Rerun by hand in this folder: the line in command.txt (YADE imported by launch.py)
-Reads params.json (written by rockdyn), writes histories.csv, final.csv and done.json.
+Reads params.json's model (written by rockdyn), writes histories.csv, final.csv and done.json.
 """
-import math
 import os
 import sys
 
@@ -13,44 +12,46 @@ from yade.wrapper import ForceResetter, NewtonIntegrator, PyRunner
 sys.path.insert(0, os.getcwd())   # rdyade.py sits beside this script in the run directory
 import rdyade  # noqa: E402
 
-params = rdyade.load_params()
-lat = params["lattice"]
-dof = lat["dof"]                                   # 0: P wave (axial), 1: S wave (transverse)
-blocked = "yzXYZ" if dof == 0 else "xzXYZ"
-radius = lat["nodes"]["radius"]
+M = rdyade.load_params()["model"]      # rockdyn.model.Model as plain lists
+E = M["extra"]                          # dof, spacing, area, gauge_bonds, joint, remote: see rockdyn.cases.wave1d
+dof = E["dof"]                          # 0: P wave (axial), 1: S wave (transverse)
+radius = M["particles"]["radius"]
 
 # ------------------------------------------------------------------ bodies
-bondMat = rdyade.bond_material(1e9, friction_angle=0.0, label="bond")
-nodes = lat["nodes"]
-rdyade.add_particles(list(zip(nodes["x"], nodes["y"])), [radius] * len(nodes["x"]), nodes["mass"],
-                     [0.4 * m * radius * radius for m in nodes["mass"]], bondMat, blocked=blocked)   # spheres: I = 2/5 m r^2
+bondMat = rdyade.bond_material(M["bonds"]["contact_young"], friction_angle=0.0, label="bond")
+rdyade.add_model_particles(M, bondMat)   # spheres, I = 2/5 m r^2, moving in the wave's direction only
 
 # ------------------------------------------------------------------ engines
-detect = 1.05 / math.cos(math.radians(lat["joint"]["angle"])) if lat["joint"] else 1.05
-direction = (1.0, 0.0, 0.0) if dof == 0 else (0.0, 1.0, 0.0)
+detect = M["bonds"]["reach"]
+(source,) = rdyade.records(M, "loads", "ForceTable")
+direction = tuple(source["direction"]) + (0.0,)
+(recorder,) = rdyade.records(M, "recorders", "Recorder")
+dashpots = []
+for d in rdyade.records(M, "boundaries", "Dashpot"):
+    dashpots += rdyade.lysmer_dashpots(d["ids"], d["coefficient"], [radius[i] for i in d["ids"]])
 # avoidGranularRatcheting off: the default scales the relative velocity by (r1+r2)/(r1+r2-pen), which
 # softens the shear of a bond across a gap (inclined or S-wave joint); rotations are blocked here, so
 # the exact relative velocity is the right one.
 O.engines = [ForceResetter()] + rdyade.bonded_interactions(detect, ratcheting=False) + [
     # stress input across the viscous boundary: F = 2 Z A v(t) (Eq. 7), zero after the pulse
-    rdyade.pulse_input([lat["input"]["node"]], lat["input"]["times"], lat["input"]["forces"], direction),
-] + rdyade.lysmer_dashpots([d["node"] for d in lat["dashpots"]], [d["impedance"] for d in lat["dashpots"]],
-                           [radius] * len(lat["dashpots"])) + [
-    NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
-    PyRunner(iterPeriod=lat["record_every"], command="record()", label="recorder"),
+    rdyade.pulse_input(source["ids"], source["times"], source["forces"], direction),
+] + dashpots + [
+    NewtonIntegrator(damping=M["run"]["damping"], gravity=(0, 0, 0)),
+    PyRunner(iterPeriod=recorder["every"], command="record()", label="recorder"),
     PyRunner(iterPeriod=200, command="progress()"),
 ]
 
 # ------------------------------------------------------------------ bonds
 # chain neighbours only (strict); a remote bond joins nodes laid apart on purpose (S-wave joint)
-columns = ("i", "j", "kn", "ks", "tensile", "cohesion", "tan_friction", "fragile", "remote")
-rdyade.bond_sample({c: [b.get(c, False) for b in lat["bonds"]] for c in columns}, strict=True)
-O.dt = lat["dt"]
+B = rdyade.bond_columns(M)
+B["remote"] = [k in E["remote"] for k in range(len(B["i"]))]
+rdyade.bond_sample(B, strict=True)
+O.dt = M["run"]["dt"]
 
 # ------------------------------------------------------------------ histories
-area = lat["area"]
-gauges = sorted(lat["gauges"].items())
-joint = lat["joint"]
+area = E["area"]
+gauges = [(name, {"node": M["groups"][name][0], "bond": E["gauge_bonds"][name]}) for name in recorder["groups"]]
+joint = E["joint"]
 hist = {"t": []}
 for name, _ in gauges:
     for q in ("v", "strain", "stress"):
@@ -59,7 +60,7 @@ block = []
 if joint:
     for q in ("joint_normal_stress", "joint_shear_stress", "joint_broken", "joint_opening", "block_v"):
         hist[q] = []
-    block = [b for b in O.bodies if b.id > joint["bond"]]        # the nodes beyond the joint
+    block = [O.bodies[i] for i in M["groups"]["block"]]        # the nodes beyond the joint
     block_mass = sum(b.state.mass for b in block)
 hist["end_v"] = []
 
@@ -81,7 +82,7 @@ def record():
         hist[name + "_v"].append(O.bodies[node].state.vel[dof])
         d0 = O.bodies[k].state.displ()[dof]
         d1 = O.bodies[k + 1].state.displ()[dof]
-        hist[name + "_strain"].append((d0 - d1) / lat["spacing"])
+        hist[name + "_strain"].append((d0 - d1) / E["spacing"])
         hist[name + "_stress"].append(bond_stress(k, k + 1))
     if joint:
         k = joint["bond"]
@@ -101,10 +102,10 @@ def record():
     energy_guard(utils.kineticEnergy())
 
 
-energy_guard = rdyade.EnergyGuard(lat["input"]["times"][-1])
-progress = rdyade.Progress(lat["steps"])
+energy_guard = rdyade.EnergyGuard(source["times"][-1])
+progress = rdyade.Progress(M["run"]["steps"])
 
-O.run(lat["steps"], True)
+O.run(M["run"]["steps"], True)
 
 rdyade.save_table("histories.csv", hist)
 final = {"x": [], "displacement": [], "velocity": []}
@@ -114,8 +115,7 @@ for b in O.bodies:
     final["velocity"].append(b.state.vel[dof])
 rdyade.save_table("final.csv", final)
 intact = []
-for bond in lat["bonds"]:
-    i, j = bond["i"], bond["j"]
+for i, j in zip(B["i"], B["j"]):
     ok = O.interactions.has(i, j) and O.interactions[i, j].isReal and not O.interactions[i, j].phys.cohesionBroken
     intact.append(1.0 if ok else 0.0)
 rdyade.save_table("bonds.csv", {"bond": list(range(len(intact))), "intact": intact})

@@ -23,6 +23,7 @@ import numpy as np
 from .. import materials, pulse
 from ..config import MAX_PARTICLES, Field, check_size, number
 from ..errors import ConfigError
+from ..model import Bonds, Dashpot, ForceTable, Model, Particles, Recorder, Run
 from . import register
 
 
@@ -305,9 +306,52 @@ def _reflectors(bar, nb, dx, joint, n_bonds):
 SCRIPT = "wave1d.py"
 
 
+def build(case) -> Model:
+    """The code-neutral model of the chain (see `chain_model`)."""
+    return chain_model(lattice(case))
+
+
 def spec(case) -> dict:
-    """params.json content: the resolved case and the lattice YADE builds."""
-    return {"case": case.params, "lattice": lattice(case)}
+    """params.json content: the resolved case, the lattice (what the metrics read) and its model (what YADE runs)."""
+    lat = lattice(case)
+    return {"case": case.params, "lattice": lat, "model": chain_model(lat)}
+
+
+def chain_model(lat: dict) -> Model:
+    """The lattice as a model: nodes are spheres (I = 2/5 m r^2) moving in the wave's direction only, bonded to
+    their chain neighbours (a remote bond joins nodes laid apart on purpose: S-wave joint), the input force on
+    node 0, dashpots on the viscous ends, gauges at nodes."""
+    n = len(lat["nodes"]["x"])
+    mass = np.asarray(lat["nodes"]["mass"])
+    radius = np.full(n, lat["nodes"]["radius"])
+    dof = lat["dof"]
+    B = lat["bonds"]
+    joint = lat["joint"]
+    law = {k: np.array([b[k] for b in B]) for k in ("kn", "ks", "tensile", "cohesion", "tan_friction", "fragile")}
+    gauges = sorted(lat["gauges"])
+    groups = {name: np.array([lat["gauges"][name]["node"]]) for name in gauges}
+    if joint:
+        groups["block"] = np.arange(joint["bond"] + 1, n)          # the nodes beyond the joint
+    direction = np.array([1.0, 0.0]) if dof == 0 else np.array([0.0, 1.0])
+    return Model(
+        particles=Particles(np.column_stack([lat["nodes"]["x"], lat["nodes"]["y"]]), radius, mass,
+                            0.4 * mass * radius * radius, np.full(n, -1), blocked="yzXYZ" if dof == 0 else "xzXYZ"),
+        # a joint inclined at angle a lays its far node dx tan(a) off the axis: the bonding reach grows as 1/cos(a)
+        bonds=Bonds(np.array([[b["i"], b["j"]] for b in B]), np.array([b["kind"] == "joint" for b in B]), law,
+                    reach=1.05 / math.cos(math.radians(joint["angle"])) if joint else 1.05, contact_young=1e9),
+        groups=groups,
+        loads=[ForceTable(np.array([lat["input"]["node"]]), np.asarray(lat["input"]["times"]),
+                          np.asarray(lat["input"]["forces"]), direction)],
+        boundaries=[Dashpot(np.array([d["node"] for d in lat["dashpots"]]), np.array([d["impedance"] for d in lat["dashpots"]]))],
+        recorders=[Recorder("gauges", gauges, every=lat["record_every"])],
+        run=Run(dt=lat["dt"], dt_critical=lat["dt_critical"], dt_safety=lat["dt_safety"], steps=lat["steps"]),
+        size=np.array([(n - 1) * lat["spacing"], 0.0]), thickness=None,
+        # the chain's own: the free degree of freedom (0: x, P; 1: y, S), node spacing (m) and area (m2) for
+        # strain and stress, the bond of each gauge, the joint bond (its area m2 and unit normal), remote bonds
+        extra={"dof": dof, "spacing": lat["spacing"], "area": lat["area"],
+               "gauge_bonds": {name: lat["gauges"][name]["bond"] for name in gauges},
+               "joint": {k: joint[k] for k in ("bond", "area", "normal")} if joint else None,
+               "remote": [k for k, b in enumerate(B) if b.get("remote")]})
 
 
 def metrics(run_dir, params: dict) -> dict:
