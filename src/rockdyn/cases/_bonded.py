@@ -12,7 +12,7 @@ from ..model import Bonds, Particles
 # the files (relative to the source checkout) whose content shapes every bonded-sample run: the workflow
 # reruns a case when one of them changes (the plumbing, config, runner and engines, is left out)
 SOURCES = tuple(f"src/rockdyn/{m}.py" for m in ("samples/__init__", "samples/packing", "samples/voronoi", "materials",
-                                                "cases/_bonded", "frames")) + ("workflows/materials/calibrated.toml",)
+                                                "cases/_bonded", "frames", "model")) + ("workflows/materials/calibrated.toml",)
 
 SAMPLE_FIELDS = {
     "width": number(lo=0, lo_open=True, unit="m", doc="sample width (x); at least 10 mean radii and one Voronoi edge length"),

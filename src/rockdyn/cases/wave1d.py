@@ -28,7 +28,7 @@ from . import register
 
 
 KIND = "wave1d"
-SOURCES = tuple(f"src/rockdyn/{m}.py" for m in ("cases/wave1d", "analysis/waves", "analysis/signals", "materials", "pulse"))
+SOURCES = tuple(f"src/rockdyn/{m}.py" for m in ("cases/wave1d", "analysis/waves", "analysis/signals", "materials", "pulse", "model"))
 
 JOINT_FIELDS = {
     "position": number(lo=0, lo_open=True, unit="m", doc="distance of the joint from the left end; must lie inside a bond"),
