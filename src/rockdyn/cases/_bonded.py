@@ -67,8 +67,12 @@ def particle_mass(sample, density: float, thickness: float | None, scale: float 
     """Masses (kg): (rho / solid fraction) times the particle's volume, pi r^2 T for the discs of a plane-strain
     monolayer of thickness T (dim 2), 4/3 pi r^3 for spheres (dim 3), so the sample weighs rho times its bulk
     volume; `scale` is density scaling for quasi-static runs."""
-    volume = np.pi * sample.r ** 2 * thickness if sample.dim == 2 else 4 / 3 * np.pi * sample.r ** 3
-    return density / (1 - sample.stats["porosity"]) * volume * scale
+    rho = density / (1 - sample.stats["porosity"])
+    # multiplied left to right in this order: a reordering changes the masses in the last bit, and the post-peak
+    # state of a compression test with them (UCS residual 5.8 -> 12.3 MPa; see the notes on round-off)
+    if sample.dim == 2:
+        return rho * np.pi * sample.r ** 2 * thickness * scale
+    return rho * (4 / 3) * np.pi * sample.r ** 3 * scale
 
 
 def inertia_factor(dim: int) -> float:
