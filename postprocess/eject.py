@@ -6,7 +6,6 @@ eject.md, fig17_threshold.png, fig18_velocity.png, fig19_acceleration.png, fig20
 """
 import argparse
 import json
-import math
 import re
 from pathlib import Path
 
@@ -16,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from rockdyn import rundir  # noqa: E402
 from rockdyn.checker.analytic import ejection  # noqa: E402
 from rockdyn.tables import markdown  # noqa: E402
 
@@ -24,7 +24,7 @@ NAME = re.compile(r"f(?P<f>[\d.]+)-ppv(?P<ppv>[\d.]+)-s(?P<frac>[\w.]+)")
 
 def load(runs, engine):
     rows = []
-    for path in sorted((runs / engine / "eject").glob("*/metrics.json")):
+    for path in sorted(rundir.default(engine, "eject", runs).glob("*/metrics.json")):
         m = json.loads(path.read_text())
         g = NAME.fullmatch(path.parent.name)
         strength = m.get("tensile_strength_used")
@@ -37,7 +37,7 @@ def load(runs, engine):
 
 def threshold(runs, engine, f, ppv):
     """The bisected threshold (rockdyn.sweeps.ejection_threshold, 0.5 % bracket) of one (f, PPV)."""
-    path = runs / engine / "eject-threshold" / f"f{f:g}-ppv{ppv:g}" / "threshold.json"
+    path = rundir.default(engine, "eject-threshold", runs) / f"f{f:g}-ppv{ppv:g}" / "threshold.json"
     return json.loads(path.read_text())["threshold"] if path.exists() else float("nan")
 
 

@@ -16,6 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from rockdyn import rundir  # noqa: E402
 from rockdyn.tables import Check, markdown, show, within, write_checks  # noqa: E402
 
 SHORT = 0.05          # a block "much shorter than the wavelength": L / lambda below this
@@ -36,7 +37,7 @@ def main():
     runs, out = Path(args.runs), Path(args.out)
     rows = []
     for engine in ("checker", "yade"):
-        for path in sorted((runs / engine / "eject-length").glob("L*-*/threshold.json")):
+        for path in sorted(rundir.default(engine, "eject-length", runs).glob("L*-*/threshold.json")):
             t = json.loads(path.read_text())
             rows.append({"engine": engine, "joint": path.parent.name.rsplit("-", 1)[1], "block_length": t["block_length"], "wavelength": t["wavelength"],
                          "ratio": t["block_length"] / t["wavelength"], "threshold": t["threshold"],

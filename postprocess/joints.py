@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from rockdyn import rundir  # noqa: E402
 from rockdyn import load_case, materials  # noqa: E402
 from rockdyn.checker import analytic  # noqa: E402
 from rockdyn.references import paper  # noqa: E402
@@ -35,7 +36,7 @@ def _within(name, what, value, reference, unit, tolerance):
 
 def rows_for(runs):
     """The table's rows and the checks behind each row's result (a row passes when all its checks do)."""
-    get = lambda kind, name: load_metrics(runs / kind / name)  # noqa: E731
+    get = lambda engine, name: load_metrics(rundir.default(engine, name, runs))  # noqa: E731
     rows, checks = [], []
 
     def add(row, tolerance, row_checks):
@@ -103,8 +104,8 @@ def main():
     fig_tension(runs, out / "fig_joint_tension.png")
 
 
-def _hist(runs, kind, name):
-    return pd.read_csv(runs / kind / name / "histories.csv")
+def _hist(runs, engine, name):
+    return pd.read_csv(rundir.default(engine, name, runs) / "histories.csv")
 
 
 def fig11(runs, path):
@@ -128,7 +129,7 @@ def fig13(runs, path):
     from rockdyn.analysis.signals import lowpass
 
     y, c = _hist(runs, "yade", "joint-shear-failure"), _hist(runs, "checker", "joint-shear-failure")
-    m = load_metrics(runs / "yade" / "joint-shear-failure")
+    m = load_metrics(rundir.default("yade", "joint-shear-failure", runs))
     fig, ax = plt.subplots(figsize=(8, 4.5))
     ax.plot(1e3 * y.t, y.incident_stress / 1e6, label="incident side: incident + reflected (YADE)")
     ax.plot(1e3 * y.t, y.transmitted_stress / 1e6, label="transmitted side (YADE)")
@@ -147,7 +148,7 @@ def fig13(runs, path):
 
 def fig_soft(runs, path):
     case, jp, props, rock = joint_props("joint-soft")
-    y, c = load_metrics(runs / "yade" / "joint-soft"), load_metrics(runs / "checker" / "joint-soft")
+    y, c = (load_metrics(rundir.default(e, "joint-soft", runs)) for e in ("yade", "checker"))
     f = np.linspace(1, 2 * case.params["input"]["frequency"], 200)
     t = [analytic.joint_transmission(2 * math.pi * fi, rock["zp"], props["kn"]) for fi in f]
     fig, ax = plt.subplots(figsize=(6, 4))

@@ -5,6 +5,7 @@ Usage: python postprocess/ratecheck.py --runs runs --out results   -> results/ra
 import argparse
 from pathlib import Path
 
+from rockdyn import rundir  # noqa: E402
 from rockdyn.tables import Check, deviation, load_metrics, mark, markdown, split_unit, within, write_checks
 
 TOLERANCE = 0.02
@@ -16,10 +17,9 @@ def main():
     ap.add_argument("--runs", default="runs")
     ap.add_argument("--out", default="results")
     args = ap.parse_args()
-    runs = Path(args.runs) / "yade"
     rows, checks = [], []
     for base in ("direct-tension", "ucs"):
-        full, half = load_metrics(runs / base), load_metrics(runs / f"{base}-halfrate")
+        full, half = (load_metrics(rundir.default("yade", c, args.runs)) for c in (base, f"{base}-halfrate"))
         for key, label in QUANTITIES.items():
             d = deviation(half[key], full[key])
             checks.append(Check("Rate check", f"{base}: {split_unit(label)[0]} at half rate", half[key], full[key], "Pa",

@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from rockdyn import rundir  # noqa: E402
 from rockdyn.tables import display_unit, load_metrics, markdown, split_unit  # noqa: E402
 
 PROPS = [("direct-tension", "peak_stress", "tensile strength (Pa)"), ("direct-tension", "modulus_2d", "tension slope E' (Pa)"),
@@ -24,10 +25,10 @@ def main():
     ap.add_argument("--out", default="results")
     ap.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3, 4, 5])
     args = ap.parse_args()
-    runs, out = Path(args.runs) / "yade", Path(args.out)
+    out = Path(args.out)
     rows, values = [], {}
     for base, key, label in PROPS:
-        v = np.array([load_metrics(runs / f"{base}-seed{s}")[key] for s in args.seeds])
+        v = np.array([load_metrics(rundir.default("yade", f"{base}-seed{s}", args.runs))[key] for s in args.seeds])
         values[label] = v
         rows.append([label, *v, v.mean(), v.std(ddof=1), v.std(ddof=1) / abs(v.mean())])
     cols = ["property", *[f"seed {s}" for s in args.seeds], "mean", "std", "cov"]

@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
+from rockdyn import rundir  # noqa: E402
 from rockdyn.tables import Check, deviation, load_metrics, markdown, show, within, write_checks  # noqa: E402
 
 PERCENT = ("vs lambda/2", "ejected vs lambda/2", "vs 2 PPV", "tail behind the pulse")      # ratios in spall.csv
@@ -37,13 +38,14 @@ def main():
     ap.add_argument("--out", default="results")
     ap.add_argument("--cases", nargs="+", default=["spall"])
     args = ap.parse_args()
-    runs, out = Path(args.runs) / "yade", Path(args.out)
+    out = Path(args.out)
+    yade = lambda case: rundir.default("yade", case, args.runs)  # noqa: E731
     rows, checker, metrics, samples = [], {}, {}, {}
     for name in args.cases:
-        m = metrics[name] = load_metrics(runs / name)
-        c = checker[name] = _checker(Path(args.runs) / "checker" / name)
+        m = metrics[name] = load_metrics(yade(name))
+        c = checker[name] = _checker(rundir.default("checker", name, args.runs))
         half, v2 = m["half_wavelength"], 2 * m["ppv"]
-        samples[name] = json.loads((runs / name / "params.json").read_text())["case"]["sample"]
+        samples[name] = json.loads((yade(name) / "params.json").read_text())["case"]["sample"]
         seed = samples[name]["voronoi_seed"]
         rows.append({
             "case": name, "Voronoi seed": seed, "joint tensile strength (Pa)": m["micro"]["joint_tensile_strength"],
@@ -59,7 +61,7 @@ def main():
     table = pd.DataFrame(rows)
     table.to_csv(out / "spall.csv", index=False)
     paper_case = rows[0]
-    frags = pd.read_csv(runs / args.cases[0] / "fragments.csv")
+    frags = pd.read_csv(yade(args.cases[0]) / "fragments.csv")
     first = frags.sort_values("depth").iloc[0]
     slab = first.velocity / first.theory_velocity - 1
     chord = np.pi * np.sqrt(3) / 4 * samples[args.cases[0]]["edge_length"]
@@ -114,7 +116,7 @@ def main():
         + f"### Ejected fragments of `{args.cases[0]}` (depth from the free end)\n\n"
         + markdown(["fragment", "particles", "mass (kg)", "velocity (m/s)", "theory, sigma_t = 0 (m/s)", "kinetic energy (J)", "depth (m)"],
                    [list(r) for r in ejected[fragment_columns].itertuples(index=False)]))
-    figure(runs / args.cases[0], frags, checker[args.cases[0]], metrics[args.cases[0]], out / "fig21_spall.png")
+    figure(yade(args.cases[0]), frags, checker[args.cases[0]], metrics[args.cases[0]], out / "fig21_spall.png")
 
 
 def _checker(run_dir) -> dict:

@@ -6,7 +6,6 @@ Writes results/static.csv, static.md, fig03_sample.png, fig04_tension.png, fig05
 fig06_failure.png, fig07_velocity.png. No pass/fail checks: the paper sets no tolerance for these.
 """
 import argparse
-import json
 import math
 from pathlib import Path
 
@@ -17,6 +16,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
+from rockdyn import rundir  # noqa: E402
 from rockdyn.references import paper  # noqa: E402
 from rockdyn.tables import deviation, load_metrics, markdown  # noqa: E402
 
@@ -38,10 +38,10 @@ def main():
     ap.add_argument("--tension", default="direct-tension")
     ap.add_argument("--compression", nargs="+", default=["ucs"])
     args = ap.parse_args()
-    runs, out = Path(args.runs) / "yade", Path(args.out)
+    runs, out = Path(args.runs), Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    t = load_metrics(runs / args.tension)
-    comp = [(name, load_metrics(runs / name)) for name in args.compression]
+    t = load_metrics(rundir.default("yade", args.tension, runs))
+    comp = [(name, load_metrics(rundir.default("yade", name, runs))) for name in args.compression]
     comp.sort(key=lambda c: c[1]["confinement"])
     s3 = [m["confinement"] for _, m in comp]
     c_peak, phi_peak = mohr_coulomb(s3, [m["peak_stress"] for _, m in comp])
@@ -85,8 +85,8 @@ def _curve(run):
 def figures(runs, tension, comp, out):
     from rockdyn.samples import Sample, plot
 
-    plot(Sample.load(runs / tension / "sample.npz"), out / "fig03_sample.png")
-    h = _curve(runs / tension)
+    plot(Sample.load(rundir.default("yade", tension, runs) / "sample.npz"), out / "fig03_sample.png")
+    h = _curve(rundir.default("yade", tension, runs))
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(-1e6 * h.axial_strain, -h.axial_stress / 1e6)
     ax.set_xlabel("axial strain (10⁻⁶)")
@@ -99,7 +99,7 @@ def figures(runs, tension, comp, out):
     fig, ax = plt.subplots(figsize=(7, 4.5))
     cmap = plt.get_cmap("viridis")
     for k, (name, m) in enumerate(comp):
-        h = _curve(runs / name)
+        h = _curve(rundir.default("yade", name, runs))
         load = h.axial_strain > 0
         ax.plot(1e3 * h.axial_strain[load], h.axial_stress[load] / 1e6, color=cmap(k / max(1, len(comp) - 1)),
                 label=f"{m['confinement'] / 1e6:g} MPa")
@@ -115,8 +115,8 @@ def figures(runs, tension, comp, out):
     fig6, axes6 = plt.subplots(1, len(picks), figsize=(3.2 * len(picks), 6), squeeze=False)
     fig7, axes7 = plt.subplots(1, len(picks), figsize=(3.2 * len(picks), 6), squeeze=False)
     for ax6, ax7, (name, m) in zip(axes6[0], axes7[0], picks):
-        final = pd.read_csv(runs / name / "final.csv")
-        bonds = pd.read_csv(runs / name / "bonds.csv")
+        final = pd.read_csv(rundir.default("yade", name, runs) / "final.csv")
+        bonds = pd.read_csv(rundir.default("yade", name, runs) / "bonds.csv")
         xy = final[["x", "y"]].to_numpy()
         for state, joint, colour, label in ((1, 1, "tab:red", "joint, tension"), (2, 1, "tab:orange", "joint, shear"),
                                              (1, 0, "tab:blue", "intact, tension"), (2, 0, "tab:green", "intact, shear")):

@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from rockdyn import rundir  # noqa: E402
 from rockdyn import load_case, materials  # noqa: E402
 from rockdyn.checker import analytic  # noqa: E402
 from rockdyn.references import paper  # noqa: E402
@@ -26,8 +27,8 @@ def main():
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    yade = load_metrics(Path(args.runs) / "yade" / "table5")
-    check = load_metrics(Path(args.runs) / "checker" / "table5")
+    yade = load_metrics(rundir.default("yade", "table5", args.runs))
+    check = load_metrics(rundir.default("checker", "table5", args.runs))
     case = load_case("table5")
     seg = case.params["bar"]["segments"]
     st, al = (materials.elastic(s["material"], "material") for s in seg)
@@ -70,8 +71,8 @@ def main():
 
 def figure(runs, exact, path):
     """Fig 9 equivalent: incident/reflected strain in the steel, transmitted in the aluminium."""
-    y = pd.read_csv(runs / "yade" / "table5" / "histories.csv")
-    c = pd.read_csv(runs / "checker" / "table5" / "histories.csv")
+    y = pd.read_csv(rundir.default("yade", "table5", runs) / "histories.csv")
+    c = pd.read_csv(rundir.default("checker", "table5", runs) / "histories.csv")
     fig, ax = plt.subplots(figsize=(8, 4.5))
     ax.plot(1e3 * y.t, 1e3 * y.incident_strain, label="incident gauge (steel, 50 m): YADE")
     ax.plot(1e3 * y.t, 1e3 * y.transmitted_strain, label="transmitted gauge (aluminium, 150 m): YADE")

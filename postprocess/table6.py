@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from rockdyn import rundir  # noqa: E402
 from rockdyn.references import paper  # noqa: E402
 from rockdyn.tables import Check, deviation, load_metrics, markdown, show, split_unit, within, write_checks  # noqa: E402
 
@@ -41,8 +42,9 @@ def main():
     ap.add_argument("--runs", default="runs")
     ap.add_argument("--out", default="results")
     args = ap.parse_args()
-    runs, out = Path(args.runs) / "yade", Path(args.out)
-    p, s = load_metrics(runs / "wavespeed-p"), load_metrics(runs / "wavespeed-s")
+    out = Path(args.out)
+    yade = lambda case: rundir.default("yade", case, args.runs)  # noqa: E731
+    p, s = load_metrics(yade("wavespeed-p")), load_metrics(yade("wavespeed-s"))
     rho = paper()["materials"]["rock"]["density"]
     t6 = paper()["table6"]
     st = p["expected"]
@@ -74,7 +76,7 @@ def main():
     ok_cal = all(c.passed for c in checks["calibration sample"])
     md = [r + [a, b] for r, a, b in zip(rows, table.deviation_from_network, table.deviation_from_calibration)]
     m_cal = st["constrained"]
-    check = tension_check(runs / "direct-tension")
+    check = tension_check(yade("direct-tension"))
     (out / "table6.md").write_text(
         "## Table 6: dynamic properties of the Voronoi rock (Sec. 5.3)\n\n"
         + markdown(columns + ["vs same network (%)", "vs calibration (%)"], md)
@@ -95,7 +97,7 @@ def main():
           "dispersion by the random packing and the joints.\n")
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     for ax, name, comp in ((axes[0], "wavespeed-p", "vx"), (axes[1], "wavespeed-s", "vy")):
-        h = pd.read_csv(runs / name / "histories.csv")
+        h = pd.read_csv(yade(name) / "histories.csv")
         for g in ("near", "far"):
             ax.plot(1e3 * h.t, h[f"{g}_{comp}"], label=g)
         ax.set_title(name)
