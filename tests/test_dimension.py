@@ -71,3 +71,46 @@ def test_a_3d_frame_reads_back(tmp_path):
                        np.zeros(12, int), np.zeros(12, int))
     mesh = meshio.read(path)
     assert np.allclose(mesh.points, s.positions) and np.allclose(mesh.point_data["velocity"], 1.0)
+
+
+def test_network_stiffness_in_vectors_is_the_2d_solve():
+    # the vector form of the bond mechanics (any dimension) against the 2D solve the Table 6 runs use
+    from rockdyn.samples import network
+
+    rng = np.random.default_rng(3)
+    xy = rng.uniform(0, 0.2, (40, 2))
+    r = rng.uniform(0.01, 0.02, 40)
+    i, j = np.triu_indices(40, 1)
+    near = np.linalg.norm(xy[i] - xy[j], axis=1) < 1.2 * (r[i] + r[j])
+    bonds = np.column_stack([i[near], j[near]])
+    kn, ks = rng.uniform(1e8, 2e8, len(bonds)), rng.uniform(1e7, 5e7, len(bonds))
+    for ratchet in (True, False):
+        plane = network.stiffness(xy[:, 0], xy[:, 1], r, bonds, kn, ks, ratchet=ratchet).toarray()
+        vector = network._vector_stiffness(xy, r, bonds, kn, ks, ratchet=ratchet).toarray()
+        assert np.allclose(vector, plane, rtol=1e-12, atol=1e-12 * np.abs(plane).max())
+
+
+def test_3d_network_rigid_motions_and_cubic_modulus():
+    # rigid translations and rotations load no bond; uniaxial strain of the simple cubic cube gives
+    # sigma_xx = kn eps / (2R) exactly (4 bonds of stiffness kn across a (4R)^2 face, each stretched 2R eps)
+    from rockdyn.samples import network
+
+    s = _cube_of_spheres()
+    kn, ks = np.full(12, 2e8), np.full(12, 5e7)
+    K = network.stiffness_matrix(s.positions, s.r, s.bonds, kn, ks).toarray()
+    p = s.positions - s.positions.mean(axis=0)
+    for axis in range(3):
+        shift = np.zeros((8, 6))
+        shift[:, axis] = 1.0
+        assert np.allclose(K @ shift.ravel(), 0.0, atol=1e-6)
+        spin = np.zeros((8, 6))
+        w = np.eye(3)[axis]
+        spin[:, :3], spin[:, 3:] = np.cross(w, p), w
+        assert np.allclose(K @ spin.ravel(), 0.0, atol=1e-6 * kn[0] * R)
+    eps = 1e-6
+    x = s.positions[:, 0]
+    held = {6 * k + c: (eps * x[k] if c == 0 else 0.0) for k in range(8) for c in range(6)}   # the affine field ux = eps x
+    u, reaction = network.solve(network.stiffness_matrix(s.positions, s.r, s.bonds, kn, ks), held)
+    right = np.nonzero(np.isclose(x, x.max()))[0]
+    sigma = reaction[6 * right].sum() / (4 * R) ** 2
+    assert sigma == pytest.approx(kn[0] * eps / (2 * R), rel=1e-9)

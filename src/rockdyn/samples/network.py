@@ -11,6 +11,10 @@ applied at the contact point (torque arms b = r - pen/2, pen = L - d). YADE's de
 Ig2_Sphere_Sphere_ScGeom(avoidGranularRatcheting=True) measures shear with alpha = L/d and arms a = r;
 with it off, alpha = 1 and a = b. Either way a rigid rotation leaves the bond unloaded.
 
+`stiffness_matrix` takes the dimension from the positions (n, 2) or (n, 3): 2D is `stiffness` below, 3D the
+same mechanics written with vectors (6 dofs per sphere; checked against the 2D form, rigid motions and the
+simple cubic lattice in tests/test_dimension.py).
+
 Used to read the static moduli of the very network a dynamic run uses (Table 6): a wave speed
 differs from sqrt(M/rho) of its own network only by dynamics, not by sample or boundary effects.
 """
@@ -49,6 +53,65 @@ def stiffness(x, y, r, bonds, kn, ks, period_y: float | None = None, ratchet: bo
     cc = np.tile(cols, (1, 6))
     size = 3 * len(x)
     return sp.csr_matrix((block.reshape(nb, 36).ravel(), (rows.ravel(), cc.ravel())), shape=(size, size))
+
+
+def rotation_dofs(dim: int) -> int:
+    """Rotational degrees of freedom per particle: 1 for a disc in the plane, 3 for a sphere."""
+    return 1 if dim == 2 else 3
+
+
+def stiffness_matrix(positions, r, bonds, kn, ks, period: float | None = None, ratchet: bool = True) -> sp.csr_matrix:
+    """The network's stiffness matrix, the dimension taken from positions (n, dim): per particle dim
+    translations then its rotations (2D: ux, uy, theta; 3D: ux, uy, uz, theta_x, theta_y, theta_z).
+    2D is `stiffness` (the solve the Table 6 runs use); 3D the same bond mechanics written with vectors."""
+    positions = np.asarray(positions, float)
+    if positions.shape[1] == 2:
+        return stiffness(positions[:, 0], positions[:, 1], r, bonds, kn, ks, period, ratchet)
+    return _vector_stiffness(positions, r, bonds, kn, ks, ratchet)
+
+
+def _vector_stiffness(positions, r, bonds, kn, ks, ratchet: bool = True) -> sp.csr_matrix:
+    """The bond mechanics of `stiffness` for any dimension (no periodic cell). Per bond, the relative
+    displacement of the contact, a dim-vector, is B_k u over the bond's two particles: the normal part
+    n n^T (u2 - u1), the tangential part alpha P (u2 - u1) (P = I - n n^T) and the rotations' a n x theta
+    (2D: theta e_z, n x e_z = -t); the bond resists it with D = kn n n^T + ks P and puts the forces on the
+    dofs through B_s, the same with alpha = 1 and the static arms b: K = sum B_s^T D B_k."""
+    x = np.asarray(positions, float)
+    i, j = bonds[:, 0], bonds[:, 1]
+    nb, dim = len(i), x.shape[1]
+    rot = rotation_dofs(dim)
+    d_vec = x[j] - x[i]
+    d = np.linalg.norm(d_vec, axis=1)
+    n = d_vec / d[:, None]
+    L = r[i] + r[j]
+    pen = L - d
+    b1, b2 = r[i] - pen / 2, r[j] - pen / 2
+    alpha, a1, a2 = (L / d, r[i], r[j]) if ratchet else (np.ones_like(d), b1, b2)
+    eye = np.broadcast_to(np.eye(dim), (nb, dim, dim))
+    nn = n[:, :, None] * n[:, None, :]
+    proj = eye - nn
+    if dim == 2:
+        cross = np.stack([n[:, 1], -n[:, 0]], axis=1)[:, :, None]          # n x (theta e_z) per unit theta
+    else:
+        cross = np.zeros((nb, 3, 3))                                       # [n]x: n x theta
+        cross[:, 0, 1], cross[:, 0, 2] = -n[:, 2], n[:, 1]
+        cross[:, 1, 0], cross[:, 1, 2] = n[:, 2], -n[:, 0]
+        cross[:, 2, 0], cross[:, 2, 1] = -n[:, 1], n[:, 0]
+
+    def b_matrix(al, arm1, arm2):
+        trans = nn + al[:, None, None] * proj
+        return np.concatenate([-trans, arm1[:, None, None] * cross, trans, arm2[:, None, None] * cross], axis=2)
+
+    bk, bs = b_matrix(alpha, a1, a2), b_matrix(np.ones_like(d), b1, b2)
+    stiff = kn[:, None, None] * nn + ks[:, None, None] * proj
+    block = np.einsum("bki,bkl,blj->bij", bs, stiff, bk)
+    per = dim + rot
+    local = np.arange(per)
+    cols = np.concatenate([per * i[:, None] + local, per * j[:, None] + local], axis=1)
+    rows = np.repeat(cols, 2 * per, axis=1)
+    cc = np.tile(cols, (1, 2 * per))
+    size = per * len(x)
+    return sp.csr_matrix((block.reshape(nb, -1).ravel(), (rows.ravel(), cc.ravel())), shape=(size, size))
 
 
 def solve(K: sp.csr_matrix, prescribed: dict[int, float]) -> tuple[np.ndarray, np.ndarray]:
