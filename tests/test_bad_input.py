@@ -113,6 +113,7 @@ BAD_RUNS = [   # (case, --set overrides, field named first, words in the message
      "2.53e+09 particles"),
     ("ucs", ["sample.mean_radius=2e-302"], "sample.mean_radius", "inf particles"),     # found by the slow test below
     ("table5", ["run.dt_safety=5e-324"], "run.dt_safety", "[0.01, 1]"),               # dt = 0: found by the slow test
+    ("table5", ["run.duration=1000.0"], "run.timeout", "far too short for this run"),  # 4.9e7 steps: ~5 h of YADE
     ("table5", ["bar.segments.0.material={density = 7800.0, young = 1e11, poisson = 0.3, poison = 0.2}"],
      "bar.segments.0.material.poison", "unknown field"),
     ("table5", ["bar.segments.0.material={density = 7800.0, young = 1e11, poisson = 0.3, bulk = 1e11, shear = 5e10}"],

@@ -28,12 +28,16 @@ from pathlib import Path
 
 from .. import rundir
 from .._paths import data_dir
-from ..errors import Interrupted, RunFailed, YadeNotFound
+from ..errors import ConfigError, Interrupted, RunFailed, YadeNotFound
 from ..model import Model
 from . import register
 
 NAME = "yade"
 
+# particle-steps per second of a bonded 2D assembly in YADE on one thread of this kind of machine (DESIGN.md:
+# ~2.2 M at 2k-10k particles, 1.3-1.6 M at 50k); benchmarks/ measures it. Used only to refuse a run that could
+# not finish within three times its timeout, before anything is written.
+THROUGHPUT = 2.2e6
 INSTALL_HINT = "install it with: sudo apt-get update && sudo apt-get install -y yade  (Debian 12), or set ROCKDYN_YADE"
 
 
@@ -47,6 +51,7 @@ def run(case, out: Path, threads: int | None = None, echo: bool | None = None, r
     params = kind.spec(case)              # may raise ConfigError / AdequacyError: nothing written yet
     yade_python()                         # may raise YadeNotFound: nothing written yet
     threads = threads or case.params["run"]["threads"]
+    _check_run_time(params["model"], case.params["run"]["timeout"])
     out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
     write_inputs(out, kind.SCRIPT, params)
     if "_sample" in params:               # the Voronoi-clustered sample, for plots and frames
@@ -62,6 +67,18 @@ def run(case, out: Path, threads: int | None = None, echo: bool | None = None, r
                    threads=threads)
     rundir.write_metrics(out, metrics)
     return metrics
+
+
+def _check_run_time(model, timeout: float) -> None:
+    """Refuse a run whose steps x particles could not be stepped within three times run.timeout (s) at THROUGHPUT:
+    an absurd duration (1e300 s) would otherwise run until it times out."""
+    work = float(model.run.steps) * len(model.particles.radius)
+    estimate = work / THROUGHPUT
+    if estimate > 3 * timeout:
+        raise ConfigError("run.timeout", f"{timeout:g} s is far too short for this run: {model.run.steps:.3g} steps of "
+                                         f"{model.run.dt:.3g} s for {len(model.particles.radius)} particles need about "
+                                         f"{estimate:.3g} s of YADE at {THROUGHPUT:.2g} particle-steps/s; shorten the run "
+                                         "(run.duration, or test.max_strain / test.strain_rate) or raise run.timeout")
 
 
 # ------------------------------------------------------------------ template
