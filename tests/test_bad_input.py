@@ -113,7 +113,6 @@ BAD_RUNS = [   # (case, --set overrides, field named first, words in the message
      "2.53e+09 particles"),
     ("ucs", ["sample.mean_radius=2e-302"], "sample.mean_radius", "inf particles"),     # found by the slow test below
     ("table5", ["run.dt_safety=5e-324"], "run.dt_safety", "[0.01, 1]"),               # dt = 0: found by the slow test
-    ("table5", ["run.duration=1000.0"], "run.timeout", "far too short for this run"),  # 4.9e7 steps: ~5 h of YADE
     ("table5", ["bar.segments.0.material={density = 7800.0, young = 1e11, poisson = 0.3, poison = 0.2}"],
      "bar.segments.0.material.poison", "unknown field"),
     ("table5", ["bar.segments.0.material={density = 7800.0, young = 1e11, poisson = 0.3, bulk = 1e11, shear = 5e10}"],
@@ -133,6 +132,13 @@ def test_bad_case_refused_before_the_run(command, case, sets, field, words, file
         argv += ["--set", fill(s, files)]
     err = refused_cleanly(argv, field, files["out"], capsys)
     assert words in err
+
+
+def test_a_yade_run_that_cannot_finish_is_refused(files, capsys):
+    # run.duration 1e3 s of table5: 4.9e7 steps of 801 particles, ~5 h of YADE against a 1800 s timeout (the checker,
+    # ~3e7 node-steps/s vectorised, takes ~20 min for it and has no timeout: not refused there)
+    argv = ["run", "table5", "--out", str(files["out"]), "--set", "run.duration=1000.0"]
+    assert "far too short for this run" in refused_cleanly(argv, "run.timeout", files["out"], capsys)
 
 
 @pytest.mark.parametrize("command", ["run", "sample"])

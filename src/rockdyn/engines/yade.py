@@ -51,7 +51,8 @@ def run(case, out: Path, threads: int | None = None, echo: bool | None = None, r
     params = kind.spec(case)              # may raise ConfigError / AdequacyError: nothing written yet
     yade_python()                         # may raise YadeNotFound: nothing written yet
     threads = threads or case.params["run"]["threads"]
-    _check_run_time(params["model"], case.params["run"]["timeout"])
+    if isinstance(params.get("model"), Model):
+        _check_run_time(params["model"], case.params["run"]["timeout"])
     out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
     write_inputs(out, kind.SCRIPT, params)
     if "_sample" in params:               # the Voronoi-clustered sample, for plots and frames
