@@ -60,9 +60,9 @@ def test_failed_run_is_marked_and_the_report_still_written(tmp_path):
     runs, results = tmp_path / "runs", tmp_path / "results"
     run_dir = runs / "yade" / "ucs"
     with pytest.raises(RunFailed, match="timed out"):
-        run_case(load_case("ucs", ["run.timeout=3"]), run_dir)
+        run_case(load_case("ucs", ["run.timeout=16"]), run_dir)   # above the refusal (3 x 16 s > ~40 s estimated), below the run (~60-80 s)
     failed = json.loads((run_dir / "failed.json").read_text())
-    assert failed["case"] == "ucs" and "timed out after 3 s" in failed["reason"]
+    assert failed["case"] == "ucs" and "timed out after 16 s" in failed["reason"]
     assert not (run_dir / "done.json").exists() and not (run_dir / "metrics.json").exists()
 
     res = subprocess.run([sys.executable, str(ROOT / "postprocess" / "report.py"), "--runs", str(runs), "--out", str(results),
