@@ -75,17 +75,17 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(args) -> int:
     """`rockdyn run` and `rockdyn check` (the checker engine)."""
-    from . import cases, engines, rundir
+    from . import cases, rundir
     from .cases import load_case
     from .config import check_option
     from .runner import run_case
 
     engine = "checker" if args.command == "check" else args.engine
     case = load_case(args.case, args.overrides)
-    engines.get(engine, case.kind)             # a kind this engine does not model: refused before anything
     threads = getattr(args, "threads", None)
     threads = None if threads is None else check_option(threads, cases.get(case.kind).SCHEMA, "run.threads", "--threads")
-    out = rundir.check_out(rundir.default(engine, case.name) if args.out is None else args.out)
+    out = rundir.default(engine, case.name) if args.out is None else args.out
+    # run_case refuses a kind the engine does not model and an unusable --out before anything is written
     metrics = run_case(case, out, threads=threads, replace=args.replace, engine=engine)
     _summary(case.name, engine, out, metrics)
     return 0
@@ -100,9 +100,7 @@ def _summary(name, engine, out, metrics):
 
 
 def _sample(args) -> int:
-
     from .cases import load_case
-    from .errors import ConfigError
     from .rundir import check_out
     from .samples import make_sample, plot
 
@@ -123,7 +121,6 @@ def _sample(args) -> int:
 
 def _calibrate(args) -> int:
     from .calibration import calibrate
-    from .errors import ConfigError
     from .rundir import check_out
 
     check_out(args.work, "--work")

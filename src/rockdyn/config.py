@@ -267,15 +267,11 @@ def _in_range(v, f: Field) -> bool:
         return False
     if f.hi is not None and (v > f.hi or (f.hi_open and v == f.hi)):
         return False
-    if f.hi is None and f.hi_open and v == math.inf:       # '(lo, inf)': finite
-        return False
-    if f.lo is None and f.lo_open and v == -math.inf:
-        return False
     return True
 
 
 def _allowed(f: Field) -> str:
-    """The allowed range with its unit: '(0, inf) Hz', '[1, 256]'."""
+    """The allowed range with its unit: '(0, 1e+100] Hz', '[1, 256]'."""
     return f"{f.range_text()} {f.unit}".rstrip()
 
 

@@ -14,8 +14,7 @@ from ..config import MAX_PARTICLES, Field, number
 from ..errors import ConfigError
 from ..model import Dashpot, ForceTable, Model, Periodic, Recorder, Run
 from ..samples import make_sample
-from . import register
-from . import _bonded
+from . import _bonded, register
 from ._bonded import MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, model_bonds, model_particles, particle_mass
 
 KIND = "bar2d"

@@ -93,8 +93,8 @@ def check(p: dict) -> None:
     check_size(length / bar["spacing"] + 1, BYTES_PER_PARTICLE, 1.0, "bar.spacing",
                f"spacing {bar['spacing']:g} m over the {length:g} m bar", p["run"]["max_particles"])
     length = 0.0
+    mats = [materials.elastic(seg["material"], f"bar.segments.{i}.material") for i, seg in enumerate(bar["segments"])]
     for i, seg in enumerate(bar["segments"]):
-        materials.elastic(seg["material"], f"bar.segments.{i}.material")
         n = seg["length"] / bar["spacing"]
         if abs(n - round(n)) > 1e-6 * max(1.0, n):
             raise ConfigError(f"bar.segments.{i}.length", f"must be a multiple of bar.spacing = {bar['spacing']} m, got {seg['length']}")
@@ -119,7 +119,7 @@ def check(p: dict) -> None:
         props = materials.joint(spec, j, "joint")
         if bar["wave"] == "S" and j["angle"] != 0:
             raise ConfigError("joint.angle", "must be 0 for an S wave (inclined joints are modelled for P waves)")
-        _check_record_holds_the_tail(p, props, length)
+        _check_record_holds_the_tail(p, props, mats)
 
 
 def _check_inside_a_bond(position: float, dx: float, length: float) -> None:
@@ -138,7 +138,7 @@ def _check_inside_a_bond(position: float, dx: float, length: float) -> None:
 TAIL_DECAYS = math.log(100.0)   # time constants until a joint's transmitted tail is below 1 % of its step
 
 
-def _check_record_holds_the_tail(p: dict, props: dict, length: float) -> None:
+def _check_record_holds_the_tail(p: dict, props: dict, mats: list[dict]) -> None:
     """Refuse a record that ends before the transmitted pulse has passed the transmitted gauge.
 
     A joint of stiffness k (Pa/m, per unit bar area in the direction of motion) between rock of impedance
@@ -147,13 +147,12 @@ def _check_record_holds_the_tail(p: dict, props: dict, length: float) -> None:
     the tail has decayed gives transmission ratios (spectral_transmission) that are too low at low
     frequencies (40 % at 62.5 Hz for a 2 GPa/m joint at 250 Hz). When nothing reflects from beyond the
     transmitted gauge, its window is the record, so the record must last the travel to the gauge, the
-    pulse (1/f) and ln(100) tau.
+    pulse (1/f) and ln(100) tau. `mats`: the segments' resolved materials (materials.elastic).
     """
     bar, x_t = p["bar"], p["gauges"]["transmitted"]
     edges = [math.fsum(s["length"] for s in bar["segments"][:i + 1]) for i in range(len(bar["segments"]) - 1)]
     if bar["right_end"] != "viscous" or any(e > x_t for e in edges) or p["joint"]["position"] > x_t:
         return                                   # the window ends at a reflection, not at the record's end
-    mats = [materials.elastic(s["material"], f"bar.segments.{i}.material") for i, s in enumerate(bar["segments"])]
     at = mats[sum(e <= p["joint"]["position"] for e in edges)]          # the rock the joint lies in
     speed_key, z_key = ("cp", "zp") if bar["wave"] == "P" else ("cs", "zs")
     a = math.radians(p["joint"]["angle"])

@@ -27,7 +27,7 @@ def run(case, out: Path, threads: int | None = None, echo: bool | None = None, r
 
 
 def sources(kind) -> list[str]:
-    """What shapes a checker run: the checker's own code and the paper's values, whatever the kind."""
+    """What shapes a checker run: the checker's own code and its reader of the paper's values, whatever the kind."""
     return [f"src/rockdyn/{m}.py" for m in ("checker/__init__", "checker/lattice", "checker/spall", "checker/analytic",
                                             "references")]
 
