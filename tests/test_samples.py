@@ -41,9 +41,9 @@ def _window_coordination_scatter(p, width, height, window=0.5):
 
 
 def test_squeeze_evens_out_the_packing():
-    # A packing grown straight to porosity 0.18 keeps the clusters and voids of its random start: the mean
-    # coordination over 0.5 m strips of a 4 x 0.5 m bar scatters by 0.15 (seed 3; 0.23 with seed 1); squeezed
-    # past the target first it scatters by 0.08 (0.11). Uneven stiffness along a bar gives a wave a coda.
+    # A packing minimised straight at porosity 0.18 keeps the clusters and voids of its random start: the mean
+    # coordination over 0.5 m strips of a 4 x 0.5 m bar scatters by 0.23 (seed 3; seeds 1-5: 0.15-0.30); squeezed past the target first it
+    # scatters by 0.086 (0.04-0.16). Uneven stiffness along a bar gives a wave a coda.
     from rockdyn.samples import packing
 
     plain = packing.pack(4.0, 0.5, 0.02, 0.3, 0.18, 3, periodic_y=True, squeeze=0.0)
@@ -53,10 +53,17 @@ def test_squeeze_evens_out_the_packing():
 
 
 def test_a_packing_that_does_not_relax_is_refused():
-    # seed 2 of a 6 x 0.5 m periodic bar needs more than the 20000 sweeps (largest overlap 0.2 r, peak ejection
-    # 7.2 m/s in spall); here a budget of 200 sweeps, which no packing of this size meets
-    with pytest.raises(ConfigError, match="sample.packing_seed"):
+    # a budget of 200 FIRE iterations, which no packing of this size meets (it needs about 480)
+    with pytest.raises(ConfigError, match="sample.porosity"):
         make_sample(PARAMS, max_sweeps=200)
+
+
+def test_a_box_too_small_for_the_porosity_is_refused_with_the_reason():
+    # 10 x 20 diameters at porosity 0.18: no seed of 1-10 packs without overlap (largest 0.02-0.05 r), the wall layers
+    # are too loose; 0.19 packs every one (benchmarks/packing_seeds.py)
+    with pytest.raises(ConfigError, match=r"sample.porosity: .*10 x 20 diameter box is too small"):
+        make_sample(dict(PARAMS, width=0.4, height=0.8, packing_seed=1), max_sweeps=3000)
+    assert make_sample(dict(PARAMS, width=0.4, height=0.8, packing_seed=1, porosity=0.19)).stats["max_overlap"] <= 0.005 * 0.02
 
 
 def test_every_particle_in_exactly_one_cell(sample):

@@ -6,7 +6,7 @@ from rockdyn import load_case, run_case
 pytestmark = pytest.mark.yade
 
 # porosity 0.19: a box of 10 x 20 diameters has a large loosely packed wall layer, and at 0.18 its packing does not
-# relax (largest overlap 0.036 r after 20000 sweeps: refused, rockdyn.samples.make_sample)
+# relax (largest overlap 0.02-0.05 r for seeds 1-10: refused, rockdyn.samples.make_sample)
 SMALL = ["sample.width=0.5", "sample.height=1.0", "sample.mean_radius=0.025", "sample.porosity=0.19"]
 
 

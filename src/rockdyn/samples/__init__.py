@@ -65,18 +65,21 @@ class Sample:
                    d["z"] if "z" in d.files else None)
 
 
-def make_sample(p: dict, periodic_y: bool = False, max_sweeps: int = 20000) -> Sample:
+def make_sample(p: dict, periodic_y: bool = False, max_sweeps: int = 5000) -> Sample:
     """Build a sample from validated [sample] parameters (see config.SAMPLE_FIELDS); with `periodic_y`
     the packing, the cells and the bonds repeat with period `height` in y (plane-wave bars). A packing
-    that does not relax within `max_sweeps` is a ConfigError naming sample.packing_seed, and a sample without any bond
-    one naming sample.bond_gap, before any run."""
+    that does not relax within `max_sweeps` is a ConfigError naming sample.porosity, and a sample without any bond
+    one naming sample.bond_gap, before any run.  `max_sweeps`: FIRE iterations allowed for the packing."""
     w, h = p["width"], p["height"]
     pk = packing.pack(w, h, p["mean_radius"], p["radius_spread"], p["porosity"], p["packing_seed"], periodic_y=periodic_y,
                       max_sweeps=max_sweeps)
     if not pk["converged"]:
-        raise ConfigError("sample.packing_seed", f"the packing of seed {p['packing_seed']} did not relax in {pk['sweeps']} "
-                          f"sweeps (largest overlap {pk['max_overlap'] / p['mean_radius']:.2g} of the mean radius, "
-                          f"allowed 0.005): try another packing_seed, or a porosity above {p['porosity']:g}")
+        d = 2 * p["mean_radius"]
+        raise ConfigError("sample.porosity", f"the discs of packing seed {p['packing_seed']} did not reach porosity {p['porosity']:g} "
+                          f"without overlap in {pk['sweeps']} FIRE iterations (largest overlap {pk['max_overlap'] / p['mean_radius']:.2g} "
+                          f"of the mean radius, allowed 0.005): a {w / d:.3g} x {h / d:.3g} diameter box is too small for it (the "
+                          f"walls loosen the layers along them); raise the porosity (0.19 packs 10 x 20 diameters), widen the "
+                          f"sample (15 x 30 diameters pack at 0.18) or try another sample.packing_seed")
     x, y, r = pk["x"], pk["y"], pk["r"]
     seeds = voronoi.tessellate(w, h, p["edge_length"], p["voronoi_seed"], p["lloyd"], periodic_y=periodic_y)
     cell = voronoi.cells_of(np.column_stack([x, y]), seeds, w, h, periodic_y)
@@ -99,12 +102,20 @@ def make_sample(p: dict, periodic_y: bool = False, max_sweeps: int = 20000) -> S
     fi, fj = ci.copy(), cj.copy()
     p0 = np.column_stack([x[bonds[:, 0]], y[bonds[:, 0]]])
     mid = p0 + 0.5 * image(np.column_stack([x[bonds[:, 1]], y[bonds[:, 1]]]) - p0)
-    tree = cKDTree(seeds, boxsize=[3 * w, h]) if periodic_y else cKDTree(seeds)
-    for k in np.nonzero(joint)[0]:
-        if (min(ci[k], cj[k]), max(ci[k], cj[k])) not in adjacent:
-            a, b = tree.query(np.mod(mid[k], [3 * w, h]) if periodic_y else mid[k], k=2)[1]
-            if (min(a, b), max(a, b)) in adjacent:
-                fi[k], fj[k] = (a, b) if np.dot(image(seeds[b] - seeds[a]), mid[k] - p0[k]) > 0 else (b, a)
+    ncell = len(seeds)
+    faces = adjacent[:, 0] * ncell + adjacent[:, 1]           # sorted: unique pairs a < b
+
+    def is_face(a, b):
+        return np.isin(np.minimum(a, b) * ncell + np.maximum(a, b), faces, assume_unique=False)
+
+    far = np.nonzero(joint & ~is_face(ci, cj))[0]
+    if far.size:
+        tree = cKDTree(seeds, boxsize=[3 * w, h]) if periodic_y else cKDTree(seeds)
+        a, b = tree.query(np.mod(mid[far], [3 * w, h]) if periodic_y else mid[far], k=2)[1].T
+        ok = is_face(a, b)
+        forward = np.einsum("ij,ij->i", image(seeds[b] - seeds[a]), mid[far] - p0[far]) > 0
+        fi[far[ok]] = np.where(forward, a, b)[ok]
+        fj[far[ok]] = np.where(forward, b, a)[ok]
     face = np.column_stack([fi, fj])
     d = image(seeds[fj] - seeds[fi])
     norm = np.hypot(d[:, 0], d[:, 1])

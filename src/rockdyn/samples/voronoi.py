@@ -6,31 +6,33 @@ import numpy as np
 from scipy.spatial import Voronoi, cKDTree
 
 
+def _ridges(seeds, width, height, periodic_y=False):
+    """Finite Voronoi ridges of the mirrored seeds: seed pairs (m, 2) and end points (m, 2, 2)."""
+    vor = Voronoi(_mirrored(seeds, width, height, periodic_y))
+    rv = np.asarray(vor.ridge_vertices, dtype=int).reshape(-1, 2)       # 2D: two vertices a ridge, -1 at infinity
+    finite = (rv >= 0).all(axis=1)
+    pairs, ends = np.asarray(vor.ridge_points)[finite], vor.vertices[rv[finite]]
+    return pairs, ends
+
+
 def mean_edge_length(seeds: np.ndarray, width: float, height: float, periodic_y: bool = False) -> float:
     """Mean length (m) of the Voronoi edges lying wholly inside the rectangle."""
-    vor = Voronoi(_mirrored(seeds, width, height, periodic_y))
+    pairs, ends = _ridges(seeds, width, height, periodic_y)
     n = len(seeds)
-    lengths = []
-    for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices):
-        if -1 in ridge or (p >= n and q >= n):
-            continue
-        a, b = vor.vertices[ridge[0]], vor.vertices[ridge[1]]
-        inside = lambda v: -1e-9 <= v[0] <= width + 1e-9 and -1e-9 <= v[1] <= height + 1e-9  # noqa: E731
-        if p < n and q < n and inside(a) and inside(b):
-            lengths.append(np.hypot(*(a - b)))
-    return float(np.mean(lengths)) if lengths else float("nan")
+    pts = ends.reshape(-1, 2)
+    inside = ((pts[:, 0] >= -1e-9) & (pts[:, 0] <= width + 1e-9) & (pts[:, 1] >= -1e-9) & (pts[:, 1] <= height + 1e-9)).reshape(-1, 2)
+    keep = (pairs[:, 0] < n) & (pairs[:, 1] < n) & inside.all(axis=1)
+    if not keep.any():
+        return float("nan")
+    d = ends[keep, 0] - ends[keep, 1]
+    return float(np.mean(np.hypot(d[:, 0], d[:, 1])))
 
 
 def edges(seeds: np.ndarray, width: float, height: float, periodic_y: bool = False) -> np.ndarray:
     """Voronoi edges clipped to the rectangle by mirroring: array (m, 2, 2) of end points (m)."""
-    vor = Voronoi(_mirrored(seeds, width, height, periodic_y))
+    pairs, ends = _ridges(seeds, width, height, periodic_y)
     n = len(seeds)
-    out = []
-    for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices):
-        if -1 in ridge or not (p < n and q < n):
-            continue
-        out.append(vor.vertices[ridge])
-    return np.array(out).reshape(-1, 2, 2)
+    return ends[(pairs[:, 0] < n) & (pairs[:, 1] < n)].reshape(-1, 2, 2)
 
 
 def _mirrored(seeds, width, height, periodic_y=False):
@@ -98,16 +100,12 @@ def cells_of(points: np.ndarray, seeds: np.ndarray, width: float = 1.0, height: 
     return cKDTree(seeds).query(points)[1]
 
 
-def adjacent_pairs(seeds: np.ndarray, width: float, height: float, periodic_y: bool = False) -> set:
-    """Pairs (a, b), a < b, of cells sharing a Voronoi face inside the rectangle (or across the y period)."""
-    vor = Voronoi(_mirrored(seeds, width, height, periodic_y))
+def adjacent_pairs(seeds: np.ndarray, width: float, height: float, periodic_y: bool = False) -> np.ndarray:
+    """Pairs (a, b), a < b, of cells sharing a Voronoi face inside the rectangle (or across the y period):
+    array (m, 2), sorted, unique."""
+    pairs, _ = _ridges(seeds, width, height, periodic_y)
     n = len(seeds)
-    out = set()
-    for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices):
-        if -1 in ridge:
-            continue
-        if periodic_y:   # images 3n..5n are the seeds shifted by -/+ the period
-            p, q = (p - 3 * n) % n if p >= 3 * n else p, (q - 3 * n) % n if q >= 3 * n else q
-        if p < n and q < n and p != q:
-            out.add((min(p, q), max(p, q)))
-    return out
+    if periodic_y:   # images 3n..5n are the seeds shifted by -/+ the period
+        pairs = np.where(pairs >= 3 * n, (pairs - 3 * n) % n, pairs)
+    pairs = pairs[(pairs[:, 0] < n) & (pairs[:, 1] < n) & (pairs[:, 0] != pairs[:, 1])]
+    return np.unique(np.sort(pairs, axis=1), axis=0)
