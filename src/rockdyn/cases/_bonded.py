@@ -20,7 +20,7 @@ SAMPLE_FIELDS = {
     "thickness": number(1.0, lo=0, lo_open=True, unit="m", doc="out-of-plane thickness (plane strain; stresses are per this thickness)"),
     "mean_radius": number(lo=0, lo_open=True, unit="m", doc="mean particle radius"),
     "radius_spread": number(0.3, lo=0, hi=0.5, doc="radii uniform in mean_radius * [1 - spread, 1 + spread]"),
-    "porosity": number(0.18, lo=0.18, hi=0.5, doc="2D void fraction of the packing; a packing that does not relax is refused (small boxes, about 20 diameters, need 0.19)"),
+    "porosity": number(0.18, lo=0.18, hi=0.5, doc="2D void fraction of the packing; a packing that does not relax is refused (a walled box of 10 x 20 diameters needs 0.19, 15 x 30 packs at 0.18)"),
     "packing_seed": Field("int", 1, lo=0, hi=2**31, doc="random seed of the packing"),
     "edge_length": number(0.25, lo=0, lo_open=True, unit="m", doc="Voronoi mean edge length (Table 1: 0.25 m); at least 4 particle diameters"),
     "voronoi_seed": Field("int", 2, lo=0, hi=2**31, doc="Voronoi seed (Table 1: 2)"),
