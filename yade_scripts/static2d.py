@@ -63,7 +63,7 @@ xr0 = sum(O.bodies[i].state.pos[0] for i in right) / len(right)
 state = {"phase": "consolidate" if confined else "load", "peak": 0.0, "stop": False, "consolidated_at": 0.0}
 bond_state = [0] * len(B["i"])       # 0 intact, 1 broken in tension, 2 broken in shear
 bond_time = [0.0] * len(B["i"])
-last_ratio = [(0.0, 0.0)] * len(B["i"])
+broken = {(mode, jt): 0 for mode in (1, 2) for jt in (0, 1)}     # broken bonds by mode and joint flag, kept as they break
 hist = {k: [] for k in ("t", "axial_strain", "axial_stress", "lateral_strain", "lateral_stress", "broken_tension", "broken_shear",
                         "broken_joint", "broken_intra", "kinetic_energy")}
 
@@ -123,35 +123,36 @@ def servo():
 
 
 bond_index = {(i, j): k for k, (i, j) in enumerate(zip(B["i"], B["j"]))}
+bond_iter = O.iter - 1                   # the bonding step: a contact made real later is not a bond
+law.traceEnergy = True                   # the bond law (labelled "law") sums its plastic slip (J) in C++; no other effect
+seen = {"real": -1, "slip": -1.0}
 
 
 def scan_bonds():
-    """Mark the bonds broken since the last scan, in tension (1) or shear (2).
+    """Mark the bonds broken since the last scan, by what the law did to them (time: this scan's).
 
-    A bond is broken when its interaction is gone (the law erases a bond that fails in tension,
-    and one that lost cohesion in shear as soon as it is pulled) or has lost cohesion. Its mode is
-    the larger of its tension and shear ratios (force / strength) at the previous scan.
+    Law2_ScGeom6D_CohFrictPhys_CohesionMoment erases a fragile bond whose tension exceeds its strength
+    (1, tension); one whose shear force exceeds its strength loses cohesion (cohesionBroken) and stays as
+    a frictional contact (2, shear), unless it is pulled apart, then it is erased too (1). A bond breaks
+    only by an erasure (fewer real interactions) or by a slip (more plastic dissipation); erased pairs that
+    still overlap come back as new contacts. Python visits the interactions only when the count or the
+    dissipation moved since the last scan.
     """
-    alive = [False] * len(bond_state)
-    for inter in O.interactions:            # one pass over the real interactions, bonds and contacts
+    real, slip = O.interactions.countReal(), law.plasticDissipation()
+    if real == seen["real"] and slip == seen["slip"]:
+        return
+    seen["real"], seen["slip"] = real, slip
+    found = [0] * len(bond_state)        # 1: still bonded, 2: lost cohesion, still in contact
+    for inter in O.interactions:         # the real interactions: bonds, contacts, walls
         k = bond_index.get((min(inter.id1, inter.id2), max(inter.id1, inter.id2)))
-        if k is None or bond_state[k]:
+        if k is None or bond_state[k] or inter.iterMadeReal > bond_iter:
             continue
-        ph = inter.phys
-        if ph.cohesionBroken:
-            continue
-        alive[k] = True
-        # an intact bond keeps the stiffness and strengths it was given: take them from B, not from YADE
-        fn = B["kn"][k] * (inter.geom.penetrationDepth - ph.unp)        # the law's normal force, compression > 0
-        t_ratio = -fn / B["tensile"][k] if B["tensile"][k] > 0 and fn < 0 else 0.0
-        cap = B["cohesion"][k] + max(fn, 0.0) * B["tan_friction"][k]
-        s_ratio = ph.shearForce.norm() / cap if cap > 0 else 0.0
-        last_ratio[k] = (t_ratio, s_ratio)
-    for k, ok in enumerate(alive):
-        if not ok and not bond_state[k]:
-            tension, shear = last_ratio[k]
-            bond_state[k] = 1 if tension >= shear else 2
+        found[k] = 2 if inter.phys.cohesionBroken else 1
+    for k, f in enumerate(found):
+        if f != 1 and not bond_state[k]:
+            bond_state[k] = 1 if f == 0 else 2
             bond_time[k] = O.time
+            broken[bond_state[k], 1 if B["joint"][k] else 0] += 1
 
 
 def record():
@@ -159,16 +160,15 @@ def record():
     ea = axial_strain()
     el, sl = lateral()
     sa = grip_force() / (W0 * T)
-    joint = B["joint"]
     hist["t"].append(O.time)
     hist["axial_strain"].append(ea - state["consolidated_at"] if state["phase"] == "load" else 0.0)
     hist["axial_stress"].append(sa)
     hist["lateral_strain"].append(el)
     hist["lateral_stress"].append(sl)
-    hist["broken_tension"].append(sum(1 for s in bond_state if s == 1))
-    hist["broken_shear"].append(sum(1 for s in bond_state if s == 2))
-    hist["broken_joint"].append(sum(1 for s, jt in zip(bond_state, joint) if s and jt))
-    hist["broken_intra"].append(sum(1 for s, jt in zip(bond_state, joint) if s and not jt))
+    hist["broken_tension"].append(broken[1, 0] + broken[1, 1])
+    hist["broken_shear"].append(broken[2, 0] + broken[2, 1])
+    hist["broken_joint"].append(broken[1, 1] + broken[2, 1])
+    hist["broken_intra"].append(broken[1, 0] + broken[2, 0])
     ke = utils.kineticEnergy()
     hist["kinetic_energy"].append(ke)
     rdyade.check_finite([sa, ea, ke], "axial stress / strain / kinetic energy")
