@@ -5,6 +5,7 @@ spheres, out-of-plane motion blocked (plane strain), grips are bonded bands of p
 a prescribed velocity. Rerun by hand in this folder: the line in command.txt (YADE imported by launch.py)
 Reads params.json, writes histories.csv, final.csv, bonds.csv and, last, done.json.
 """
+import math
 import os
 import sys
 
@@ -63,6 +64,7 @@ xr0 = sum(O.bodies[i].state.pos[0] for i in right) / len(right)
 state = {"phase": "consolidate" if confined else "load", "peak": 0.0, "stop": False, "consolidated_at": 0.0}
 bond_state = [0] * len(B["i"])       # 0 intact, 1 broken in tension, 2 broken in shear
 bond_time = [0.0] * len(B["i"])
+last_ratio = [(0.0, 0.0)] * len(B["i"])
 broken = {(mode, jt): 0 for mode in (1, 2) for jt in (0, 1)}     # broken bonds by mode and joint flag, kept as they break
 hist = {k: [] for k in ("t", "axial_strain", "axial_stress", "lateral_strain", "lateral_stress", "broken_tension", "broken_shear",
                         "broken_joint", "broken_intra", "kinetic_energy")}
@@ -129,28 +131,39 @@ seen = {"real": -1, "slip": -1.0}
 
 
 def scan_bonds():
-    """Mark the bonds broken since the last scan, by what the law did to them (time: this scan's).
+    """Mark the bonds broken since the last scan, in tension (1) or shear (2); keep each intact bond's ratios.
 
-    Law2_ScGeom6D_CohFrictPhys_CohesionMoment erases a fragile bond whose tension exceeds its strength
-    (1, tension); one whose shear force exceeds its strength loses cohesion (cohesionBroken) and stays as
-    a frictional contact (2, shear), unless it is pulled apart, then it is erased too (1). A bond breaks
-    only by an erasure (fewer real interactions) or by a slip (more plastic dissipation); erased pairs that
-    still overlap come back as new contacts. Python visits the interactions only when the count or the
-    dissipation moved since the last scan.
+    Law2_ScGeom6D_CohFrictPhys_CohesionMoment erases a bond failing in tension; one failing in shear loses
+    cohesion (cohesionBroken) and stays as a frictional contact until it is pulled apart, then it is erased too.
+    So the mode is the law's where its state still tells it: in contact without cohesion, or unable to fail in
+    tension (infinite strength): shear. Else it is the larger of the bond's tension and shear ratios (force /
+    strength) at the previous scan. The scan is skipped at a record where the real-interaction count and the
+    law's plastic dissipation (C++ sums) are those of the last one: no bond was erased or slipped since.
     """
     real, slip = O.interactions.countReal(), law.plasticDissipation()
     if real == seen["real"] and slip == seen["slip"]:
         return
     seen["real"], seen["slip"] = real, slip
-    found = [0] * len(bond_state)        # 1: still bonded, 2: lost cohesion, still in contact
-    for inter in O.interactions:         # the real interactions: bonds, contacts, walls
+    found = [0] * len(bond_state)        # 1: bonded, 2: lost cohesion, still in contact (0: erased)
+    for inter in O.interactions:         # one pass over the real interactions: bonds, contacts, walls
         k = bond_index.get((min(inter.id1, inter.id2), max(inter.id1, inter.id2)))
-        if k is None or bond_state[k] or inter.iterMadeReal > bond_iter:
+        if k is None or bond_state[k] or inter.iterMadeReal > bond_iter:    # made later: a new contact, not the bond
             continue
-        found[k] = 2 if inter.phys.cohesionBroken else 1
+        ph = inter.phys
+        if ph.cohesionBroken:
+            found[k] = 2
+            continue
+        found[k] = 1
+        # an intact bond keeps the stiffness and strengths it was given: take them from B, not from YADE
+        fn = B["kn"][k] * (inter.geom.penetrationDepth - ph.unp)        # the law's normal force, compression > 0
+        t_ratio = -fn / B["tensile"][k] if B["tensile"][k] > 0 and fn < 0 else 0.0
+        cap = B["cohesion"][k] + max(fn, 0.0) * B["tan_friction"][k]
+        s_ratio = ph.shearForce.norm() / cap if cap > 0 else 0.0
+        last_ratio[k] = (t_ratio, s_ratio)
     for k, f in enumerate(found):
         if f != 1 and not bond_state[k]:
-            bond_state[k] = 1 if f == 0 else 2
+            tension, shear = last_ratio[k]
+            bond_state[k] = 2 if f == 2 or math.isinf(B["tensile"][k]) or shear > tension else 1
             bond_time[k] = O.time
             broken[bond_state[k], 1 if B["joint"][k] else 0] += 1
 
