@@ -64,7 +64,6 @@ xr0 = sum(O.bodies[i].state.pos[0] for i in right) / len(right)
 state = {"phase": "consolidate" if confined else "load", "peak": 0.0, "stop": False, "consolidated_at": 0.0}
 bond_state = [0] * len(B["i"])       # 0 intact, 1 broken in tension, 2 broken in shear
 bond_time = [0.0] * len(B["i"])
-last_ratio = [(0.0, 0.0)] * len(B["i"])
 broken = {(mode, jt): 0 for mode in (1, 2) for jt in (0, 1)}     # broken bonds by mode and joint flag, kept as they break
 hist = {k: [] for k in ("t", "axial_strain", "axial_stress", "lateral_strain", "lateral_stress", "broken_tension", "broken_shear",
                         "broken_joint", "broken_intra", "kinetic_energy")}
@@ -131,14 +130,13 @@ seen = {"real": -1, "slip": -1.0}
 
 
 def scan_bonds():
-    """Mark the bonds broken since the last scan, in tension (1) or shear (2); keep each intact bond's ratios.
+    """Mark the bonds broken since the last scan, by what the law did to them: tension (1) or shear (2).
 
     Law2_ScGeom6D_CohFrictPhys_CohesionMoment erases a bond failing in tension; one failing in shear loses
-    cohesion (cohesionBroken) and stays as a frictional contact until it is pulled apart, then it is erased too.
-    So the mode is the law's where its state still tells it: in contact without cohesion, or unable to fail in
-    tension (infinite strength): shear. Else it is the larger of the bond's tension and shear ratios (force /
-    strength) at the previous scan. The scan is skipped at a record where the real-interaction count and the
-    law's plastic dissipation (C++ sums) are those of the last one: no bond was erased or slipped since.
+    cohesion (cohesionBroken) and stays as a frictional contact until it is pulled apart, then it is erased
+    too. So: in contact without cohesion, or erased but unable to fail in tension (infinite strength): shear;
+    erased: tension. The scan is skipped at a record where the real-interaction count and the law's plastic
+    dissipation (C++ sums) are those of the last one: no bond was erased or slipped since.
     """
     real, slip = O.interactions.countReal(), law.plasticDissipation()
     if real == seen["real"] and slip == seen["slip"]:
@@ -149,21 +147,10 @@ def scan_bonds():
         k = bond_index.get((min(inter.id1, inter.id2), max(inter.id1, inter.id2)))
         if k is None or bond_state[k] or inter.iterMadeReal > bond_iter:    # made later: a new contact, not the bond
             continue
-        ph = inter.phys
-        if ph.cohesionBroken:
-            found[k] = 2
-            continue
-        found[k] = 1
-        # an intact bond keeps the stiffness and strengths it was given: take them from B, not from YADE
-        fn = B["kn"][k] * (inter.geom.penetrationDepth - ph.unp)        # the law's normal force, compression > 0
-        t_ratio = -fn / B["tensile"][k] if B["tensile"][k] > 0 and fn < 0 else 0.0
-        cap = B["cohesion"][k] + max(fn, 0.0) * B["tan_friction"][k]
-        s_ratio = ph.shearForce.norm() / cap if cap > 0 else 0.0
-        last_ratio[k] = (t_ratio, s_ratio)
+        found[k] = 2 if inter.phys.cohesionBroken else 1
     for k, f in enumerate(found):
         if f != 1 and not bond_state[k]:
-            tension, shear = last_ratio[k]
-            bond_state[k] = 2 if f == 2 or math.isinf(B["tensile"][k]) or shear > tension else 1
+            bond_state[k] = 2 if f == 2 or math.isinf(B["tensile"][k]) else 1
             bond_time[k] = O.time
             broken[bond_state[k], 1 if B["joint"][k] else 0] += 1
 
