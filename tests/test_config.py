@@ -114,3 +114,60 @@ def test_readme_documents_every_field():
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     for kind in cases.kinds():
         assert field_reference(kind, cases.get(kind).SCHEMA) in readme, "README field reference is stale: paste `rockdyn fields`"
+
+
+# ------------------------------------------------------------------ run.threads = "auto"
+@pytest.mark.parametrize("value", ["0", "257", "'two'", "'Auto'", "1.5", "true"])
+def test_bad_threads_refused_naming_auto_and_the_range(value):
+    with pytest.raises(ConfigError) as err:
+        load_case("direct-tension", [f"run.threads={value}"])
+    assert err.value.field == "run.threads"
+    assert "must be 'auto' or an integer in [1, 256], got" in str(err.value)
+
+
+@pytest.mark.parametrize("value", ["0", "two", "1.5"])
+def test_bad_threads_option_refused(value):
+    from rockdyn.cases import get
+    from rockdyn.config import check_option
+
+    with pytest.raises(ConfigError, match=r"--threads: must be 'auto' or an integer in \[1, 256\], got"):
+        check_option(value, get("static").SCHEMA, "run.threads", "--threads")
+
+
+def test_threads_take_auto_or_an_integer():
+    from rockdyn.cases import get
+    from rockdyn.config import check_option
+
+    for kind, case in (("static", "direct-tension"), ("wave1d", "table5"), ("bar2d", "spall")):
+        assert load_case(case, ["run.threads='auto'"]).params["run"]["threads"] == "auto"
+        assert load_case(case, ["run.threads=2"]).params["run"]["threads"] == 2
+        assert check_option("auto", get(kind).SCHEMA, "run.threads", "--threads") == "auto"
+        assert check_option("3", get(kind).SCHEMA, "run.threads", "--threads") == 3
+    assert load_case("direct-tension").params["run"]["threads"] == 1       # the default stays one thread
+
+
+def test_auto_threads_are_1_up_to_the_threshold_and_2_above():
+    from rockdyn.engines import yade
+
+    n = yade.AUTO_THREADS_ABOVE
+    assert yade.auto_threads(n) == yade.resolve_threads("auto", n) == 1
+    assert yade.auto_threads(n + 1) == yade.resolve_threads("auto", n + 1) == 2
+    assert yade.auto_threads(10) == 1 and yade.auto_threads(None) == 1       # unknown size: one thread
+    assert yade.resolve_threads(3, 10) == 3 and yade.resolve_threads(1, 10 * n) == 1   # a number is kept
+
+
+def test_case_threads_come_from_the_fields_without_building_the_sample(monkeypatch):
+    import math
+
+    from rockdyn.cases import static
+    from rockdyn.engines import yade
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the sample was built")
+    monkeypatch.setattr(static, "make_sample", refuse)
+    small = load_case("direct-tension")                          # 1 x 2 m at r = 0.02 m: about 1300 particles
+    side = 0.02 * math.sqrt(4 * yade.AUTO_THREADS_ABOVE)          # about 2.1 x the threshold
+    large = load_case("direct-tension", [f"sample.width={side}", f"sample.height={side}"])
+    assert yade.case_particles(small) < yade.AUTO_THREADS_ABOVE < yade.case_particles(large)
+    assert yade.case_threads(small) == 1 and yade.case_threads(large) == 2
+    assert yade.case_threads(load_case("table5")) == 1          # a 1D chain of 801 nodes

@@ -97,3 +97,12 @@ def test_same_case_same_metrics(tmp_path, yade_metrics):
     first = yade_metrics["joint-shear-failure"]
     for key in ("transmitted_stress", "reflected_stress", "spectral_transmission", "steps"):
         assert again[key] == first[key]
+
+
+def test_auto_threads_resolved_by_the_model_size(tmp_path, monkeypatch):
+    case = load_case("joint-p", ["run.threads='auto'"])
+    m = run_case(case, tmp_path / "small")
+    assert m["threads"] == 1 and " -j 1 " in (tmp_path / "small" / "command.txt").read_text()
+    monkeypatch.setattr(engine, "AUTO_THREADS_ABOVE", m["particles"] - 1)   # the same chain is now a large model
+    m = run_case(case, tmp_path / "large")
+    assert m["threads"] == 2 and " -j 2 " in (tmp_path / "large" / "command.txt").read_text()

@@ -30,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
                        help="empty an output folder that holds another case's run first (default: refuse)")
         if name == "run":
             p.add_argument("--engine", choices=ENGINES, default="yade", help="the engine that runs the case")
-            p.add_argument("--threads", type=int, help="YADE threads (default run.threads)")
+            p.add_argument("--threads", help="YADE threads: an integer, or auto (2 for a large model, 1 otherwise; default run.threads)")
     p = sub.add_parser("sweep", help="ejecting-block sweeps of one (f, PPV): strength grid or threshold by bisection")
     p.add_argument("sweep", choices=["eject-grid", "eject-threshold"])
     p.add_argument("--engine", choices=ENGINES, default="yade")

@@ -37,11 +37,17 @@ class Field:
     unit: str = ""
     doc: str = ""
     table: dict | None = None     # sub-schema when type == "table"
+    words: tuple = ()             # words a number field takes besides numbers, e.g. ("auto",)
 
     def range_text(self) -> str:
-        """The allowed range as an interval: "(0, 1e+100]" is finite, "[0, inf]" allows inf."""
+        """The allowed range as an interval: "(0, 1e+100]" is finite, "[0, inf]" allows inf; a field with
+        words names them first: "'auto' or [1, 256]"."""
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
+        return "".join(f"{w!r} or " for w in self.words) + self.interval()
+
+    def interval(self) -> str:
+        """The numeric range alone, without the words."""
         if self.lo is None and self.hi is None:
             return "any"
         left = "(" if self.lo_open else "["
@@ -62,6 +68,15 @@ def number(default=REQUIRED, lo=None, hi=None, lo_open=False, hi_open=False, uni
     return Field("float", default, lo, hi, lo_open, hi_open, unit=unit, doc=doc)
 
 
+def int_or(words: tuple, default=REQUIRED, lo=None, hi=None, unit="", doc=""):
+    """An int field that also takes the given words (strings), e.g. YADE threads: an integer or "auto".
+    A bad value is refused naming both: "must be 'auto' or an integer in [1, 256], got 0"."""
+    return Field("int", default, lo, hi, unit=unit, doc=doc, words=tuple(words))
+
+
+THREADS = int_or(("auto",), 1, lo=1, hi=256,
+                 doc="YADE OpenMP threads (-j); 'auto': 2 for a model above rockdyn.engines.yade.AUTO_THREADS_ABOVE "
+                     "particles (where 2 threads are faster, benchmarks/run.py), else 1")
 MAX_PARTICLES = Field("int", 4_000_000, lo=1, hi=10 ** 9,
                       doc="largest model to build (particles, estimated from the case before anything is allocated); "
                           "the machine's available memory is a limit too")
@@ -200,14 +215,16 @@ def _value(v, field: Field, name: str):
     if t == "table":
         return _table(v, field.table, name + ".")
     if t in ("float", "int"):
+        if field.words and isinstance(v, str) and v in field.words:
+            return v
         ok = isinstance(v, (int, float)) and not isinstance(v, bool) and not (t == "int" and not isinstance(v, int))
         if not ok:
-            raise ConfigError(name, f"must be {'an integer' if t == 'int' else 'a number'} in {_allowed(field)}, got {_shown(v)}")
+            raise ConfigError(name, f"must be {_a_number(field)}, got {_shown(v)}")
         if t == "float" and isinstance(v, int) and abs(v) > 1e300:
-            raise ConfigError(name, f"must be in {_allowed(field)}, got {_shown(v)}")
+            raise ConfigError(name, f"must be {_in(field)}, got {_shown(v)}")
         v = float(v) if t == "float" else v
         if (t == "float" and math.isnan(v)) or not _in_range(v, field):
-            raise ConfigError(name, f"must be in {_allowed(field)}, got {_shown(v)}")
+            raise ConfigError(name, f"must be {_in(field)}, got {_shown(v)}")
         return v
     if t == "record":
         return v
@@ -253,12 +270,11 @@ def check_option(value, schema: dict, field: str, option: str):
     spec = Field("table", table=schema)
     for part in field.split("."):
         spec = spec.table[part]
-    if isinstance(value, str):
+    if isinstance(value, str) and value not in spec.words:
         try:
             value = int(value) if spec.type == "int" else float(value)
         except ValueError:
-            raise ConfigError(option, f"must be {'an integer' if spec.type == 'int' else 'a number'} in "
-                                      f"{_allowed(spec)}, got {_shown(value)}") from None
+            raise ConfigError(option, f"must be {_a_number(spec)}, got {_shown(value)}") from None
     return _value(value, spec, option)
 
 
@@ -270,8 +286,19 @@ def _in_range(v, f: Field) -> bool:
     return True
 
 
+def _a_number(f: Field) -> str:
+    """What a number field takes, for a type error: "a number in (0, 1e+100] Hz", "'auto' or an integer in [1, 256]"."""
+    words = "".join(f"{w!r} or " for w in f.words)
+    return f"{words}{'an integer' if f.type == 'int' else 'a number'} in {f.interval()} {f.unit}".rstrip()
+
+
+def _in(f: Field) -> str:
+    """What a number field takes, for a range error: "in [0, 1]", "'auto' or an integer in [1, 256]"."""
+    return _a_number(f) if f.words else f"in {_allowed(f)}"
+
+
 def _allowed(f: Field) -> str:
-    """The allowed range with its unit: '(0, 1e+100] Hz', '[1, 256]'."""
+    """The allowed range with its unit: '(0, 1e+100] Hz', '[1, 256]', "'auto' or [1, 256]"."""
     return f"{f.range_text()} {f.unit}".rstrip()
 
 

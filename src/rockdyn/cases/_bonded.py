@@ -50,14 +50,18 @@ def check_sample(p: dict, bytes_per_particle: float, bonds_per_particle: float, 
         if s[side] < s["edge_length"]:
             raise ConfigError(prefix + side, f"must be at least one Voronoi edge length = {s['edge_length']:g} m (narrower, the "
                                              f"cells span the sample and miss the edge length by 20 % or more), got {s[side]}")
-    # solid area / mean disc area pi r^2 (1 + spread^2 / 3) (r uniform in mean_radius (1 +- spread)), as
-    # width/r x height/r: a tiny radius gives inf particles, not r^2 = 0
-    radius = s["mean_radius"]
-    particles = (s["width"] / radius) * (s["height"] / radius) * (1 - s["porosity"]) / (math.pi * (1 + s["radius_spread"] ** 2 / 3))
-    check_size(particles, bytes_per_particle, bonds_per_particle, "sample.mean_radius",
+    check_size(estimated_particles(s), bytes_per_particle, bonds_per_particle, "sample.mean_radius",
                f"a {s['width']:g} x {s['height']:g} m sample of mean radius {s['mean_radius']:g} m", p["run"]["max_particles"])
     materials.elastic(p["material"]["rock"], "material.rock")
     materials.micro(p["material"]["micro"], p["material"]["override"])
+
+
+def estimated_particles(s: dict) -> float:
+    """The particle count of validated [sample] fields `s`, without building the sample: solid area / mean disc
+    area pi r^2 (1 + spread^2 / 3) (r uniform in mean_radius (1 +- spread)), as width/r x height/r: a tiny radius
+    gives inf particles, not r^2 = 0."""
+    radius = s["mean_radius"]
+    return (s["width"] / radius) * (s["height"] / radius) * (1 - s["porosity"]) / (math.pi * (1 + s["radius_spread"] ** 2 / 3))
 
 
 BOND_KEYS = ("kn", "ks", "tensile", "cohesion", "tan_friction")

@@ -10,12 +10,13 @@ import sys
 import numpy as np
 
 from .. import materials, pulse
-from ..config import MAX_PARTICLES, Field, number
+from ..config import MAX_PARTICLES, THREADS, Field, number
 from ..errors import ConfigError
 from ..model import Dashpot, ForceTable, Model, Periodic, Recorder, Run
 from ..samples import make_sample
 from . import _bonded, register
-from ._bonded import MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, model_bonds, model_particles, particle_mass
+from ._bonded import (MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, estimated_particles, model_bonds, model_particles,
+                      particle_mass)
 
 KIND = "bar2d"
 SOURCES = _bonded.SOURCES + tuple(f"src/rockdyn/{m}.py" for m in ("cases/bar2d", "analysis/bar2d", "samples/network", "pulse"))
@@ -44,7 +45,7 @@ SCHEMA = {
         "dt_safety": number(0.3, lo=0.01, hi=1, doc="time step / critical time step (a smaller one only lengthens the run)"),
         "samples_per_period": Field("int", 100, lo=10, hi=10000, doc="history samples per input period"),
         "frames": Field("int", 8, lo=0, hi=1000, doc="ParaView frames over the run"),
-        "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "threads": THREADS,
         "max_particles": MAX_PARTICLES,
         "timeout": number(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
         "spectrum_threshold": number(0.01, lo=0, hi=1, lo_open=True, hi_open=True, doc="as for wave1d (Eq. 1 check)"),
@@ -58,6 +59,11 @@ SCHEMA = {
 # 166.1 and 360.4 MB; the network's static solve is most of it); bonds per particle 2.68.
 BYTES_PER_PARTICLE = 17036
 BONDS_PER_PARTICLE = 2.7
+
+
+def particles(p: dict) -> float:
+    """The model's particle count estimated from validated params, without building the sample."""
+    return estimated_particles(p["sample"])
 
 
 def check(p: dict) -> None:

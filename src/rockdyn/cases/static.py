@@ -11,12 +11,13 @@ import sys
 import numpy as np
 
 from .. import materials
-from ..config import MAX_PARTICLES, Field, number
+from ..config import MAX_PARTICLES, THREADS, Field, number
 from ..errors import ConfigError
 from ..model import Model, Recorder, Run, ServoWalls, Velocity
 from ..samples import make_sample
 from . import _bonded, register
-from ._bonded import MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, model_bonds, model_particles, particle_mass
+from ._bonded import (MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, estimated_particles, model_bonds, model_particles,
+                      particle_mass)
 
 KIND = "static"
 SOURCES = _bonded.SOURCES + ("src/rockdyn/cases/static.py", "src/rockdyn/analysis/static.py")
@@ -39,7 +40,7 @@ SCHEMA = {
     }),
     "run": Field("table", {}, table={
         "dt_safety": number(0.3, lo=0.01, hi=1, doc="time step / critical time step (a smaller one only lengthens the run)"),
-        "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "threads": THREADS,
         "max_particles": MAX_PARTICLES,
         "timeout": number(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
         "records": Field("int", 400, lo=10, hi=100000, doc="history samples over the test"),
@@ -52,6 +53,11 @@ SCHEMA = {
 # 99.4 and 164.8 MB); bonds per particle 2.60-2.64.
 BYTES_PER_PARTICLE = 3874
 BONDS_PER_PARTICLE = 2.6
+
+
+def particles(p: dict) -> float:
+    """The model's particle count estimated from validated params, without building the sample."""
+    return estimated_particles(p["sample"])
 
 
 def check(p: dict) -> None:

@@ -21,7 +21,7 @@ import sys
 import numpy as np
 
 from .. import materials, pulse
-from ..config import MAX_PARTICLES, Field, check_size, number
+from ..config import MAX_PARTICLES, THREADS, Field, check_size, number
 from ..errors import ConfigError
 from ..model import Bonds, Dashpot, ForceTable, Model, Particles, Recorder, Run
 from . import register
@@ -70,7 +70,7 @@ SCHEMA = {
         "duration": number(lo=0, lo_open=True, unit="s", doc="simulated time"),
         "dt_safety": number(0.5, lo=0.01, hi=1, doc="time step / critical time step of the lattice (a smaller one only lengthens the run; 5e-324 gave dt = 0)"),
         "samples_per_period": Field("int", 200, lo=10, hi=10000, doc="history samples per input period"),
-        "threads": Field("int", 1, lo=1, hi=256, doc="YADE OpenMP threads (-j)"),
+        "threads": THREADS,
         "max_particles": MAX_PARTICLES,
         "timeout": number(1800.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
         "spectrum_threshold": number(0.01, lo=0, hi=1, lo_open=True, hi_open=True,
@@ -86,11 +86,16 @@ SCHEMA = {
 BYTES_PER_PARTICLE = 2644
 
 
+def particles(p: dict) -> float:
+    """The lattice's node count from validated params (bar length / spacing + 1), without building it."""
+    return math.fsum(seg["length"] for seg in p["bar"]["segments"]) / p["bar"]["spacing"] + 1
+
+
 def check(p: dict) -> None:
     """Checks across fields, done before any run: size, materials, geometry, input amplitude."""
     bar = p["bar"]
     length = math.fsum(seg["length"] for seg in bar["segments"])
-    check_size(length / bar["spacing"] + 1, BYTES_PER_PARTICLE, 1.0, "bar.spacing",
+    check_size(particles(p), BYTES_PER_PARTICLE, 1.0, "bar.spacing",
                f"spacing {bar['spacing']:g} m over the {length:g} m bar", p["run"]["max_particles"])
     length = 0.0
     mats = [materials.elastic(seg["material"], f"bar.segments.{i}.material") for i, seg in enumerate(bar["segments"])]

@@ -38,6 +38,10 @@ NAME = "yade"
 # ~2.2 M at 2k-10k particles, 1.3-1.6 M at 50k); benchmarks/ measures it. Used only to refuse a run that could
 # not finish within three times its timeout, before anything is written.
 THROUGHPUT = 2.2e6
+# run.threads = "auto": YADE gets 2 threads for a model of more than AUTO_THREADS_ABOVE particles, 1 otherwise (the
+# workflow gives such jobs 2 cores, from the same count estimated from the case's fields). Provisional, until the
+# bench (benchmarks/run.py -> results/bench.csv) measures it.
+AUTO_THREADS_ABOVE = 5_000
 INSTALL_HINT = "install it with: sudo apt-get update && sudo apt-get install -y yade  (Debian 12), or set ROCKDYN_YADE"
 
 
@@ -47,12 +51,23 @@ def run(case, out: Path, threads: int | None = None, echo: bool | None = None, r
     before the folder is touched; a failed or interrupted run leaves failed.json and no metrics.json."""
     from ..cases import builder
 
+    params = builder(case.kind).spec(case)   # may raise ConfigError / AdequacyError: nothing written yet
+    return run_spec(case, params, out, threads=threads, echo=echo, replace=replace)
+
+
+def run_spec(case, params: dict, out: Path, threads: int | str | None = None, echo: bool | None = None,
+             replace: bool = False) -> dict:
+    """`run` from a run spec already built by the case's kind (`kind.spec(case)`, whose model a caller may have
+    changed, as the benchmarks shorten a run): write the folder, run, read the metrics."""
+    from ..cases import builder
+
     kind = builder(case.kind)
-    params = kind.spec(case)              # may raise ConfigError / AdequacyError: nothing written yet
     yade_python()                         # may raise YadeNotFound: nothing written yet
-    threads = threads or case.params["run"]["threads"]
-    if isinstance(params.get("model"), Model):
-        _check_run_time(params["model"], case.params["run"]["timeout"])
+    model = params.get("model") if isinstance(params.get("model"), Model) else None
+    threads = resolve_threads(threads or case.params["run"]["threads"],
+                              case_particles(case) if model is None else len(model.particles.radius))
+    if model is not None:
+        _check_run_time(model, case.params["run"]["timeout"])
     out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
     write_inputs(out, kind.SCRIPT, params)
     if "_sample" in params:               # the Voronoi-clustered sample, for plots and frames
@@ -65,9 +80,34 @@ def run(case, out: Path, threads: int | None = None, echo: bool | None = None, r
         raise
     metrics.update(case=case.name, kind=case.kind, engine=NAME, yade_version=done["yade_version"],
                    steps=done["steps"], simulated_time=done["simulated_time"], wall_time=done["wall_time"],
-                   threads=threads)
+                   threads=threads, **({"loop_wall_time": done["loop_wall_time"]} if "loop_wall_time" in done else {}))
     rundir.write_metrics(out, metrics)
     return metrics
+
+
+def auto_threads(particles: float | None) -> int:
+    """The YADE threads "auto" means for a model of `particles` particles (None: unknown, 1)."""
+    return 2 if particles is not None and particles > AUTO_THREADS_ABOVE else 1
+
+
+def resolve_threads(threads: int | str, particles: float | None) -> int:
+    """run.threads (or --threads) as a number of threads: an int as it is, "auto" by the model's size (auto_threads)."""
+    return auto_threads(particles) if threads == "auto" else int(threads)
+
+
+def case_particles(case) -> float | None:
+    """A validated case's particle count estimated from its fields (its kind's `particles(params)`), without
+    building the model; None for a kind that cannot tell."""
+    from ..cases import builder
+
+    estimate = getattr(builder(case.kind), "particles", None)
+    return None if estimate is None else estimate(case.params)
+
+
+def case_threads(case) -> int:
+    """The threads "auto" gives a case from its estimated particle count (case_particles): the workflow's cores
+    per job, chosen before any sample is built."""
+    return auto_threads(case_particles(case))
 
 
 def _check_run_time(model, timeout: float) -> None:
