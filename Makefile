@@ -42,8 +42,12 @@ test: setup
 test-all: setup
 	$(BIN)/pytest -q -m "" 
 
+# results/bench.csv and results/bench_scaling.png, N = 2k..200k (run it on an idle machine: the 200k packing is long);
+# BENCH="--million --extras --repeat 3" adds the 1M sample, the checker rows and repeats (see benchmarks/run.py)
+BENCH ?=
+
 bench: setup
-	$(BIN)/python benchmarks/run.py
+	$(BIN)/python benchmarks/run.py $(BENCH)
 
 clean:
 	rm -rf runs results .snakemake

@@ -7,6 +7,7 @@ Reads params.json, writes histories.csv, final.csv, bonds.csv and, last, done.js
 """
 import os
 import sys
+import time
 
 from yade import O, utils
 from yade.wrapper import FrictMat, ForceResetter, NewtonIntegrator, PyRunner
@@ -187,11 +188,13 @@ def record():
 
 set_grip_velocities()
 progress = rdyade.Progress(M["run"]["steps"])
+loop_start = time.time()
 O.run(M["run"]["steps"], True)
+loop_wall = time.time() - loop_start    # the stepping alone (recorders and bond scans included): the bench's overhead ratio
 record()
 
 rdyade.save_table("histories.csv", hist)
 final = dict(rdyade.particle_state(len(M["particles"]["radius"])), r=M["particles"]["radius"], cell=M["particles"]["cell"])
 rdyade.save_table("final.csv", final)
 rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_state, "time": bond_time})
-rdyade.finish({"stopped_early": bool(state["stop"]), "peak": state["peak"]})
+rdyade.finish({"stopped_early": bool(state["stop"]), "peak": state["peak"], "loop_wall_time": loop_wall})

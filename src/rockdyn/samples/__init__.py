@@ -8,6 +8,7 @@ from its first particle's cell seed to the second's.
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -71,6 +72,7 @@ def make_sample(p: dict, periodic_y: bool = False, max_sweeps: int = 20000) -> S
     that does not relax within `max_sweeps` is a ConfigError naming sample.packing_seed, and a sample without any bond
     one naming sample.bond_gap, before any run."""
     w, h = p["width"], p["height"]
+    t0 = time.perf_counter()            # wall times of the two phases, for the bench (stats time_packing, time_bonding)
     pk = packing.pack(w, h, p["mean_radius"], p["radius_spread"], p["porosity"], p["packing_seed"], periodic_y=periodic_y,
                       max_sweeps=max_sweeps)
     if not pk["converged"]:
@@ -78,6 +80,7 @@ def make_sample(p: dict, periodic_y: bool = False, max_sweeps: int = 20000) -> S
                           f"sweeps (largest overlap {pk['max_overlap'] / p['mean_radius']:.2g} of the mean radius, "
                           f"allowed 0.005): try another packing_seed, or a porosity above {p['porosity']:g}")
     x, y, r = pk["x"], pk["y"], pk["r"]
+    t1 = time.perf_counter()
     seeds = voronoi.tessellate(w, h, p["edge_length"], p["voronoi_seed"], p["lloyd"], periodic_y=periodic_y)
     cell = voronoi.cells_of(np.column_stack([x, y]), seeds, w, h, periodic_y)
     bonds = packing.neighbours(x, y, r, p["bond_gap"], w, h, periodic_y)
@@ -118,6 +121,7 @@ def make_sample(p: dict, periodic_y: bool = False, max_sweeps: int = 20000) -> S
         "bonds": int(len(bonds)), "bonds_intra": int(np.count_nonzero(~joint)), "bonds_joint": int(np.count_nonzero(joint)),
         "porosity": pk["porosity"], "coordination": float(2 * len(bonds) / x.size),
         "packing_sweeps": pk["sweeps"], "max_overlap": pk["max_overlap"],
+        "time_packing": t1 - t0, "time_bonding": time.perf_counter() - t1,   # s: packing; Voronoi cells and bonds
     }
     return Sample(w, h, x, y, r, cell, seeds, bonds, joint, normal, face, stats)
 
