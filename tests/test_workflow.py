@@ -1,6 +1,7 @@
 """The Snakemake workflow: the DAG builds, locally and with the Slurm profile (dry runs only)."""
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -28,3 +29,20 @@ def test_paper_fidelity_changes_the_table5_run():
     res = dry_run("--cores", "1", "--config", "fidelity=paper", "--printshellcmds")
     assert res.returncode == 0, res.stderr[-2000:]
     assert "bar.spacing=0.1" in res.stdout + res.stderr
+
+
+def test_big_jobs_get_the_threads_auto_gives_them():
+    """Each YADE run of a case gets the cores run.threads = "auto" gives it (estimated from the case's fields),
+    at most the cores given to Snakemake."""
+    import re
+
+    from rockdyn import load_case
+    from rockdyn.engines.yade import case_threads
+
+    res = dry_run("--cores", "2", "--config", "fidelity=paper", "--printshellcmds")
+    assert res.returncode == 0, res.stderr[-2000:]
+    fidelity = tomllib.loads((ROOT / "workflows" / "fidelity" / "paper.toml").read_text())
+    seen = re.findall(r"rockdyn\.cli run workflows/cases/([a-z0-9-]+)\.toml --out runs/yade/\1 --threads (\d+)", res.stdout + res.stderr)
+    assert len(seen) > 10
+    for case, threads in seen:
+        assert int(threads) == min(2, case_threads(load_case(ROOT / "workflows" / "cases" / f"{case}.toml", fidelity.get(case, {})))), case
