@@ -178,7 +178,8 @@ def plot(df, path, machine):
         d = data.dropna(subset=[col])
         if len(d):
             n, t = d.particles.to_numpy(float), d[col].to_numpy(float)
-            ax1.loglog(n, t, style, label=f"{label}: slope {slope(n, t):.2f}")
+            k = slope(n, t)
+            ax1.loglog(n, t, style, label=f"{label}: slope {k:.2f}" if math.isfinite(k) else label)
     ax1.set_xlabel("particles N")
     ax1.set_ylabel("wall time (s)")
     ax1.set_title("building and stepping the model")
