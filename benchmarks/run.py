@@ -257,8 +257,14 @@ def main():
     plot(df, args.plot, machine_text(load))
     with pd.option_context("display.width", 250, "display.max_columns", 40, "display.float_format", "{:.4g}".format):
         print(df.drop(columns="load_average_at_start").to_string(index=False))
+    built = df[df.benchmark.isin(["scaling", "sample only"])]
+    for col in ("packing_s", "bonding_s"):
+        d = built.dropna(subset=[col])
+        print(f"log-log slope of {col} against N: {slope(d.particles.to_numpy(float), d[col].to_numpy(float)):.2f}")
     runs = df[df.benchmark == "scaling"]
     if len(runs):
+        print(f"log-log slope of the YADE loop (1 thread) per step against N: "
+              f"{slope(runs.particles.to_numpy(float), (runs.rockdyn_loop_s_j1 / runs.steps).to_numpy(float)):.2f}")
         print(threshold_note(runs))
     print(f"-> {args.out}, {args.plot}")
 
