@@ -39,14 +39,11 @@ NAME = "yade"
 # not finish within three times its timeout, before anything is written.
 THROUGHPUT = 2.2e6
 # run.threads = "auto": YADE gets 2 threads for a model of more than AUTO_THREADS_ABOVE particles, 1 otherwise (the
-# workflow gives such jobs 2 cores, from the same count estimated from the case's fields). From the bench,
-# benchmarks/run.py -> results/bench.csv: loop wall of a direct-tension model, 3000 steps, at 1 and 2 threads, best of
-# the alternated repeats (`benchmarks/run.py --sizes 2000,10000 --repeat 3`). Measured only on a busy 2-core machine
-# (load average 3.7-5, two other jobs running; 3 repeats at 2k, 2 at 10k): rockdyn 2k: 5.81 -> 4.69 s (x1.24), 10k:
-# 91.6 -> 58.9 s (x1.55); the bare script 2k: 7.55 -> 3.59 s, 10k: 78.9 -> 73.3 s (x1.08). 2 threads gained at both
-# sizes, so the threshold is the smallest size measured. Re-measure on an idle machine (`make bench`): set it below
-# the first N whose 2-thread rockdyn column beats the 1-thread one by 10 % (the bench prints where that is).
-AUTO_THREADS_ABOVE = 2_000
+# workflow gives such jobs 2 cores, from the same count estimated from the case's fields). From `make bench`
+# (benchmarks/run.py -> results/bench.csv, 2026-12-16, idle 2-core machine, one repeat): loop particle-steps/s of a
+# direct-tension model, 2 threads over 1: x1.06 at 2k particles, x1.23 at 10k, x1.39 at 50k, x1.89 at 200k. Below
+# ~5k a second thread gains less than 10 %, and on 2 cores two 1-thread jobs side by side do more work.
+AUTO_THREADS_ABOVE = 5_000
 INSTALL_HINT = "install it with: sudo apt-get update && sudo apt-get install -y yade  (Debian 12), or set ROCKDYN_YADE"
 
 
