@@ -1,4 +1,5 @@
 """Static suite in the real YADE on a small Voronoi sample (0.5 x 1 m): brittle tension, confinement."""
+import numpy as np
 import pytest
 
 from rockdyn import load_case, run_case
@@ -10,9 +11,13 @@ pytestmark = pytest.mark.yade
 SMALL = ["sample.width=0.5", "sample.height=1.0", "sample.mean_radius=0.025", "sample.porosity=0.19"]
 
 
+RUN_DIRS = {}
+
+
 @pytest.fixture(scope="module")
 def static_runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("static")
+    RUN_DIRS.update({name: d / name for name in ("tension", "ucs", "confined")})
     return {
         # to max_strain (stop_drop 0): the drop measured after the peak is the test's end, not its stop at 30 %
         "tension": run_case(load_case("direct-tension", SMALL + ["test.stop_drop=0.0"]), d / "tension"),
@@ -27,6 +32,23 @@ def test_direct_tension_is_brittle_and_breaks_joints(static_runs):
     assert m["broken_tension_joint"] > 0
     assert m["broken_tension_intra"] == 0                   # Table 2: intact tension cut-off inf
     assert m["peak_stress"] > 0
+
+
+def test_break_records_agree_and_follow_the_law(static_runs):
+    # static2d scans the bonds only when YADE's interaction count or the law's plastic slip moved and keeps the
+    # broken counts as bonds break: the last record's counts must be those of bonds.csv. The mode is what the law
+    # did: intact rock (tensile strength inf) can only fail in shear, and under compression it does
+    import pandas as pd
+
+    for name, m in static_runs.items():
+        bonds = pd.read_csv(RUN_DIRS[name] / "bonds.csv")
+        last = pd.read_csv(RUN_DIRS[name] / "histories.csv").iloc[-1]
+        joint, state = bonds.joint.to_numpy() == 1, bonds.state.to_numpy()
+        assert last.broken_tension == (state == 1).sum() and last.broken_shear == (state == 2).sum(), name
+        assert last.broken_joint == ((state > 0) & joint).sum() and last.broken_intra == ((state > 0) & ~joint).sum(), name
+        assert m["broken_tension_intra"] == 0, name
+        assert np.all(bonds.time[state > 0] > 0), name
+    assert static_runs["ucs"]["broken_shear_intra"] > 0
 
 
 def test_peak_strength_rises_with_confinement(static_runs):
