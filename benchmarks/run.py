@@ -13,7 +13,10 @@ same model (benchmarks/bare_static.py: same spheres, bonds and engines, nothing 
 alternating the order of the thread counts between repeats; the best of the repeats is kept:
   rockdyn_loop_s_jT, bare_loop_s_jT   wall time of the stepping (O.run) alone, T threads,
   psps_rockdyn_jT, psps_bare_jT       particle-steps per second (N x steps / loop wall),
-  overhead_jT                         rockdyn loop wall / bare loop wall (same model, same steps),
+  overhead_jT                         rockdyn loop wall / bare loop wall (same model, same steps; two processes,
+                                      so the machine's noise is in it),
+  record_overhead_jT                  1 / (1 - rockdyn's recorder time / its loop wall), both timed in the one
+                                      process: what rockdyn's recorders (bond scan, stresses) add to the stepping,
   speedup_rockdyn, speedup_bare       2-thread / 1-thread particle-steps per second.
 --million adds N = 1M for the sample alone (packing and bonding, no YADE run). --extras adds the older rows:
 the checker's ejection sweep (90 runs) and table5 on YADE against the checker. --paper times the paper workflow.
@@ -109,6 +112,8 @@ def scaling_row(n, repeat, steps=None):
             bare = bare_run(out, steps, threads)
             for key, wall in ((f"rockdyn_loop_s_j{threads}", loop), (f"bare_loop_s_j{threads}", bare)):
                 best[key] = min(best.get(key, math.inf), wall)
+            share = m["record_wall_time"] / loop           # measured inside the one process: no machine noise
+            best[f"record_share_j{threads}"] = min(best.get(f"record_share_j{threads}", math.inf), share)
             print(f"  N={particles} j{threads} repeat {r + 1}: rockdyn loop {loop:.3f} s, bare loop {bare:.3f} s", flush=True)
     row.update(benchmark="scaling", particles=particles, bonds=len(spec["model"].bonds.pairs), steps=steps, repeats=repeat)
     for threads in THREADS:
@@ -118,6 +123,8 @@ def scaling_row(n, repeat, steps=None):
             row[f"psps_{who}_j{threads}"] = particles * steps / row[f"{who}_loop_s_j{threads}"]
     for threads in THREADS:
         row[f"overhead_j{threads}"] = row[f"rockdyn_loop_s_j{threads}"] / row[f"bare_loop_s_j{threads}"]
+        # rockdyn's recorders (bond scan, stresses) as a factor on the stepping, timed in the same process
+        row[f"record_overhead_j{threads}"] = 1 / (1 - best[f"record_share_j{threads}"])
     for who in ("rockdyn", "bare"):
         row[f"speedup_{who}"] = row[f"psps_{who}_j2"] / row[f"psps_{who}_j1"]
     return row

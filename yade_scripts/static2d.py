@@ -62,7 +62,7 @@ gauge_len = y_top0 - y_bottom0
 left, right = G["left_edge"], G["right_edge"]
 xl0 = sum(O.bodies[i].state.pos[0] for i in left) / len(left)
 xr0 = sum(O.bodies[i].state.pos[0] for i in right) / len(right)
-state = {"phase": "consolidate" if confined else "load", "peak": 0.0, "stop": False, "consolidated_at": 0.0}
+state = {"phase": "consolidate" if confined else "load", "peak": 0.0, "stop": False, "consolidated_at": 0.0, "record_wall": 0.0}
 bond_state = [0] * len(B["i"])       # 0 intact, 1 broken in tension, 2 broken in shear
 bond_time = [0.0] * len(B["i"])
 broken = {(mode, jt): 0 for mode in (1, 2) for jt in (0, 1)}     # broken bonds by mode and joint flag, kept as they break
@@ -157,6 +157,14 @@ def scan_bonds():
 
 
 def record():
+    started = time.time()
+    try:
+        measure()
+    finally:
+        state["record_wall"] += time.time() - started     # rockdyn's own share of the loop, for the bench
+
+
+def measure():
     scan_bonds()
     ea = axial_strain()
     el, sl = lateral()
@@ -197,4 +205,5 @@ rdyade.save_table("histories.csv", hist)
 final = dict(rdyade.particle_state(len(M["particles"]["radius"])), r=M["particles"]["radius"], cell=M["particles"]["cell"])
 rdyade.save_table("final.csv", final)
 rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_state, "time": bond_time})
-rdyade.finish({"stopped_early": bool(state["stop"]), "peak": state["peak"], "loop_wall_time": loop_wall})
+rdyade.finish({"stopped_early": bool(state["stop"]), "peak": state["peak"], "loop_wall_time": loop_wall,
+               "record_wall_time": state["record_wall"]})

@@ -82,7 +82,7 @@ def run_spec(case, params: dict, out: Path, threads: int | str | None = None, ec
         raise
     metrics.update(case=case.name, kind=case.kind, engine=NAME, yade_version=done["yade_version"],
                    steps=done["steps"], simulated_time=done["simulated_time"], wall_time=done["wall_time"],
-                   threads=threads, **({"loop_wall_time": done["loop_wall_time"]} if "loop_wall_time" in done else {}))
+                   threads=threads, **{k: done[k] for k in ("loop_wall_time", "record_wall_time") if k in done})
     rundir.write_metrics(out, metrics)
     return metrics
 
