@@ -56,6 +56,11 @@ def check_sample(p: dict, bytes_per_particle: float, bonds_per_particle: float, 
     materials.micro(p["material"]["micro"], p["material"]["override"])
 
 
+def particles(p: dict) -> float:
+    """A bonded-sample kind's particle count estimated from validated params, without building the sample."""
+    return estimated_particles(p["sample"])
+
+
 def estimated_particles(s: dict) -> float:
     """The particle count of validated [sample] fields `s`, without building the sample: solid area / mean disc
     area pi r^2 (1 + spread^2 / 3) (r uniform in mean_radius (1 +- spread)), as width/r x height/r: a tiny radius

@@ -15,8 +15,7 @@ from ..errors import ConfigError
 from ..model import Dashpot, ForceTable, Model, Periodic, Recorder, Run
 from ..samples import make_sample
 from . import _bonded, register
-from ._bonded import (MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, estimated_particles, model_bonds, model_particles,
-                      particle_mass)
+from ._bonded import MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, model_bonds, model_particles, particle_mass
 
 KIND = "bar2d"
 SOURCES = _bonded.SOURCES + tuple(f"src/rockdyn/{m}.py" for m in ("cases/bar2d", "analysis/bar2d", "samples/network", "pulse"))
@@ -60,10 +59,7 @@ SCHEMA = {
 BYTES_PER_PARTICLE = 17036
 BONDS_PER_PARTICLE = 2.7
 
-
-def particles(p: dict) -> float:
-    """The model's particle count estimated from validated params, without building the sample."""
-    return estimated_particles(p["sample"])
+particles = _bonded.particles        # the kind's particle estimate (engines.yade.case_particles), from its [sample]
 
 
 def check(p: dict) -> None:

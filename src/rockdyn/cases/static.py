@@ -16,8 +16,7 @@ from ..errors import ConfigError
 from ..model import Model, Recorder, Run, ServoWalls, Velocity
 from ..samples import make_sample
 from . import _bonded, register
-from ._bonded import (MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, estimated_particles, model_bonds, model_particles,
-                      particle_mass)
+from ._bonded import MATERIAL, SAMPLE_FIELDS, check_sample, critical_dt, model_bonds, model_particles, particle_mass
 
 KIND = "static"
 SOURCES = _bonded.SOURCES + ("src/rockdyn/cases/static.py", "src/rockdyn/analysis/static.py")
@@ -54,10 +53,7 @@ SCHEMA = {
 BYTES_PER_PARTICLE = 3874
 BONDS_PER_PARTICLE = 2.6
 
-
-def particles(p: dict) -> float:
-    """The model's particle count estimated from validated params, without building the sample."""
-    return estimated_particles(p["sample"])
+particles = _bonded.particles        # the kind's particle estimate (engines.yade.case_particles), from its [sample]
 
 
 def check(p: dict) -> None:
