@@ -66,7 +66,8 @@ def pack(width: float, height: float, mean_radius: float, spread: float, porosit
 
 
 class _Box:
-    """The rectangle [0, w] x [0, h] (mean radii): walls on every side, or periodic in y."""
+    """The rectangle [0, w] x [0, h] (any length unit: mean radii in FIRE, m outside): walls on every side, or
+    periodic in y."""
 
     def __init__(self, w, h, periodic_y):
         self.w, self.h, self.periodic_y = w, h, periodic_y
@@ -160,41 +161,28 @@ def _fire(pts, r, box, iterations, tolerance):
     return iterations, worst
 
 
-def _tree(pts, width, height, periodic_y):
-    """Neighbour search; periodic in y only: the x period is three widths, which no pair spans."""
-    return cKDTree(pts, boxsize=[3 * width, height]) if periodic_y else cKDTree(pts)
-
-
-def _delta(pts, i, j, height, periodic_y):
-    """Vectors from i to j, minimum image in y when periodic."""
-    d = pts[j] - pts[i]
-    if periodic_y:
-        d[:, 1] -= height * np.round(d[:, 1] / height)
-    return d
-
-
 def _max_overlap(x, y, r, width=1.0, height=1.0, periodic_y=False) -> float:
     """Largest pair overlap or wall penetration (m)."""
-    pts = np.column_stack([x, y])
     wall = max(0.0, float(np.max(r - x)), float(np.max(x + r - width)))
     if not periodic_y:
         wall = max(wall, float(np.max(r - y)), float(np.max(y + r - height)))
-    pairs = _tree(pts, width, height, periodic_y).query_pairs(2 * r.max(), output_type="ndarray")
-    if not pairs.size:
-        return wall
-    d = np.hypot(*_delta(pts, pairs[:, 0], pairs[:, 1], height, periodic_y).T)
-    return float(max(wall, (r[pairs[:, 0]] + r[pairs[:, 1]] - d).max()))
+    i, j, dist = _pair_distances(x, y, r, 2 * r.max(), _Box(width, height, periodic_y))
+    return float(max(wall, (r[i] + r[j] - dist).max())) if i.size else wall
 
 
 def neighbours(x, y, r, gap: float, width: float = 1.0, height: float = 1.0, periodic_y: bool = False) -> np.ndarray:
     """Pairs (i, j), i < j, whose surface gap is at most `gap` times the mean of their radii (m/m);
     across the y period too when `periodic_y`."""
-    pts = np.column_stack([x, y])
-    pairs = _tree(pts, width, height, periodic_y).query_pairs(2 * r.max() * (1 + gap), output_type="ndarray")
-    if not pairs.size:
+    i, j, dist = _pair_distances(x, y, r, 2 * r.max() * (1 + gap), _Box(width, height, periodic_y))
+    if not i.size:
         return np.zeros((0, 2), dtype=int)
-    i, j = pairs[:, 0], pairs[:, 1]
-    dist = np.hypot(*_delta(pts, i, j, height, periodic_y).T)
     keep = dist - r[i] - r[j] <= gap * 0.5 * (r[i] + r[j])
     out = np.column_stack([np.minimum(i, j), np.maximum(i, j)])[keep]
     return out[np.lexsort((out[:, 1], out[:, 0]))]
+
+
+def _pair_distances(x, y, r, cutoff, box):
+    """Pairs (i, j) of centres closer than cutoff in `box` and their distances (minimum image in y)."""
+    pairs = box.pairs(np.column_stack([x, y]), cutoff)
+    i, j = pairs[:, 0], pairs[:, 1]
+    return i, j, np.hypot(x[j] - x[i], box.wrap_y(y[j] - y[i]))
