@@ -151,3 +151,25 @@ def ejection(frequency: float, ppv: float, tensile_strength: float, block_mass: 
     return {"threshold": threshold, "ejected": True, "velocity": ppv * (1 + math.sqrt(1 - s * s)),
             "acceleration": tensile_strength * joint_area / block_mass,
             "failure_time": (math.pi + math.asin(s)) / (2 * math.pi * frequency)}
+
+
+def kirsch(sxx, syy, a, r, theta):
+    """Stresses (s_rr, s_tt, s_rt) in Pa, compression positive, around a traction-free circular hole of
+    radius a (m) in an infinite elastic plate under the far field sxx (along x) and syy (along y), at
+    radius r >= a (m) and angle theta from the x axis (rad); plane strain and plane stress alike (the
+    stresses do not depend on the elastic constants). With p = (sxx + syy)/2, q = (sxx - syy)/2:
+
+        s_rr = p (1 - a^2/r^2) + q (1 - 4 a^2/r^2 + 3 a^4/r^4) cos 2 theta
+        s_tt = p (1 + a^2/r^2) - q (1 + 3 a^4/r^4) cos 2 theta
+        s_rt = -q (1 + 2 a^2/r^2 - 3 a^4/r^4) sin 2 theta
+
+    At the wall s_tt = 3 syy - sxx on the x axis (springline), 3 sxx - syy on the y axis (crown).
+    Kirsch (1898); Jaeger, Cook & Zimmerman (2007), Fundamentals of Rock Mechanics, 4th ed., ch. 8.
+    Scalars or numpy arrays (broadcast).
+    """
+    p, q = (sxx + syy) / 2, (sxx - syy) / 2
+    a2 = (np.asarray(a, float) / np.asarray(r, float)) ** 2
+    c, s = np.cos(2 * np.asarray(theta, float)), np.sin(2 * np.asarray(theta, float))
+    return (p * (1 - a2) + q * (1 - 4 * a2 + 3 * a2 * a2) * c,
+            p * (1 + a2) - q * (1 + 3 * a2 * a2) * c,
+            -q * (1 + 2 * a2 - 3 * a2 * a2) * s)
