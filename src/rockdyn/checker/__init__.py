@@ -1,11 +1,12 @@
 """The independent numpy checker: its own 1D lattice solver (lattice.py), the 1D spall analogue of a
-bar2d case (spall.py) and closed forms (analytic.py).
+bar2d case (spall.py), the static elastic solve of a bonded disc network with an opening (excavation.py)
+and closed forms (analytic.py).
 
 It shares no code with the YADE path (cases, engines.yade, samples, materials, analysis) and the YADE
 path imports nothing of it; it reads only the validated case (and the paper's values, references/).
 """
 from ..errors import ConfigError
-from . import analytic, lattice, spall
+from . import analytic, excavation, lattice, spall
 from .lattice import CheckResult
 
 
@@ -24,4 +25,4 @@ def run(case) -> CheckResult:
     return spall.run(case) if case.kind == "bar2d" else lattice.run(case)
 
 
-__all__ = ["analytic", "run", "refuse_unmodelled", "CheckResult"]
+__all__ = ["analytic", "excavation", "run", "refuse_unmodelled", "CheckResult"]
