@@ -230,3 +230,94 @@ def slab_velocity(ids):
     vx = sum(O.bodies[i].state.mass * O.bodies[i].state.vel[0] for i in ids) / m
     vy = sum(O.bodies[i].state.mass * O.bodies[i].state.vel[1] for i in ids) / m
     return vx, vy
+
+
+class BondLedger:
+    """Which bonds broke, when and how, kept as they break (B: bond_columns).
+
+    Law2_ScGeom6D_CohFrictPhys_CohesionMoment erases a bond failing in tension; one failing in shear loses
+    cohesion (cohesionBroken) and stays as a frictional contact until it is pulled apart, then it is erased
+    too. So: in contact without cohesion, or erased but unable to fail in tension (infinite strength): shear;
+    erased: tension. `scan` is skipped when the real-interaction count and the law's plastic dissipation
+    (C++ sums; needs law.traceEnergy) are those of the last scan: no bond was erased or slipped since.
+    `state` per bond: 0 intact, 1 broken in tension, 2 in shear; `time` (s) and `stage` of the break;
+    `broken[mode, joint]` the running counts. Bodies in `gone` (erased on purpose) break no bond.
+    """
+
+    def __init__(self, B, law):
+        self.B, self.law = B, law
+        self.index = {(i, j): k for k, (i, j) in enumerate(zip(B["i"], B["j"]))}
+        self.bond_iter = O.iter - 1              # the bonding step: a contact made real later is not a bond
+        self.state = [0] * len(B["i"])
+        self.time = [0.0] * len(B["i"])
+        self.stage = [0] * len(B["i"])
+        self.broken = {(mode, jt): 0 for mode in (1, 2) for jt in (0, 1)}
+        self.seen = (-1, -1.0)
+        self.current_stage = 0
+        law.traceEnergy = True                   # the law sums its plastic slip (J) in C++; no other effect
+
+    def retire(self, gone):
+        """Mark the bonds of erased bodies `gone` (a set of ids) as removed (-1): not broken."""
+        for k, (i, j) in enumerate(zip(self.B["i"], self.B["j"])):
+            if i in gone or j in gone:
+                self.state[k] = -1
+
+    def scan(self):
+        real, slip = O.interactions.countReal(), self.law.plasticDissipation()
+        if (real, slip) == self.seen:
+            return
+        self.seen = (real, slip)
+        found = [0] * len(self.state)            # 1: bonded, 2: lost cohesion, still in contact (0: erased)
+        for inter in O.interactions:             # one pass over the real interactions: bonds, contacts, walls
+            k = self.index.get((min(inter.id1, inter.id2), max(inter.id1, inter.id2)))
+            if k is None or self.state[k] or inter.iterMadeReal > self.bond_iter:   # made later: a new contact
+                continue
+            found[k] = 2 if inter.phys.cohesionBroken else 1
+        for k, f in enumerate(found):
+            if f != 1 and not self.state[k]:
+                self.state[k] = 2 if f == 2 or math.isinf(self.B["tensile"][k]) else 1
+                self.time[k] = O.time
+                self.stage[k] = self.current_stage
+                self.broken[self.state[k], 1 if self.B["joint"][k] else 0] += 1
+
+    def intact(self):
+        """1 for each bond still intact, else 0 (for frames)."""
+        return [1 if s == 0 else 0 for s in self.state]
+
+
+def love_stress(ids, volume):
+    """Mean stress (Pa, compression positive: sxx, syy, sxy) of particles `ids` of summed bulk `volume` (m^3),
+    Love-Weber: -(1/V) sum over their contacts of f_p (x) (x_c - x_p), f_p the force on particle p."""
+    sxx = syy = sxy = 0.0
+    for p in ids:
+        xp = O.bodies[p].state.pos
+        for inter in O.interactions.withBody(p):
+            if not inter.isReal:
+                continue
+            f = inter.phys.normalForce + inter.phys.shearForce       # on id2
+            if inter.id1 == p:
+                f = -f
+            arm = inter.geom.contactPoint - xp
+            sxx -= f[0] * arm[0]
+            syy -= f[1] * arm[1]
+            sxy -= 0.5 * (f[0] * arm[1] + f[1] * arm[0])
+    return sxx / volume, syy / volume, sxy / volume
+
+
+def particle_moments(n):
+    """Per particle 0..n-1 (erased: 0) the stress moment S_p = -sum f_p (x) (x_c - x_p) (N m), columns
+    mxx, myy, mxy: the Love-Weber stress of particle p is S_p over its bulk volume."""
+    out = {"mxx": [0.0] * n, "myy": [0.0] * n, "mxy": [0.0] * n}
+    for inter in O.interactions:
+        if not inter.isReal:
+            continue
+        f = inter.phys.normalForce + inter.phys.shearForce          # on id2; -f on id1
+        c = inter.geom.contactPoint
+        for p, sign in ((inter.id1, -1.0), (inter.id2, 1.0)):
+            if p >= n:
+                continue
+            arm = c - O.bodies[p].state.pos
+            out["mxx"][p] -= sign * f[0] * arm[0]
+            out["myy"][p] -= sign * f[1] * arm[1]
+            out["mxy"][p] -= sign * 0.5 * (f[0] * arm[1] + f[1] * arm[0])
+    return out

@@ -85,6 +85,45 @@ class Dashpot:
 
 
 @dataclass
+class FreeFieldBoundary:
+    """A viscous (Lysmer) boundary that holds static forces and lets a plane wave in: on each particle of `ids`,
+    whose share of the boundary is `length` (m) with outward normal `normal` (n, dim),
+
+        F = static + length T (-sigma_ff . n) + Cn ((v_ff - v) . n) n + Cs ((v_ff - v) . s) s
+
+    `static` (n, dim; N) the in-situ reactions held, Cn = rho Cp length T and Cs = rho Cs length T (N s/m,
+    `impedance_n`, `impedance_s`) the normal and shear dashpots, v_ff and sigma_ff (compression positive)
+    the free field of the PlaneWave load (zero without one). On the boundary facing the source this is the
+    stress input of Eq. 7 (2 rho C v_in - rho C v); on the far side a plain dashpot; along the sides it
+    keeps the plane wave plane."""
+    ids: Ints
+    normal: Floats
+    length: Floats
+    static: Floats
+    impedance_n: Floats
+    impedance_s: Floats
+
+
+@dataclass
+class PlaneWave:
+    """A plane wave through the model (its free field): particle velocity v(t - (x . k - origin)/speed) along
+    `polarisation` (P: = k; S: normal to k), travelling along unit `direction` k at `speed` (m/s); v(t) is
+    Eq. 10's single pulse 0.5 PPV (1 - cos 2 pi f t) over 1/f (cycles = 0) or `cycles` sine cycles
+    PPV sin 2 pi f t. Its stress (compression positive) is rho C v (k k + lateral (I - k k)) for P
+    (lateral = nu / (1 - nu), plane strain) and rho C v (k p + p k) for S; `density` rho (kg/m3)."""
+    wave: str
+    direction: Floats
+    polarisation: Floats
+    speed: float
+    density: float
+    lateral: float
+    origin: float
+    ppv: float
+    frequency: float
+    cycles: int = 0
+
+
+@dataclass
 class Periodic:
     """A periodic cell of edge lengths `lengths` (m) per axis (dim values)."""
     lengths: Floats
@@ -111,7 +150,7 @@ class Run:
     damping: float = 0.0
 
 
-RECORDS = {c.__name__: c for c in (ForceTable, Velocity, ServoWalls, Dashpot, Periodic, Recorder)}
+RECORDS = {c.__name__: c for c in (ForceTable, Velocity, ServoWalls, Dashpot, FreeFieldBoundary, PlaneWave, Periodic, Recorder)}
 
 
 @dataclass

@@ -11,27 +11,36 @@ def velocity(t, ppv: float, frequency: float):
     return np.where((t >= 0) & (t <= 1.0 / frequency), v, 0.0)
 
 
-def highest_frequency(frequency: float, threshold: float = 0.01) -> float:
-    """Highest significant frequency (Hz) of the pulse: the last frequency at which its
-    amplitude spectrum exceeds ``threshold`` times its peak (computed numerically)."""
+def wave_velocity(t, ppv: float, frequency: float, cycles: int = 0):
+    """The input of a plane wave (m/s): Eq. 10's single pulse (cycles = 0) or `cycles` sine cycles
+    PPV sin 2 pi f t over cycles / f, else 0."""
+    if cycles == 0:
+        return velocity(t, ppv, frequency)
+    t = np.asarray(t, dtype=float)
+    return np.where((t >= 0) & (t <= cycles / frequency), ppv * np.sin(2 * np.pi * frequency * t), 0.0)
+
+
+def highest_frequency(frequency: float, threshold: float = 0.01, cycles: int = 0) -> float:
+    """Highest significant frequency (Hz) of the pulse (or of `cycles` sine cycles, wave_velocity): the last
+    frequency at which its amplitude spectrum exceeds ``threshold`` times its peak (computed numerically)."""
     period = 1.0 / frequency
-    n = 4096
+    n = 4096 * max(1, cycles)
     dt = period / 256
     t = np.arange(n * 16) * dt
-    spectrum = np.abs(np.fft.rfft(velocity(t, 1.0, frequency)))
+    spectrum = np.abs(np.fft.rfft(wave_velocity(t, 1.0, frequency, cycles)))
     freqs = np.fft.rfftfreq(t.size, dt)
     above = np.nonzero(spectrum > threshold * spectrum.max())[0]
     return float(freqs[above[-1]])
 
 
 def adequacy(spacing: float, wave_speed: float, frequency: float, threshold: float = 0.01,
-             allow_coarse: bool = False) -> dict:
+             allow_coarse: bool = False, cycles: int = 0, field: str = "bar.spacing") -> dict:
     """Check spacing <= lambda/10 at the highest significant frequency (Eq. 1, Kuhlemeyer & Lysmer 1973).
 
     Raises AdequacyError naming the spacing needed unless ``allow_coarse``; returns the record
     stored in metrics.json.
     """
-    f_max = highest_frequency(frequency, threshold)
+    f_max = highest_frequency(frequency, threshold, cycles)
     wavelength = wave_speed / f_max
     needed = wavelength / 10
     ok = spacing <= needed * (1 + 1e-9)
@@ -39,7 +48,7 @@ def adequacy(spacing: float, wave_speed: float, frequency: float, threshold: flo
               "spacing_needed": needed, "adequate": bool(ok), "override": bool(allow_coarse and not ok)}
     if not ok and not allow_coarse:
         raise AdequacyError(
-            "bar.spacing",
+            field,
             f"{spacing:g} m is too coarse for the input: its spectrum reaches {f_max:.0f} Hz "
             f"(> {threshold:g} of peak), wavelength {wavelength:.3g} m at C = {wave_speed:.0f} m/s, "
             f"so Eq. 1 needs spacing <= {needed:.3g} m (or set run.allow_coarse = true)")

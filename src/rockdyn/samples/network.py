@@ -169,3 +169,20 @@ def model_tension_test(model, **kw) -> dict:
     P, B, G = model.particles, model.bonds, model.groups
     return tension_test(P.positions[:, 0], P.positions[:, 1], P.radius, B.pairs, B.law["kn"], B.law["ks"], model.size[0],
                         model.thickness, G["bottom_grip"], G["top_grip"], G["left_edge"], G["right_edge"], **kw)
+
+
+def block_moduli(x, y, r, bonds, kn, ks, boundary: np.ndarray, volume: float, ratchet: bool = True,
+                 strain: float = 1e-6) -> dict:
+    """Constrained modulus M (uniaxial strain along y) and shear modulus G (simple shear) (Pa) of a block whose
+    `boundary` particles follow the affine field (u = strain (0, y), then u = strain (y, 0)); the rest settle.
+    The mean stress is the boundary reactions' virtual work over the bulk `volume` (m^3):
+    sigma_ij V = sum R_i x_j (exact for any network in equilibrium)."""
+    K = stiffness(x, y, r, bonds, kn, ks, None, ratchet)
+    out = {}
+    for name, comp, (i, j) in (("constrained", 1, (1, 1)), ("shear", 0, (0, 1))):
+        held = {3 * p + comp: strain * y[p] for p in boundary}
+        held.update({3 * p + 1 - comp: 0.0 for p in boundary})
+        _, R = solve(K, held)
+        xy = (x, y)
+        out[name] = float(np.sum(R[3 * boundary + i] * xy[j][boundary])) / (volume * strain)
+    return out

@@ -1,0 +1,278 @@
+"""Drift metrics: in-situ check, static and dynamic damage, convergence, PPV, ejection and support energy demand.
+
+Reads a drift run's static.csv, histories.csv, final.csv, bonds.csv and done.json; writes stretches.csv (the
+energy demand around the perimeter), ejection.csv (one row per ejected fragment), profiles.csv (ring- and
+sector-averaged stresses around the opening at static equilibrium) and the ParaView frames. SI units; energy
+demand in kJ/m2 as support is designed for.
+
+Rules (stated in metrics.json too):
+- failure depth: the largest distance from the opening's outline of the midpoint of a broken bond (positions
+  at excavation), over the bonds nearer the opening than the domain's boundary;
+- ejected: a fragment (connected component over intact bonds) that holds no boundary particle (detached from
+  the rock mass), whose mass-weighted velocity at the end of the run has a component into the opening (the
+  inward normal of the outline point nearest its position at excavation) above dynamic.ejection_velocity;
+- energy demand of a stretch: the kinetic energy of the rock ejected from it (by that nearest outline point)
+  over the stretch's wall area, length x thickness.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.spatial import cKDTree
+
+from ..frames import fragments, write_frame, write_pvd
+
+MODES = {1: "tension", 2: "shear"}
+SECTOR = np.radians(15.0)     # half-angle of the springline / crown sectors
+
+
+def metrics(run_dir, params: dict) -> dict:
+    run_dir = Path(run_dir)
+    p, model = params["case"], params["model"]
+    done = json.loads((run_dir / "done.json").read_text())
+    static = pd.read_csv(run_dir / "static.csv")
+    final = pd.read_csv(run_dir / "final.csv")
+    bonds = pd.read_csv(run_dir / "bonds.csv")
+    hist = pd.read_csv(run_dir / "histories.csv")
+    T = model.thickness
+    center = np.asarray(params["center"])
+    line = np.asarray(params["outline"]).reshape(-1, 2)
+    sxx, syy = p["insitu"]["sxx"], p["insitu"]["syy"]
+    measured = done["insitu_stress"]
+    scale = max(sxx, syy)
+    m = {"insitu_stress_measured": {"sxx": measured[0], "syy": measured[1], "sxy": measured[2]},
+         "insitu_stress_error": (max(abs(measured[0] - sxx), abs(measured[1] - syy), abs(measured[2])) / scale
+                                 if scale > 0 else max(abs(v) for v in measured)),
+         "insitu_broken_bonds": done["insitu_broken"],
+         "static_steps": {k: done[k] for k in done if k.endswith("_steps") and k != "steps"},
+         "unbalanced_force": {k: done[k] for k in done if k.endswith("_unbalanced")}}
+    xy0 = static[["x_excavated", "y_excavated"]].to_numpy()
+    state, stage = bonds.state.to_numpy(int), bonds.stage.to_numpy(int)
+    pairs = bonds[["i", "j"]].to_numpy(int)
+    mid = 0.5 * (xy0[pairs[:, 0]] + xy0[pairs[:, 1]])
+    depth = wall_distance(line, mid) if len(line) else np.full(len(mid), np.inf)
+    near = depth < boundary_distance(mid, model.size)
+    static_broken = (state > 0) & (stage <= 1)
+    dynamic_broken = (state > 0) & (stage == 2)
+    m.update(static_broken_bonds=int(static_broken.sum()), static_broken=_by_kind(bonds, static_broken),
+             static_failure_depth=_depth(depth, static_broken & near),
+             dynamic_broken_bonds=int(dynamic_broken.sum()), dynamic_broken=_by_kind(bonds, dynamic_broken),
+             dynamic_failure_depth=_depth(depth, (state > 0) & near),
+             failure_depth_rule="largest distance (m) from the outline of a broken bond's midpoint nearer the opening "
+                                "than the boundary; dynamic: all bonds broken by the end of the run")
+    alive = static.alive.to_numpy(bool)
+    wall = model.groups["wall"]
+    m.update(convergence(xy0, static[["x", "y"]].to_numpy(), wall, center, "convergence"))
+    m.update(convergence(xy0, final[["x", "y"]].to_numpy(), wall, center, "final_convergence"))
+    ff = hist.filter(like="free_field_v").to_numpy()
+    m["ppv_free_field"] = float(np.max(np.hypot(ff[:, 0], ff[:, 1]))) if ff.size else None
+    ctr = hist.filter(like="center_v").to_numpy()
+    m["ppv_center"] = float(np.max(np.hypot(ctr[:, 0], ctr[:, 1]))) if ctr.size else None
+    m["ppv_wall_max"] = float(hist.wall_speed_max.max())
+    m["monitor_stress_change"] = _drift(hist)
+    m.update(dynamic_hoop(hist, params, model))
+    if len(line):
+        m.update(ejection(run_dir, p, model, final, bonds, xy0, alive, line, T))
+        profiles(run_dir, static, model, center, p, params).to_csv(run_dir / "profiles.csv", index=False)
+    frames(run_dir, model, alive)
+    m.update(network=params["network"], adequacy=params["adequacy"], sample=params["sample_stats"], micro=params["micro"],
+             dt=model.run.dt, dt_critical=model.run.dt_critical, dt_safety=model.run.dt_safety,
+             particles=len(model.particles.radius), bonds=len(model.bonds.pairs), excavated=int((~alive).sum()))
+    return m
+
+
+def _by_kind(bonds, mask) -> dict:
+    joint = bonds.joint.to_numpy(bool)
+    state = bonds.state.to_numpy(int)
+    return {f"{MODES[mode]}_{'joint' if jt else 'intra'}": int(np.sum(mask & (state == mode) & (joint == jt)))
+            for mode in (1, 2) for jt in (True, False)}
+
+
+def _depth(depth, mask) -> float:
+    return float(depth[mask].max()) if mask.any() else 0.0
+
+
+def wall_distance(line: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Distance (m) of points from the opening's outline (its points, spaced finely)."""
+    return cKDTree(line).query(xy)[0]
+
+
+def boundary_distance(xy: np.ndarray, size) -> np.ndarray:
+    """Distance (m) of points from the domain's boundary."""
+    return np.minimum.reduce([xy[:, 0], size[0] - xy[:, 0], xy[:, 1], size[1] - xy[:, 1]])
+
+
+def inward_normals(line: np.ndarray) -> np.ndarray:
+    """Unit normals pointing into the opening at the outline's points (anticlockwise: the tangent turned left)."""
+    tangent = np.roll(line, -1, axis=0) - np.roll(line, 1, axis=0)
+    normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])
+    return normal / np.linalg.norm(normal, axis=1)[:, None]
+
+
+def convergence(xy0, xy, wall, center, prefix: str) -> dict:
+    """Closure (m, positive inwards) of the opening between its springlines (horizontal) and its back and floor
+    (vertical): the change of the distance between the mean positions of the wall particles within 15 degrees
+    of each axis through the opening's centre, from excavation to `xy`."""
+    if len(wall) == 0:
+        return {f"{prefix}_horizontal": None, f"{prefix}_vertical": None}
+    d = xy0[wall] - center
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    out = {}
+    for name, a, b in (("horizontal", 0.0, np.pi), ("vertical", np.pi / 2, -np.pi / 2)):
+        sides = []
+        for direction in (a, b):
+            sel = wall[np.abs(np.angle(np.exp(1j * (ang - direction)))) < SECTOR]
+            sides.append((xy0[sel].mean(axis=0), xy[sel].mean(axis=0)))
+        axis = 0 if name == "horizontal" else 1
+        before = sides[0][0][axis] - sides[1][0][axis]
+        after = sides[0][1][axis] - sides[1][1][axis]
+        out[f"{prefix}_{name}"] = float(before - after)
+    return out
+
+
+def _drift(hist) -> float | None:
+    """Largest change of the monitor's mean stress (sxx + syy)/2 over the dynamic stage, over its start value
+    (without a wave: the drift of the static stress the viscous boundaries hold)."""
+    mean = 0.5 * (hist.monitor_sxx.to_numpy() + hist.monitor_syy.to_numpy())
+    return float(np.max(np.abs(mean - mean[0])) / abs(mean[0])) if len(mean) and mean[0] != 0 else None
+
+
+def wall_value(r, s, a: float) -> float:
+    """Extrapolate a radial profile s(r) to the wall r = a (m) by least squares on Kirsch's form
+    c0 + c1 (a/r)^2 + c2 (a/r)^4."""
+    r, s = np.asarray(r, float), np.asarray(s, float)
+    basis = np.column_stack([np.ones_like(r), (a / r) ** 2, (a / r) ** 4])
+    coef = np.linalg.lstsq(basis, s, rcond=None)[0]
+    return float(coef.sum())
+
+
+def dynamic_hoop(hist, params, model) -> dict:
+    """The springline's hoop stress (syy of the radial bins on both sides) extrapolated to the wall at every
+    record (wall_value on the bins' mid-depths), and its largest change from the start of the dynamic stage (Pa)."""
+    cols = [c for c in hist.columns if c.startswith("spring_")]
+    if not cols or params["case"]["opening"]["shape"] != "circle":
+        return {}
+    a = params["case"]["opening"]["radius"]
+    d = 2 * params["case"]["sample"]["mean_radius"]
+    r = np.array([a + (int(c.split("_")[1]) + 0.5) * d for c in cols])
+    use = r < 3 * a
+    wall = np.array([wall_value(r[use], row[use], a) for row in hist[cols].to_numpy()])
+    change = wall - wall[0]
+    k = int(np.argmax(np.abs(change)))
+    return {"springline_hoop_static": float(wall[0]), "springline_hoop_dynamic_peak": float(change[k]),
+            "springline_hoop_peak_time": float(hist.t.iloc[k])}
+
+
+def profiles(run_dir, static, model, center, p, params) -> pd.DataFrame:
+    """Radial and hoop stresses (Pa, compression positive) at static equilibrium, averaged over rings one mean
+    particle diameter deep within 15 degrees of the x axis (springlines) and of the y axis (back and floor):
+    sum of the particles' stress moments over their bulk volume."""
+    xy = static[["x", "y"]].to_numpy()
+    alive = static.alive.to_numpy(bool)
+    mom = static[["mxx", "myy", "mxy"]].to_numpy()
+    vol = np.pi * model.particles.radius ** 2 * model.thickness / (1 - model.extra["porosity"])
+    d = xy - center
+    rad = np.hypot(d[:, 0], d[:, 1])
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    c, s = np.cos(ang), np.sin(ang)
+    m_rr = mom[:, 0] * c * c + mom[:, 1] * s * s + 2 * mom[:, 2] * s * c
+    m_tt = mom[:, 0] * s * s + mom[:, 1] * c * c - 2 * mom[:, 2] * s * c
+    step = 2 * p["sample"]["mean_radius"]
+    half = min(model.size) / 2 - (p["dynamic"]["band"] or 2.5 * p["sample"]["mean_radius"]) - p["sample"]["edge_length"]
+    rows = []
+    for axis, directions in (("x", (0.0, np.pi)), ("y", (np.pi / 2, -np.pi / 2))):
+        sector = np.zeros(len(xy), bool)
+        for direction in directions:
+            sector |= np.abs(np.angle(np.exp(1j * (ang - direction)))) < SECTOR
+        edges = np.arange(np.min(rad[alive & sector]), half, step)
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            sel = alive & sector & (rad >= lo) & (rad < hi)
+            if sel.sum() < 3:
+                continue
+            v = vol[sel].sum()
+            rows.append({"axis": axis, "r": float(np.sum(rad[sel] * vol[sel]) / v), "srr": float(m_rr[sel].sum() / v),
+                         "stt": float(m_tt[sel].sum() / v), "particles": int(sel.sum())})
+    return pd.DataFrame(rows)
+
+
+def ejection(run_dir, p, model, final, bonds, xy0, alive, line, T) -> dict:
+    """Ejected fragments, their velocities and kinetic energy, and the energy demand per wall stretch."""
+    n = len(final)
+    intact = bonds.state.to_numpy(int) == 0
+    pairs = bonds[["i", "j"]].to_numpy(int)
+    frag = fragments(n, pairs, intact)
+    mass = final.mass.to_numpy()
+    v = final[["vx", "vy"]].to_numpy()
+    anchored = np.unique(frag[np.unique(model.groups["boundary"])])
+    normals = inward_normals(line)
+    tree = cKDTree(line)
+    seg = np.hypot(*np.diff(np.vstack([line, line[:1]]), axis=0).T)
+    s_line = np.concatenate([[0.0], np.cumsum(seg)[:-1]])          # arc length of each outline point (m)
+    perimeter = seg.sum()
+    stretches = p["dynamic"]["stretches"]
+    rows = []
+    for f in np.setdiff1d(np.unique(frag[alive]), anchored):
+        members = np.nonzero((frag == f) & alive)[0]
+        mf = mass[members].sum()
+        vf = (mass[members, None] * v[members]).sum(axis=0) / mf
+        origin = (mass[members, None] * xy0[members]).sum(axis=0) / mf
+        k = tree.query(origin)[1]
+        inward = float(vf @ normals[k])
+        if inward <= p["dynamic"]["ejection_velocity"]:
+            continue
+        rows.append({"fragment": int(f), "particles": len(members), "mass": mf / T, "vx": vf[0], "vy": vf[1],
+                     "speed": float(np.hypot(*vf)), "inward_velocity": inward, "kinetic_energy": 0.5 * mf * (vf @ vf) / T,
+                     "x": origin[0], "y": origin[1], "stretch": int(s_line[k] / perimeter * stretches) % stretches})
+    ej = pd.DataFrame(rows, columns=["fragment", "particles", "mass", "vx", "vy", "speed", "inward_velocity",
+                                     "kinetic_energy", "x", "y", "stretch"])
+    ej.to_csv(run_dir / "ejection.csv", index=False)
+    length = perimeter / stretches
+    per = []
+    for k in range(stretches):
+        sel = ej.stretch == k
+        at = line[int((k + 0.5) * len(line) / stretches) % len(line)]
+        energy = float(ej.kinetic_energy[sel].sum())
+        per.append({"stretch": k, "s_start": k * length, "s_end": (k + 1) * length, "x": at[0], "y": at[1],
+                    "ejected_mass": float(ej.mass[sel].sum()), "kinetic_energy": energy,
+                    "energy_demand": energy / length / 1000.0})        # J/m over m of wall -> kJ/m2
+    table = pd.DataFrame(per)
+    table.to_csv(run_dir / "stretches.csv", index=False)
+    total = float(ej.mass.sum())
+    return {"ejected_mass": total, "ejected_fragments": int(len(ej)),
+            "ejection_velocity_max": float(ej.speed.max()) if len(ej) else 0.0,
+            "ejection_velocity_mean": float(np.sum(ej.speed * ej.mass) / total) if total > 0 else 0.0,
+            "ejected_kinetic_energy": float(ej.kinetic_energy.sum()), "energy_demand_max": float(table.energy_demand.max()),
+            "ejection_rule": f"detached from the boundary over intact bonds, moving into the opening faster than "
+                             f"{p['dynamic']['ejection_velocity']:g} m/s at the end of the run",
+            "stretch_length": length, "perimeter": perimeter}
+
+
+def frames(run_dir, model, alive) -> Path:
+    """frames_raw -> frames/*.vtu and frames.pvd: the static stages (s_insitu, s_static, at time 0) and the dynamic
+    frames, with the excavated particles left out."""
+    run_dir = Path(run_dir)
+    (run_dir / "frames").mkdir(exist_ok=True)
+    pairs = model.bonds.pairs.astype(int)
+    index = pd.read_csv(run_dir / "frames_raw" / "index.csv")
+    tags = [("s_insitu", 0.0, np.ones(len(alive), bool)), ("s_static", 0.0, alive)]
+    tags += [(f"f{k:03d}", float(t), alive) for t, k in zip(index.time, index.frame.astype(int))]
+    listed = []
+    for tag, t, show in tags:
+        raw = run_dir / "frames_raw" / f"{tag}.csv"
+        if not raw.exists():
+            continue
+        pts = pd.read_csv(raw)
+        intact = pd.read_csv(run_dir / "frames_raw" / f"{tag}-bonds.csv").intact.to_numpy(int)
+        ids = np.nonzero(show)[0]
+        renum = -np.ones(len(alive), int)
+        renum[ids] = np.arange(len(ids))
+        use = show[pairs[:, 0]] & show[pairs[:, 1]]
+        write_frame(run_dir / "frames" / f"{tag}.vtu", pts[["x", "y"]].to_numpy()[ids], model.particles.radius[ids],
+                    pts[["vx", "vy"]].to_numpy()[ids], model.particles.cell[ids].astype(int), renum[pairs[use]],
+                    1 - intact[use], model.bonds.joint[use].astype(int))
+        if tag.startswith("f"):
+            listed.append((t, f"frames/{tag}.vtu"))
+    return write_pvd(run_dir / "frames.pvd", listed or [(0.0, "frames/s_static.vtu")])

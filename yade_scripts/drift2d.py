@@ -1,0 +1,274 @@
+"""rockdyn 2D drift: an opening in the Voronoi rock under in-situ stress, struck by a plane seismic wave.
+
+Stages: (1) in-situ: boundary forces ramped to the in-situ stress, local damping, to equilibrium; (2) excavation:
+the opening's particles erased, their forces on the wall relaxed to zero over relax_steps, to equilibrium;
+(3) dynamic: free-field viscous boundaries (Lysmer dashpots, normal and shear, holding the static forces; the
+plane wave's stress input on the source side, Eq. 7, and its free field along the sides), damping pi D.
+Rerun by hand in this folder: the line in command.txt (YADE imported by launch.py)
+Reads params.json, writes static.csv, histories.csv, frames_raw/*.csv, final.csv, bonds.csv and, last, done.json.
+"""
+import math
+import os
+import sys
+import time
+
+from yade import O, utils
+from yade.wrapper import ForceResetter, NewtonIntegrator, PyRunner
+
+sys.path.insert(0, os.getcwd())   # rdyade.py sits beside this script in the run directory
+import rdyade  # noqa: E402
+
+M = rdyade.load_params()["model"]      # rockdyn.model.Model as plain lists
+N = len(M["particles"]["radius"])
+radius = M["particles"]["radius"]
+G = M["groups"]
+E = M["extra"]
+S = E["stages"]                          # ramp_steps, relax_steps, damping, tolerance, max_steps
+T = M["thickness"]
+volume = [math.pi * r * r * T / (1 - E["porosity"]) for r in radius]   # each particle's share of the bulk (m^3)
+(FF,) = rdyade.records(M, "boundaries", "FreeFieldBoundary")
+waves = rdyade.records(M, "loads", "PlaneWave")
+WAVE = waves[0] if waves else None
+gauge_rec, frame_rec = rdyade.records(M, "recorders", "Recorder")
+
+# ------------------------------------------------------------------ bodies, engines, bonds
+rock = rdyade.bond_material(M["bonds"]["contact_young"])
+rdyade.add_model_particles(M, rock)    # plane strain monolayer: in-plane motion and spin only
+O.engines = [ForceResetter()] + rdyade.bonded_interactions(M["bonds"]["reach"]) + [
+    PyRunner(iterPeriod=1, command="boundary()"),       # boundary and relaxation forces, before the integrator
+    NewtonIntegrator(damping=S["damping"], gravity=(0, 0, 0), label="newton"),
+    PyRunner(iterPeriod=100, command="control()"),
+    PyRunner(iterPeriod=gauge_rec["every"], command="record()", label="recorder", dead=True),
+    PyRunner(iterPeriod=200, command="progress()"),
+]
+B = rdyade.bond_columns(M)
+rdyade.bond_sample(B)
+O.dt = M["run"]["dt"]
+ledger = rdyade.BondLedger(B, law)
+
+# ------------------------------------------------------------------ boundary: static forces, dashpots, free field
+entries = list(zip(FF["ids"], FF["normal"], FF["length"], FF["static"], FF["impedance_n"], FF["impedance_s"]))
+x0 = [tuple(p) for p in M["particles"]["positions"]]
+state = {"stage": "insitu", "stage_iter": 0, "t0": 0.0, "relax": [], "log": {}, "record_wall": 0.0}
+
+
+def incident(tau):
+    """The wave's particle velocity (m/s) at delay tau (s): Eq. 10's pulse, or `cycles` sine cycles."""
+    f, ppv, n = WAVE["frequency"], WAVE["ppv"], WAVE["cycles"]
+    if n == 0:
+        return 0.5 * ppv * (1 - math.cos(2 * math.pi * f * tau)) if 0 <= tau <= 1 / f else 0.0
+    return ppv * math.sin(2 * math.pi * f * tau) if 0 <= tau <= n / f else 0.0
+
+
+def free_field(p, t):
+    """Free-field velocity (vx, vy) and traction on the domain (tx, ty) per unit area at the boundary entry of
+    particle p (initial position) with outward normal n, at time t (s) of the dynamic stage."""
+    k, pol, c = WAVE["direction"], WAVE["polarisation"], WAVE["speed"]
+    v = incident(t - ((x0[p][0] * k[0] + x0[p][1] * k[1]) - WAVE["origin"]) / c)
+    zv = WAVE["density"] * c * v          # the wave's stress, compression positive
+    if WAVE["wave"] == "P":
+        lat = WAVE["lateral"]
+        sig = [[zv * (lat + (1 - lat) * k[0] * k[0]), zv * (1 - lat) * k[0] * k[1]],
+               [zv * (1 - lat) * k[0] * k[1], zv * (lat + (1 - lat) * k[1] * k[1])]]
+    else:
+        sig = [[2 * zv * k[0] * pol[0], zv * (k[0] * pol[1] + k[1] * pol[0])],
+               [zv * (k[0] * pol[1] + k[1] * pol[0]), 2 * zv * k[1] * pol[1]]]
+    return (v * pol[0], v * pol[1]), sig
+
+
+def boundary():
+    """Every step: the boundary forces of the stage, and the excavated particles' forces relaxing on the wall."""
+    stage = state["stage"]
+    scale = min(1.0, (O.iter - state["stage_iter"]) / float(S["ramp_steps"])) if stage == "insitu" else 1.0
+    dynamic = stage == "dynamic"
+    t = O.time - state["t0"]
+    for p, n, length, f0, cn, cs in entries:
+        fx, fy = scale * f0[0], scale * f0[1]
+        if dynamic:
+            v = O.bodies[p].state.vel
+            vff, tx, ty = (0.0, 0.0), 0.0, 0.0
+            if WAVE is not None:
+                vff, sig = free_field(p, t)
+                tx = -(sig[0][0] * n[0] + sig[0][1] * n[1]) * length * T      # -sigma.n: compression pushes inwards
+                ty = -(sig[1][0] * n[0] + sig[1][1] * n[1]) * length * T
+            rx, ry = vff[0] - v[0], vff[1] - v[1]
+            rn = rx * n[0] + ry * n[1]                  # normal and shear parts of the velocity relative to the free field
+            rs = -rx * n[1] + ry * n[0]
+            fx += tx + cn * rn * n[0] - cs * rs * n[1]
+            fy += ty + cn * rn * n[1] + cs * rs * n[0]
+        O.forces.addF(p, (fx, fy, 0.0))
+    if stage == "relax":
+        left = max(0.0, 1.0 - (O.iter - state["stage_iter"]) / float(S["relax_steps"]))
+        for p, fx, fy, tz in state["relax"]:
+            O.forces.addF(p, (left * fx, left * fy, 0.0))
+            O.forces.addT(p, (0.0, 0.0, left * tz))
+
+
+def region_stress(name):
+    ids = G[name]
+    return rdyade.love_stress(ids, sum(volume[i] for i in ids))
+
+
+def excavate():
+    """Erase the opening's particles; keep the forces and torques they exerted on the wall, to relax."""
+    gone = set(G["opening"])
+    for o in G["opening"]:
+        for inter in O.interactions.withBody(o):
+            if not inter.isReal:
+                continue
+            other = inter.id2 if inter.id1 == o else inter.id1
+            if other in gone:
+                continue
+            f = inter.phys.normalForce + inter.phys.shearForce          # on id2
+            if inter.id1 == other:
+                f = -f
+            arm = inter.geom.contactPoint - O.bodies[other].state.pos
+            state["relax"].append((other, f[0], f[1], arm[0] * f[1] - arm[1] * f[0]))
+    ledger.scan()
+    ledger.retire(gone)
+    for o in G["opening"]:
+        O.bodies.erase(o)
+
+
+def settled():
+    return utils.unbalancedForce() < S["tolerance"]
+
+
+def next_stage(name):
+    state["log"][state["stage"] + "_steps"] = O.iter - state["stage_iter"]
+    state["log"][state["stage"] + "_unbalanced"] = utils.unbalancedForce()
+    print("rockdyn: stage %s done after %d steps (unbalanced force %.3g)" % (state["stage"], O.iter - state["stage_iter"],
+                                                                           utils.unbalancedForce()), flush=True)
+    state["stage"], state["stage_iter"] = name, O.iter
+
+
+def control():
+    """Every 100 steps: move on when a static stage is in equilibrium; stop at the end of the dynamic stage."""
+    stage, done = state["stage"], O.iter - state["stage_iter"]
+    if stage in ("insitu", "relax") and done > S["max_steps"]:
+        raise RuntimeError("stage %s did not reach equilibrium (unbalanced force %.3g > tolerance %g) in %d steps: raise "
+                           "insitu.max_steps or insitu.damping" % (stage, utils.unbalancedForce(), S["tolerance"], S["max_steps"]))
+    if stage == "insitu" and done >= S["ramp_steps"] and settled():
+        ledger.scan()
+        state["insitu_stress"] = region_stress("stress_region")
+        state["insitu_broken"] = sum(ledger.broken.values())
+        write_frame("s_insitu", time_=0.0)
+        if G["opening"]:
+            state["excavated_pos"] = [tuple(O.bodies[p].state.pos) for p in range(N)]
+            excavate()
+            ledger.current_stage = 1
+            next_stage("relax")
+        else:
+            state["excavated_pos"] = [tuple(O.bodies[p].state.pos) for p in range(N)]
+            start_dynamic()
+    elif stage == "relax" and done >= S["relax_steps"] and settled():
+        start_dynamic()
+    elif stage == "dynamic" and done >= M["run"]["steps"]:
+        O.pause()
+
+
+def start_dynamic():
+    ledger.scan()
+    save_static()
+    write_frame("s_static", time_=0.0)
+    next_stage("dynamic")
+    state["t0"] = O.time
+    ledger.current_stage = 2
+    newton.damping = M["run"]["damping"]            # material damping, pi D (0: none)
+    for b in O.bodies:
+        b.state.vel = (0, 0, 0)                     # the static stages' residual creep is not the wave's
+        b.state.angVel = (0, 0, 0)
+    recorder.dead = False
+    state["loop_start"] = time.time()
+
+
+def save_static():
+    """static.csv: per particle the position at excavation and at equilibrium (m) and the stress moment
+    (N m; Love-Weber stress = moment / bulk volume), alive 0 for the excavated."""
+    alive = [1 if O.bodies[p] is not None else 0 for p in range(N)]
+    pos = [tuple(O.bodies[p].state.pos) if alive[p] else state["excavated_pos"][p] for p in range(N)]
+    cols = {"x_excavated": [q[0] for q in state["excavated_pos"]], "y_excavated": [q[1] for q in state["excavated_pos"]],
+            "x": [q[0] for q in pos], "y": [q[1] for q in pos], "alive": alive}
+    cols.update(rdyade.particle_moments(N))
+    rdyade.save_table("static.csv", cols)
+    state["static_broken"] = {"%s_%s" % ({1: "tension", 2: "shear"}[m], "joint" if j else "intra"): c
+                              for (m, j), c in ledger.broken.items()}
+
+
+# ------------------------------------------------------------------ histories and frames
+gauges = [g for g in gauge_rec["groups"] if G.get(g)]
+springs = [g for g in gauges if g.startswith("spring_")]
+velocity_gauges = [g for g in gauges if not g.startswith("spring_")]
+spring_volume = {g: sum(volume[i] for i in G[g]) for g in springs}
+hist = {"t": [], "kinetic_energy": [], "wall_speed_max": [], "broken": []}
+for g in velocity_gauges:
+    hist[g + "_vx"], hist[g + "_vy"] = [], []
+for g in springs:
+    hist[g + "_syy"] = []
+hist["monitor_sxx"], hist["monitor_syy"] = [], []
+frame_times = list(frame_rec["times"])
+os.makedirs("frames_raw", exist_ok=True)
+frames_written = []
+wall = G["wall"]
+
+
+def alive_state():
+    cols = {"x": [], "y": [], "vx": [], "vy": []}
+    for p in range(N):
+        b = O.bodies[p]
+        st = b.state if b is not None else None
+        cols["x"].append(st.pos[0] if st else x0[p][0])
+        cols["y"].append(st.pos[1] if st else x0[p][1])
+        cols["vx"].append(st.vel[0] if st else 0.0)
+        cols["vy"].append(st.vel[1] if st else 0.0)
+    return cols
+
+
+def write_frame(tag, time_):
+    rdyade.save_table("frames_raw/%s.csv" % tag, alive_state())
+    rdyade.save_table("frames_raw/%s-bonds.csv" % tag, {"intact": ledger.intact()})
+    frames_written.append((time_, tag))
+
+
+def record():
+    started = time.time()
+    ledger.scan()
+    hist["t"].append(O.time - state["t0"])
+    for g in velocity_gauges:
+        vx, vy = rdyade.slab_velocity(G[g])
+        hist[g + "_vx"].append(vx)
+        hist[g + "_vy"].append(vy)
+    for g in springs:
+        hist[g + "_syy"].append(rdyade.love_stress(G[g], spring_volume[g])[1])
+    sxx, syy, _ = region_stress("monitor")
+    hist["monitor_sxx"].append(sxx)
+    hist["monitor_syy"].append(syy)
+    speeds = [O.bodies[p].state.vel.norm() for p in wall if O.bodies[p] is not None]
+    hist["wall_speed_max"].append(max(speeds) if speeds else 0.0)
+    ke = utils.kineticEnergy()
+    hist["kinetic_energy"].append(ke)
+    hist["broken"].append(sum(ledger.broken.values()))
+    rdyade.check_finite([ke, syy], "kinetic energy / monitor stress")
+    while frame_times and O.time - state["t0"] >= frame_times[0]:
+        frame_times.pop(0)
+        write_frame("f%03d" % len([f for f in frames_written if f[1].startswith("f")]), O.time - state["t0"])
+    state["record_wall"] += time.time() - started
+
+
+progress = rdyade.Progress(M["run"]["steps"] + 3 * S["ramp_steps"] + S["relax_steps"])
+O.run(-1, True)
+loop_wall = time.time() - state.get("loop_start", time.time())
+record()
+
+rdyade.save_table("histories.csv", hist)
+dyn = [f for f in frames_written if f[1].startswith("f")]
+rdyade.save_table("frames_raw/index.csv", {"time": [f[0] for f in dyn], "frame": list(range(len(dyn)))})
+final = alive_state()
+final.update(r=radius, cell=M["particles"]["cell"], mass=M["particles"]["mass"],
+             alive=[1 if O.bodies[p] is not None else 0 for p in range(N)])
+rdyade.save_table("final.csv", final)
+rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": ledger.state, "time": ledger.time,
+                                "stage": ledger.stage})
+state["log"].update(insitu_stress=list(state["insitu_stress"]), insitu_broken=state["insitu_broken"],
+                    static_broken=state["static_broken"], loop_wall_time=loop_wall, record_wall_time=state["record_wall"])
+rdyade.finish(state["log"])
