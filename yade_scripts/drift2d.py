@@ -35,9 +35,9 @@ gauge_rec, frame_rec = rdyade.records(M, "recorders", "Recorder")
 rock = rdyade.bond_material(M["bonds"]["contact_young"])
 rdyade.add_model_particles(M, rock)    # plane strain monolayer: in-plane motion and spin only
 O.engines = [ForceResetter()] + rdyade.bonded_interactions(M["bonds"]["reach"]) + [
-    PyRunner(iterPeriod=1, command="boundary()"),       # boundary and relaxation forces, before the integrator
+    PyRunner(iterPeriod=1, command="boundary()", label="dynamicBoundary", dead=True),   # dashpots and free field, before the integrator
     NewtonIntegrator(damping=S["damping"], gravity=(0, 0, 0), label="newton"),
-    PyRunner(iterPeriod=100, command="control()"),
+    PyRunner(iterPeriod=100, command="control()", initRun=True),
     PyRunner(iterPeriod=gauge_rec["every"], command="record()", label="recorder", dead=True),
     PyRunner(iterPeriod=200, command="progress()"),
 ]
@@ -77,31 +77,40 @@ def free_field(p, t):
 
 
 def boundary():
-    """Every step: the boundary forces of the stage, and the excavated particles' forces relaxing on the wall."""
-    stage = state["stage"]
-    scale = min(1.0, (O.iter - state["stage_iter"]) / float(S["ramp_steps"])) if stage == "insitu" else 1.0
-    dynamic = stage == "dynamic"
+    """Every step of the dynamic stage: the dashpots on the velocity relative to the free field, and the free
+    field's traction (the static forces stay on as permanent forces)."""
     t = O.time - state["t0"]
     for p, n, length, f0, cn, cs in entries:
-        fx, fy = scale * f0[0], scale * f0[1]
-        if dynamic:
-            v = O.bodies[p].state.vel
-            vff, tx, ty = (0.0, 0.0), 0.0, 0.0
-            if WAVE is not None:
-                vff, sig = free_field(p, t)
-                tx = -(sig[0][0] * n[0] + sig[0][1] * n[1]) * length * T      # -sigma.n: compression pushes inwards
-                ty = -(sig[1][0] * n[0] + sig[1][1] * n[1]) * length * T
-            rx, ry = vff[0] - v[0], vff[1] - v[1]
-            rn = rx * n[0] + ry * n[1]                  # normal and shear parts of the velocity relative to the free field
-            rs = -rx * n[1] + ry * n[0]
-            fx += tx + cn * rn * n[0] - cs * rs * n[1]
-            fy += ty + cn * rn * n[1] + cs * rs * n[0]
-        O.forces.addF(p, (fx, fy, 0.0))
-    if stage == "relax":
-        left = max(0.0, 1.0 - (O.iter - state["stage_iter"]) / float(S["relax_steps"]))
-        for p, fx, fy, tz in state["relax"]:
-            O.forces.addF(p, (left * fx, left * fy, 0.0))
-            O.forces.addT(p, (0.0, 0.0, left * tz))
+        v = O.bodies[p].state.vel
+        vff, tx, ty = (0.0, 0.0), 0.0, 0.0
+        if WAVE is not None:
+            vff, sig = free_field(p, t)
+            tx = -(sig[0][0] * n[0] + sig[0][1] * n[1]) * length * T      # -sigma.n: compression pushes inwards
+            ty = -(sig[1][0] * n[0] + sig[1][1] * n[1]) * length * T
+        rx, ry = vff[0] - v[0], vff[1] - v[1]
+        rn = rx * n[0] + ry * n[1]                  # normal and shear parts of the velocity relative to the free field
+        rs = -rx * n[1] + ry * n[0]
+        O.forces.addF(p, (tx + cn * rn * n[0] - cs * rs * n[1], ty + cn * rn * n[1] + cs * rs * n[0], 0.0))
+
+
+static_force = {}                        # per boundary particle the sum of its sides' in-situ forces (N)
+for p, n, length, f0, cn, cs in entries:
+    fx, fy = static_force.get(p, (0.0, 0.0))
+    static_force[p] = (fx + f0[0], fy + f0[1])
+
+
+def hold_forces():
+    """The static stages' forces as YADE permanent forces, updated every 100 steps by control(): the in-situ
+    forces ramped over ramp_steps, and the excavated particles' forces on the wall relaxing over relax_steps."""
+    stage = state["stage"]
+    scale = min(1.0, (O.iter - state["stage_iter"]) / float(S["ramp_steps"])) if stage == "insitu" else 1.0
+    for p, (fx, fy) in static_force.items():
+        O.forces.setPermF(p, (scale * fx, scale * fy, 0.0))
+    left = max(0.0, 1.0 - (O.iter - state["stage_iter"]) / float(S["relax_steps"])) if stage == "relax" else 0.0
+    for p, fx, fy, tz in state["relax"]:
+        fb = static_force.get(p, (0.0, 0.0))
+        O.forces.setPermF(p, (fb[0] + left * fx, fb[1] + left * fy, 0.0))
+        O.forces.setPermT(p, (0.0, 0.0, left * tz))
 
 
 def region_stress(name):
@@ -112,6 +121,7 @@ def region_stress(name):
 def excavate():
     """Erase the opening's particles; keep the forces and torques they exerted on the wall, to relax."""
     gone = set(G["opening"])
+    held = {}                            # wall particle -> summed force (N) and torque (N m) from the opening
     for o in G["opening"]:
         for inter in O.interactions.withBody(o):
             if not inter.isReal:
@@ -123,7 +133,9 @@ def excavate():
             if inter.id1 == other:
                 f = -f
             arm = inter.geom.contactPoint - O.bodies[other].state.pos
-            state["relax"].append((other, f[0], f[1], arm[0] * f[1] - arm[1] * f[0]))
+            fx, fy, tz = held.get(other, (0.0, 0.0, 0.0))
+            held[other] = (fx + f[0], fy + f[1], tz + arm[0] * f[1] - arm[1] * f[0])
+    state["relax"] = [(p,) + held[p] for p in sorted(held)]
     ledger.scan()
     ledger.retire(gone)
     for o in G["opening"]:
@@ -143,8 +155,11 @@ def next_stage(name):
 
 
 def control():
-    """Every 100 steps: move on when a static stage is in equilibrium; stop at the end of the dynamic stage."""
+    """Every 100 steps: the static forces; move on when a static stage is in equilibrium; stop at the end of
+    the dynamic stage."""
     stage, done = state["stage"], O.iter - state["stage_iter"]
+    if stage != "dynamic":
+        hold_forces()
     if stage in ("insitu", "relax") and done > S["max_steps"]:
         raise RuntimeError("stage %s did not reach equilibrium (unbalanced force %.3g > tolerance %g) in %d steps: raise "
                            "insitu.max_steps or insitu.damping" % (stage, utils.unbalancedForce(), S["tolerance"], S["max_steps"]))
@@ -174,6 +189,8 @@ def start_dynamic():
     next_stage("dynamic")
     state["t0"] = O.time
     ledger.current_stage = 2
+    hold_forces()                                   # the in-situ forces alone (the relaxed ones are zero)
+    dynamicBoundary.dead = False
     newton.damping = M["run"]["damping"]            # material damping, pi D (0: none)
     for b in O.bodies:
         b.state.vel = (0, 0, 0)                     # the static stages' residual creep is not the wave's

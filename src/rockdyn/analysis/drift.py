@@ -141,12 +141,12 @@ def _drift(hist) -> float | None:
 
 
 def wall_value(r, s, a: float) -> float:
-    """Extrapolate a radial profile s(r) to the wall r = a (m) by least squares on Kirsch's form
-    c0 + c1 (a/r)^2 + c2 (a/r)^4."""
+    """A springline hoop-stress profile s(r) (Pa; r in m) extrapolated to the wall r = a: least squares with the
+    two amplitudes of Kirsch's form along that axis, s = P (1 + (a/r)^2) - Q (1 + 3 (a/r)^4), at r = a: 2 P - 4 Q."""
     r, s = np.asarray(r, float), np.asarray(s, float)
-    basis = np.column_stack([np.ones_like(r), (a / r) ** 2, (a / r) ** 4])
-    coef = np.linalg.lstsq(basis, s, rcond=None)[0]
-    return float(coef.sum())
+    basis = np.column_stack([1 + (a / r) ** 2, -(1 + 3 * (a / r) ** 4)])
+    big_p, big_q = np.linalg.lstsq(basis, s, rcond=None)[0]
+    return float(2 * big_p - 4 * big_q)
 
 
 def dynamic_hoop(hist, params, model) -> dict:
@@ -166,36 +166,75 @@ def dynamic_hoop(hist, params, model) -> dict:
             "springline_hoop_peak_time": float(hist.t.iloc[k])}
 
 
-def profiles(run_dir, static, model, center, p, params) -> pd.DataFrame:
-    """Radial and hoop stresses (Pa, compression positive) at static equilibrium, averaged over rings one mean
-    particle diameter deep within 15 degrees of the x axis (springlines) and of the y axis (back and floor):
-    sum of the particles' stress moments over their bulk volume."""
+def stresses(static: pd.DataFrame, radius, thickness: float, porosity: float, center):
+    """Per particle of a static state (columns x, y, mxx, myy, mxy, alive): distance r (m) and angle theta
+    (rad, from the x axis) from the opening's centre, radial and hoop stress moments (N m) and bulk volume
+    V = pi r^2 T / (1 - porosity) (m^3); a group's mean stress is its moments' sum over its volumes' sum."""
     xy = static[["x", "y"]].to_numpy()
-    alive = static.alive.to_numpy(bool)
     mom = static[["mxx", "myy", "mxy"]].to_numpy()
-    vol = np.pi * model.particles.radius ** 2 * model.thickness / (1 - model.extra["porosity"])
-    d = xy - center
-    rad = np.hypot(d[:, 0], d[:, 1])
-    ang = np.arctan2(d[:, 1], d[:, 0])
-    c, s = np.cos(ang), np.sin(ang)
-    m_rr = mom[:, 0] * c * c + mom[:, 1] * s * s + 2 * mom[:, 2] * s * c
-    m_tt = mom[:, 0] * s * s + mom[:, 1] * c * c - 2 * mom[:, 2] * s * c
-    step = 2 * p["sample"]["mean_radius"]
-    half = min(model.size) / 2 - (p["dynamic"]["band"] or 2.5 * p["sample"]["mean_radius"]) - p["sample"]["edge_length"]
+    d = xy - np.asarray(center)
+    theta = np.arctan2(d[:, 1], d[:, 0])
+    c, s = np.cos(theta), np.sin(theta)
+    return {"r": np.hypot(d[:, 0], d[:, 1]), "theta": theta, "alive": static.alive.to_numpy(bool),
+            "m_rr": mom[:, 0] * c * c + mom[:, 1] * s * s + 2 * mom[:, 2] * s * c,
+            "m_tt": mom[:, 0] * s * s + mom[:, 1] * c * c - 2 * mom[:, 2] * s * c,
+            "volume": np.pi * np.asarray(radius) ** 2 * thickness / (1 - porosity)}
+
+
+def _sector(theta, directions, half_angle):
+    near = np.zeros(len(theta), bool)
+    for direction in directions:
+        near |= np.abs(np.angle(np.exp(1j * (theta - direction)))) < half_angle
+    return near
+
+
+AXES = {"x": (0.0, np.pi), "y": (np.pi / 2, -np.pi / 2)}
+
+
+def ring_profiles(st: dict, r_from: float, r_to: float, ring: float, half_angle: float = np.radians(30.0),
+                  reference=None) -> pd.DataFrame:
+    """Radial and hoop stresses (Pa, compression positive) averaged over rings `ring` (m) deep from r_from to
+    r_to (m), within `half_angle` of the x axis (springlines) and of the y axis (back and floor): the
+    particles' moments over their volumes (`stresses`). `reference(r, theta) -> (s_rr, s_tt)`, if given,
+    is averaged over the same particles with the same weights (columns srr_ref, stt_ref)."""
     rows = []
-    for axis, directions in (("x", (0.0, np.pi)), ("y", (np.pi / 2, -np.pi / 2))):
-        sector = np.zeros(len(xy), bool)
-        for direction in directions:
-            sector |= np.abs(np.angle(np.exp(1j * (ang - direction)))) < SECTOR
-        edges = np.arange(np.min(rad[alive & sector]), half, step)
-        for lo, hi in zip(edges[:-1], edges[1:]):
-            sel = alive & sector & (rad >= lo) & (rad < hi)
+    ref = reference(np.maximum(st["r"], 1e-12), st["theta"]) if reference else None
+    for axis, directions in AXES.items():
+        sector = st["alive"] & _sector(st["theta"], directions, half_angle)
+        for lo in np.arange(r_from, r_to - 0.5 * ring, ring):
+            sel = sector & (st["r"] >= lo) & (st["r"] < lo + ring)
             if sel.sum() < 3:
                 continue
-            v = vol[sel].sum()
-            rows.append({"axis": axis, "r": float(np.sum(rad[sel] * vol[sel]) / v), "srr": float(m_rr[sel].sum() / v),
-                         "stt": float(m_tt[sel].sum() / v), "particles": int(sel.sum())})
+            v = st["volume"][sel]
+            row = {"axis": axis, "r_from": lo, "r_to": lo + ring, "r": float(np.sum(st["r"][sel] * v) / v.sum()),
+                   "srr": float(st["m_rr"][sel].sum() / v.sum()), "stt": float(st["m_tt"][sel].sum() / v.sum()),
+                   "particles": int(sel.sum())}
+            if ref is not None:
+                row.update(srr_ref=float(np.sum(ref[0][sel] * v) / v.sum()), stt_ref=float(np.sum(ref[1][sel] * v) / v.sum()))
+            rows.append(row)
     return pd.DataFrame(rows)
+
+
+def springline_hoop(st: dict, a: float, r_from: float, r_to: float, ring: float) -> float:
+    """The hoop stress at the springline wall (Pa): rings `ring` (m) deep within 15 degrees of the x axis from
+    r_from to r_to (m), extrapolated to r = a by `wall_value`."""
+    sector = st["alive"] & _sector(st["theta"], AXES["x"], SECTOR)
+    r, s = [], []
+    for lo in np.arange(r_from, r_to - 0.5 * ring, ring):
+        sel = sector & (st["r"] >= lo) & (st["r"] < lo + ring)
+        if sel.sum() >= 3:
+            v = st["volume"][sel]
+            r.append(np.sum(st["r"][sel] * v) / v.sum())
+            s.append(st["m_tt"][sel].sum() / v.sum())
+    return wall_value(r, s, a)
+
+
+def profiles(run_dir, static, model, center, p, params) -> pd.DataFrame:
+    """ring_profiles of the static equilibrium: rings one Voronoi cell deep from the wall out to the boundary
+    bands (a circle's wall; a horseshoe's half span)."""
+    st = stresses(static, model.particles.radius, model.thickness, model.extra["porosity"], center)
+    half = min(model.size) / 2 - (p["dynamic"]["band"] or 2.5 * p["sample"]["mean_radius"]) - p["sample"]["edge_length"]
+    return ring_profiles(st, params["opening_half_width"], half, p["sample"]["edge_length"])
 
 
 def ejection(run_dir, p, model, final, bonds, xy0, alive, line, T) -> dict:

@@ -228,6 +228,7 @@ def _build(case) -> dict:
         run=Run(dt=dt, dt_critical=dt_crit, dt_safety=run["dt_safety"], steps=steps, damping=math.pi * dyn["damping"]),
         size=np.array([W, H]), thickness=T, extra=extra)
     return {"case": p, "model": model, "micro": micro, "network": speeds, "adequacy": adequacy, "center": center.tolist(),
+            "opening_half_width": opening_extent(op)[0],
             "outline": outline(op, center).tolist() if op["shape"] != "none" else [], "free_field_point": ff_point.tolist(),
             "sample_stats": sample.stats, "_sample": sample}
 
