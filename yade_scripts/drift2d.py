@@ -37,7 +37,7 @@ rdyade.add_model_particles(M, rock)    # plane strain monolayer: in-plane motion
 O.engines = [ForceResetter()] + rdyade.bonded_interactions(M["bonds"]["reach"]) + [
     PyRunner(iterPeriod=1, command="boundary()", label="dynamicBoundary", dead=True),   # dashpots and free field, before the integrator
     NewtonIntegrator(damping=S["damping"], gravity=(0, 0, 0), label="newton"),
-    PyRunner(iterPeriod=100, command="control()", initRun=True),
+    PyRunner(iterPeriod=100, command="control()"),
     PyRunner(iterPeriod=gauge_rec["every"], command="record()", label="recorder", dead=True),
     PyRunner(iterPeriod=200, command="progress()"),
 ]
@@ -143,7 +143,18 @@ def excavate():
 
 
 def settled():
-    return utils.unbalancedForce() < S["tolerance"]
+    """Equilibrium: YADE's unbalanced force below the tolerance (no force at all, 0/0: nothing to balance)."""
+    unbalanced = utils.unbalancedForce()
+    return not math.isfinite(unbalanced) or unbalanced < S["tolerance"]
+
+
+def insitu_reached():
+    """The intact domain's mean stress (Love-Weber over the stress region) within 2 % of the request (of the larger
+    component); a slowly creeping, over-damped domain can pass the unbalanced-force test before it is loaded."""
+    state["insitu_stress"] = region_stress("stress_region")
+    sxx, syy = E["insitu"]
+    scale = max(sxx, syy)
+    return scale == 0 or max(abs(state["insitu_stress"][0] - sxx), abs(state["insitu_stress"][1] - syy)) < 0.02 * scale
 
 
 def next_stage(name):
@@ -163,9 +174,8 @@ def control():
     if stage in ("insitu", "relax") and done > S["max_steps"]:
         raise RuntimeError("stage %s did not reach equilibrium (unbalanced force %.3g > tolerance %g) in %d steps: raise "
                            "insitu.max_steps or insitu.damping" % (stage, utils.unbalancedForce(), S["tolerance"], S["max_steps"]))
-    if stage == "insitu" and done >= S["ramp_steps"] and settled():
+    if stage == "insitu" and done >= S["ramp_steps"] and settled() and insitu_reached():
         ledger.scan()
-        state["insitu_stress"] = region_stress("stress_region")
         state["insitu_broken"] = sum(ledger.broken.values())
         write_frame("s_insitu", time_=0.0)
         if G["opening"]:
@@ -273,6 +283,7 @@ def record():
 
 
 progress = rdyade.Progress(M["run"]["steps"] + 3 * S["ramp_steps"] + S["relax_steps"])
+hold_forces()
 O.run(-1, True)
 loop_wall = time.time() - state.get("loop_start", time.time())
 record()

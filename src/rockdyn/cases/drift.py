@@ -49,7 +49,7 @@ SCHEMA = {
         "ramp_steps": Field("int", 3000, lo=1, hi=10 ** 7, doc="steps over which the boundary forces reach the in-situ stress"),
         "relax_steps": Field("int", 3000, lo=1, hi=10 ** 7, doc="steps over which the excavated particles' forces on the wall relax to zero"),
         "damping": number(0.7, lo=0, hi=1, hi_open=True, doc="YADE local damping of the static stages"),
-        "tolerance": number(0.01, lo=0, hi=1, lo_open=True, doc="equilibrium: YADE's unbalanced force (mean resultant / mean contact force) below this"),
+        "tolerance": number(0.001, lo=0, hi=1, lo_open=True, doc="equilibrium: YADE's unbalanced force (mean resultant / mean contact force) below this"),
         "max_steps": Field("int", 100000, lo=1, hi=10 ** 8, doc="most steps of each static stage; not reaching equilibrium in them fails the run"),
     }),
     "input": Field("table", {}, table={
@@ -61,7 +61,7 @@ SCHEMA = {
     }),
     "dynamic": Field("table", {}, table={
         "duration": number(None, lo=0, lo_open=True, unit="s",
-                           doc="simulated time of the dynamic stage (default: the wave's crossing of the domain plus its length, twice)"),
+                           doc="simulated time of the dynamic stage (default: 1.5 times the wave's crossing of the domain plus its length)"),
         "damping": number(0.0, lo=0, hi=0.3, doc="material damping, fraction of critical D, applied as local damping alpha = pi D (0: none, as the paper's wave tests)"),
         "ejection_velocity": number(0.1, lo=0, unit="m/s", doc="a detached fragment moving into the opening faster than this is ejected"),
         "stretches": Field("int", 24, lo=4, hi=1000, doc="wall stretches the perimeter is cut into for the energy demand"),
@@ -201,7 +201,7 @@ def _build(case) -> dict:
                                   run["allow_coarse"], inp["cycles"], "sample.mean_radius")
     length_t = max(1, inp["cycles"]) / inp["frequency"]
     crossing = (H if inp["source"] == "below" else W) / speeds["cp"]
-    duration = dyn["duration"] or 2 * (crossing + length_t)
+    duration = dyn["duration"] or 1.5 * (crossing + length_t)
     dt_crit = critical_dt(sample, bonds, mass)
     dt = run["dt_safety"] * dt_crit
     steps = int(math.ceil(duration / dt))

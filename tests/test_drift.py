@@ -1,0 +1,133 @@
+"""The drift case kind in the real YADE, against theory and the independent checker (issue: the drift).
+
+Reference values: Kirsch (1898) via rockdyn.checker.analytic.kirsch (references/analytic.md); the incident
+plane wave's stresses sigma_yy = rho Cp v, sigma_xx = nu/(1 - nu) sigma_yy (plane strain) with the model
+network's own Cp and nu (its static solve, metrics "network"); the input PPV of the case.
+"""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rockdyn import load_case, run_case
+from rockdyn.analysis import drift as analysis
+from rockdyn.checker import analytic, excavation
+
+pytestmark = pytest.mark.yade
+
+FREE_FIELD = ["opening.shape=none", "sample.width=4.0", "sample.height=4.0", "sample.mean_radius=0.05",
+              "sample.edge_length=0.4", "insitu.sxx=10e6", "insitu.syy=10e6", "input.frequency=500.0", "input.ppv=1.0",
+              "bonds.breakable=false", "run.frames=0", "name=free-field"]
+
+
+@pytest.fixture(scope="module")
+def elastic(tmp_path_factory):
+    """drift-elastic (a = 1 m circle in 10 m x 10 m, unbreakable bonds) at sxx/syy = 1 and 2."""
+    d = tmp_path_factory.mktemp("drift-elastic")
+    out = {}
+    for ratio in (1, 2):
+        case = load_case("drift-elastic", [f"insitu.sxx={ratio * 10}e6", f"name=elastic-{ratio}"])
+        out[ratio] = (case, d / str(ratio), run_case(case, d / str(ratio)))
+    return out
+
+
+def _stresses(run_dir, m, static=None):
+    static = pd.read_csv(run_dir / "static.csv") if static is None else static
+    r = pd.read_csv(run_dir / "final.csv").r.to_numpy()
+    return analysis.stresses(static, r, 1.0, m["sample"]["porosity"], (5.0, 5.0))
+
+
+@pytest.mark.parametrize("ratio", [1, 2])
+def test_ring_stresses_follow_kirsch(elastic, ratio):
+    # Rings one Voronoi cell (0.4 m) deep within 30 degrees of each axis, from a + 2 cells to 4 a, against
+    # Kirsch averaged over the same particles with the same weights: within 10 % (the issue's tolerance).
+    # The square's traction boundary raises the stresses by about a^2 / (R^2 - a^2) = 3 % (Lame, R = 5.64 m
+    # the disc of the same area), which this includes.
+    case, run_dir, m = elastic[ratio]
+    assert m["insitu_stress_error"] < 0.02
+    st = _stresses(run_dir, m)
+    p = case.params["insitu"]
+    ring = analysis.ring_profiles(st, 1.0 + 2 * 0.4, 4.0, 0.4,
+                                  reference=lambda r, th: analytic.kirsch(p["sxx"], p["syy"], 1.0, r, th)[:2])
+    assert len(ring) >= 10
+    err_tt = (ring.stt / ring.stt_ref - 1).abs()
+    err_rr = (ring.srr / ring.srr_ref - 1).abs()
+    assert err_tt.max() < 0.10, ring.to_string()
+    assert err_rr.max() < 0.10, ring.to_string()
+
+
+def test_checker_hoop_stresses_match_yade(elastic):
+    # The same discs, bonds and boundary forces, the opening's discs removed, solved statically by the
+    # independent sparse solver (rockdyn.checker.excavation): ring hoop stresses within 3 % of YADE's equilibrium.
+    for ratio, (case, run_dir, m) in elastic.items():
+        params = json.loads((run_dir / "params.json").read_text())["model"]
+        pos = np.asarray(params["particles"]["positions"])
+        ff = [b for b in params["boundaries"] if b["type"] == "FreeFieldBoundary"][0]
+        forces = np.zeros_like(pos)
+        np.add.at(forces, np.asarray(ff["ids"]), np.asarray(ff["static"]))
+        keep = np.ones(len(pos), bool)
+        keep[params["groups"]["opening"]] = False
+        law = params["bonds"]["law"]
+        sol = excavation.solve(pos, np.asarray(params["particles"]["radius"]), np.asarray(params["bonds"]["pairs"]),
+                               np.asarray(law["kn"]), np.asarray(law["ks"]), forces, keep)
+        mine = pd.DataFrame({"x": pos[:, 0], "y": pos[:, 1], "alive": keep.astype(int), "mxx": sol["moment"][:, 0],
+                             "myy": sol["moment"][:, 1], "mxy": sol["moment"][:, 2]})
+        yade = analysis.ring_profiles(_stresses(run_dir, m), 1.0, 4.0, 0.4)
+        checker = analysis.ring_profiles(_stresses(run_dir, m, mine), 1.0, 4.0, 0.4)
+        diff = (yade.stt / checker.stt - 1).abs()
+        assert diff.max() < 0.03, pd.DataFrame({"r": yade.r, "yade": yade.stt, "checker": checker.stt}).to_string()
+
+
+@pytest.mark.parametrize("ratio", [1, 2])
+def test_springline_hoop_extrapolated_to_the_wall_is_kirsch(elastic, ratio):
+    # 3 syy - sxx at the wall within 15 % (the issue's tolerance), extrapolated from rings one particle diameter
+    # deep within 15 degrees of the springline, between one particle diameter from the wall and 2 a.
+    case, run_dir, m = elastic[ratio]
+    p = case.params["insitu"]
+    wall = analysis.springline_hoop(_stresses(run_dir, m), 1.0, 1.1, 2.0, 0.1)
+    assert wall == pytest.approx(3 * p["syy"] - p["sxx"], rel=0.15)
+
+
+@pytest.fixture(scope="module")
+def free_field(tmp_path_factory):
+    d = tmp_path_factory.mktemp("free-field")
+    out = {}
+    for wave in ("P", "S", "none"):
+        case = load_case("drift", FREE_FIELD + [f"input.wave={wave}"])
+        out[wave] = (case, d / wave, run_case(case, d / wave))
+    return out
+
+
+@pytest.mark.parametrize("wave", ["P", "S"])
+def test_free_field_ppv_at_the_centre_is_the_input(free_field, wave):
+    case, run_dir, m = free_field[wave]
+    assert m["ppv_center"] == pytest.approx(1.0, rel=0.03)
+    hist = pd.read_csv(run_dir / "histories.csv")
+    speed = m["network"]["cp" if wave == "P" else "cs"]
+    passed = 2.0 / speed + 1.05 / 500.0            # the pulse has crossed the centre (2 m from the source side)
+    after = hist[hist.t > passed]
+    v = np.hypot(after.center_vx, after.center_vy)
+    assert len(after) > 20
+    assert v.max() < 0.05                          # spurious reflections below 5 % of the PPV
+
+
+def test_viscous_boundaries_hold_the_static_stress(free_field):
+    case, run_dir, m = free_field["none"]
+    assert m["insitu_stress_error"] < 0.02
+    assert m["monitor_stress_change"] < 0.01
+
+
+def test_dynamic_stress_concentration_is_quasi_static_kirsch(tmp_path):
+    # ka = 2 pi f a / Cp = 0.09 at 75 Hz for a = 0.6 m: the peak dynamic hoop stress at the springline within 10 %
+    # of Kirsch for the incident stress state, syy = rho Cp v, sxx = nu/(1 - nu) syy: (3 - nu/(1 - nu)) rho Cp PPV.
+    case = load_case("drift", ["opening.shape=circle", "opening.radius=0.6", "sample.width=5.0", "sample.height=5.0",
+                               "sample.mean_radius=0.04", "sample.edge_length=0.32", "insitu.sxx=0", "insitu.syy=0",
+                               "insitu.ramp_steps=100", "insitu.relax_steps=100", "bonds.breakable=false",
+                               "input.frequency=75.0", "input.ppv=1.0", "dynamic.duration=0.012", "run.frames=0", "name=dynamic-kirsch"])
+    m = run_case(case, tmp_path / "run")
+    net = m["network"]
+    k = 2 * np.pi * 75.0 / net["cp"]
+    assert k * 0.6 <= 0.1
+    expected = (3 - net["lateral"]) * net["density"] * net["cp"] * 1.0
+    assert m["springline_hoop_dynamic_peak"] == pytest.approx(expected, rel=0.10)
