@@ -63,7 +63,7 @@ SCHEMA = {
         "duration": number(None, lo=0, lo_open=True, unit="s",
                            doc="simulated time of the dynamic stage (default: 1.5 times the wave's crossing of the domain plus its length)"),
         "damping": number(0.0, lo=0, hi=0.3, doc="material damping, fraction of critical D, applied as local damping alpha = pi D (0: none, as the paper's wave tests)"),
-        "ejection_velocity": number(0.1, lo=0, unit="m/s", doc="a detached fragment moving into the opening faster than this is ejected"),
+        "ejection_velocity": number(0.5, lo=0, unit="m/s", doc="a detached fragment moving into the opening faster than this is ejected (above the rock mass's own residual motion after the wave, ~0.3 m/s median at PPV 2 m/s)"),
         "stretches": Field("int", 24, lo=4, hi=1000, doc="wall stretches the perimeter is cut into for the energy demand"),
         "band": number(None, lo=0, lo_open=True, unit="m", doc="depth of the boundary bands (default 2.5 mean radii)"),
     }),
