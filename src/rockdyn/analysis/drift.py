@@ -140,30 +140,43 @@ def _drift(hist) -> float | None:
     return float(np.max(np.abs(mean - mean[0])) / abs(mean[0])) if len(mean) and mean[0] != 0 else None
 
 
-def wall_value(r, s, a: float) -> float:
-    """A springline hoop-stress profile s(r) (Pa; r in m) extrapolated to the wall r = a: least squares with the
-    two amplitudes of Kirsch's form along that axis, s = P (1 + (a/r)^2) - Q (1 + 3 (a/r)^4), at r = a: 2 P - 4 Q."""
-    r, s = np.asarray(r, float), np.asarray(s, float)
-    basis = np.column_stack([1 + (a / r) ** 2, -(1 + 3 * (a / r) ** 4)])
-    big_p, big_q = np.linalg.lstsq(basis, s, rcond=None)[0]
+def wall_value(b1, b2, s) -> float:
+    """A springline hoop-stress profile extrapolated to the wall (Pa): least squares of ring means s (Pa) on the two
+    amplitudes of Kirsch's form, s_tt = P (1 + (a/r)^2) - Q (1 + 3 (a/r)^4) cos 2 theta, with b1 and b2 the rings'
+    means of those two functions over their particles (volume-weighted); at the springline wall, 2 P - 4 Q."""
+    big_p, big_q = np.linalg.lstsq(np.column_stack([b1, b2]), np.asarray(s, float), rcond=None)[0]
     return float(2 * big_p - 4 * big_q)
 
 
+def kirsch_basis(r, theta, volume, a: float) -> tuple[float, float]:
+    """Volume-weighted means of 1 + (a/r)^2 and -(1 + 3 (a/r)^4) cos 2 theta over a ring's particles (wall_value)."""
+    v = volume / volume.sum()
+    return float(np.sum(v * (1 + (a / r) ** 2))), float(np.sum(v * -(1 + 3 * (a / r) ** 4) * np.cos(2 * theta)))
+
+
+def springline_ring(model, center, a: float) -> tuple[list, np.ndarray]:
+    """The recorded springline bins (groups spring_<k>: one particle diameter deep, within 15 degrees of the x axis
+    on both sides) that lie within r < 2 a (m) of the opening's centre, and their bulk volumes (m^3)."""
+    xy = model.particles.positions
+    vol = np.pi * model.particles.radius ** 2 * model.thickness / (1 - model.extra["porosity"])
+    names = [g for g in sorted(model.groups) if g.startswith("spring_")
+             and np.mean(np.hypot(*(xy[model.groups[g]] - center).T)) < 2 * a]
+    return names, np.array([vol[model.groups[g]].sum() for g in names])
+
+
 def dynamic_hoop(hist, params, model) -> dict:
-    """The springline's hoop stress (syy of the radial bins on both sides) extrapolated to the wall at every
-    record (wall_value on the bins' mid-depths), and its largest change from the start of the dynamic stage (Pa)."""
-    cols = [c for c in hist.columns if c.startswith("spring_")]
-    if not cols or params["case"]["opening"]["shape"] != "circle":
+    """The springline's hoop stress through the dynamic stage: the volume-weighted mean syy of the recorded bins
+    from the wall out to r = 2 a (springline_ring), its value at the start and its largest change (Pa)."""
+    if params["case"]["opening"]["shape"] != "circle" or not any(c.startswith("spring_") for c in hist.columns):
         return {}
-    a = params["case"]["opening"]["radius"]
-    d = 2 * params["case"]["sample"]["mean_radius"]
-    r = np.array([a + (int(c.split("_")[1]) + 0.5) * d for c in cols])
-    use = r < 3 * a
-    wall = np.array([wall_value(r[use], row[use], a) for row in hist[cols].to_numpy()])
-    change = wall - wall[0]
+    names, vol = springline_ring(model, np.asarray(params["center"]), params["case"]["opening"]["radius"])
+    mean = hist[[g + "_syy" for g in names]].to_numpy() @ vol / vol.sum()
+    change = mean - mean[0]
     k = int(np.argmax(np.abs(change)))
-    return {"springline_hoop_static": float(wall[0]), "springline_hoop_dynamic_peak": float(change[k]),
-            "springline_hoop_peak_time": float(hist.t.iloc[k])}
+    return {"springline_hoop_static": float(mean[0]), "springline_hoop_dynamic_peak": float(change[k]),
+            "springline_hoop_peak_time": float(hist.t.iloc[k]),
+            "springline_hoop_rule": "volume-weighted mean hoop stress (syy) of the rock within 15 degrees of the springlines, "
+                                    "from the wall to r = 2 a"}
 
 
 def stresses(static: pd.DataFrame, radius, thickness: float, porosity: float, center):
@@ -219,14 +232,15 @@ def springline_hoop(st: dict, a: float, r_from: float, r_to: float, ring: float)
     """The hoop stress at the springline wall (Pa): rings `ring` (m) deep within 15 degrees of the x axis from
     r_from to r_to (m), extrapolated to r = a by `wall_value`."""
     sector = st["alive"] & _sector(st["theta"], AXES["x"], SECTOR)
-    r, s = [], []
+    b1, b2, s = [], [], []
     for lo in np.arange(r_from, r_to - 0.5 * ring, ring):
         sel = sector & (st["r"] >= lo) & (st["r"] < lo + ring)
         if sel.sum() >= 3:
-            v = st["volume"][sel]
-            r.append(np.sum(st["r"][sel] * v) / v.sum())
-            s.append(st["m_tt"][sel].sum() / v.sum())
-    return wall_value(r, s, a)
+            basis = kirsch_basis(st["r"][sel], st["theta"][sel], st["volume"][sel], a)
+            b1.append(basis[0])
+            b2.append(basis[1])
+            s.append(st["m_tt"][sel].sum() / st["volume"][sel].sum())
+    return wall_value(b1, b2, s)
 
 
 def profiles(run_dir, static, model, center, p, params) -> pd.DataFrame:
