@@ -49,6 +49,19 @@ would soften such bonds; rockdyn switches it off (rotations are blocked, so no r
 The transmitted peak after a plastic cap carries the chain's own ringing (about 1 %); the filtered
 value uses a Gaussian low-pass with -3 dB at 5 f, which cannot overshoot.
 
+**The drift's side boundaries (beyond the paper).** The paper's wave tests need viscous boundaries only where
+the wave enters and leaves. Around an opening struck by a plane wave, the boundaries parallel to the
+propagation carry the wave too, and plain Lysmer dashpots there are wrong twice: a P wave travelling in y moves
+the side particles along y, which the shear dashpot (rho Cs) resists, and the wave's lateral stress
+sigma_xx = nu/(1 - nu) sigma_yy (plane strain: eps_xx = 0 gives sigma_xx = lambda eps_yy, sigma_yy = (lambda + 2 mu)
+eps_yy) is missing at a side that holds only its static force. rockdyn applies on every boundary particle
+F = F_static + l T (-sigma_ff . n) + Cn ((v_ff - v) . n) n + Cs ((v_ff - v) . s) s with the plane wave's own free
+field (v_ff, sigma_ff at the particle, delayed by its distance from the source side over C): on the source side
+this is Eq. 7 (sigma_ff . n = -rho C v_in gives 2 rho C v_in - rho C v), on the far side a plain dashpot
+(sigma_ff . n = -rho C v_ff for an outgoing wave), and along the sides it holds the plane wave plane while the
+dashpots absorb what the opening scatters. Measured (tests/test_drift.py, no opening, 4 m x 4 m): PPV at the
+centre within 3 % of the input for P and S, less than 5 % of the PPV left after the pulse has passed.
+
 **What the bonded-particle model does not reproduce (yet).**
 - Intact softening (cohesion 16 -> 1.6 MPa over 4 % plastic strain, Table 2) has no counterpart in
   CohFrictMat: intact bonds lose their cohesion at strength and keep their friction. The Mohr-Coulomb
@@ -96,6 +109,7 @@ TABLES = (
     ("eject", False, ["fig17_threshold.png", "fig18_velocity.png", "fig19_acceleration.png", "fig20_force.png"]),
     ("eject_length", True, ["fig_eject_length.png"]),
     ("spall", True, ["fig21_spall.png"]),
+    ("drift", True, []),             # drift.md places its own figures
 )
 STYLE = ("body{font-family:sans-serif;max-width:75em;margin:2em auto;padding:0 1em;line-height:1.4}"
          "div.table{overflow-x:auto;margin:0.5em 0}table{border-collapse:collapse}"

@@ -62,15 +62,8 @@ def test_checker_hoop_stresses_match_yade(elastic):
     # independent sparse solver (rockdyn.checker.excavation): ring hoop stresses within 3 % of YADE's equilibrium.
     for ratio, (case, run_dir, m) in elastic.items():
         params = json.loads((run_dir / "params.json").read_text())["model"]
-        pos = np.asarray(params["particles"]["positions"])
-        ff = [b for b in params["boundaries"] if b["type"] == "FreeFieldBoundary"][0]
-        forces = np.zeros_like(pos)
-        np.add.at(forces, np.asarray(ff["ids"]), np.asarray(ff["static"]))
-        keep = np.ones(len(pos), bool)
-        keep[params["groups"]["opening"]] = False
-        law = params["bonds"]["law"]
-        sol = excavation.solve(pos, np.asarray(params["particles"]["radius"]), np.asarray(params["bonds"]["pairs"]),
-                               np.asarray(law["kn"]), np.asarray(law["ks"]), forces, keep)
+        sol = excavation.drift_equilibrium(params)
+        pos, keep = np.asarray(params["particles"]["positions"]), sol["keep"]
         mine = pd.DataFrame({"x": pos[:, 0], "y": pos[:, 1], "alive": keep.astype(int), "mxx": sol["moment"][:, 0],
                              "myy": sol["moment"][:, 1], "mxy": sol["moment"][:, 2]})
         yade = analysis.ring_profiles(_stresses(run_dir, m), 1.0, 4.0, 0.4)

@@ -174,3 +174,20 @@ def polar(positions, center, stress) -> np.ndarray:
     return np.column_stack([sxx * c * c + syy * s * s + 2 * sxy * c * s,
                             sxx * s * s + syy * c * c - 2 * sxy * c * s,
                             (syy - sxx) * c * s + sxy * (c * c - s * s)])
+
+
+def drift_equilibrium(model: dict) -> dict:
+    """The static equilibrium after excavation of a drift run's model (params.json's "model", plain lists): its
+    discs and bond springs, the boundary's in-situ forces (FreeFieldBoundary "static", summed per disc), the
+    opening's discs (group "opening") removed. `solve`'s result plus `keep` (n,) bool."""
+    pos = np.asarray(model["particles"]["positions"], float)
+    (boundary,) = [b for b in model["boundaries"] if b["type"] == "FreeFieldBoundary"]
+    forces = np.zeros_like(pos)
+    np.add.at(forces, np.asarray(boundary["ids"], int), np.asarray(boundary["static"], float))
+    keep = np.ones(len(pos), bool)
+    keep[np.asarray(model["groups"]["opening"], int)] = False
+    law = model["bonds"]["law"]
+    out = solve(pos, np.asarray(model["particles"]["radius"], float), np.asarray(model["bonds"]["pairs"], int),
+                np.asarray(law["kn"], float), np.asarray(law["ks"], float), forces, keep)
+    out["keep"] = keep
+    return out

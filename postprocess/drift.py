@@ -1,0 +1,224 @@
+"""The drift (beyond the paper): the study over PPV x f, stress ratio and wave type, and the elastic checks.
+
+Usage: python postprocess/drift.py --runs runs --out results
+Reads runs/yade/drift (drift.toml: PPV 2 m/s, 40 Hz, sxx = syy, P), runs/yade/drift-<variant> (v<PPV>-f<Hz>,
+k<sxx/syy>, S) and runs/yade/drift-elastic, drift-elastic-2 (unbreakable bonds). Writes results/drift.csv
+(one row per run), drift.md, drift_checks.csv, stretches of the base run in drift_stretches.csv and the
+figures fig_drift_damage.png, fig_drift_ejection.png, fig_drift_grid.png, fig_drift_kirsch.png.
+"""
+import argparse
+import json
+from pathlib import Path
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from rockdyn import rundir  # noqa: E402
+from rockdyn.analysis import drift as analysis  # noqa: E402
+from rockdyn.checker import analytic, excavation  # noqa: E402
+from rockdyn.tables import Check, load_metrics, markdown, within, write_checks  # noqa: E402
+
+PPV, FREQ, RATIOS = ("1", "2", "3"), ("20", "40", "60"), ("0.5", "2")
+KIRSCH_TOL, CHECKER_TOL, INSITU_TOL = 0.10, 0.03, 0.02     # the drift issue's tolerances (in-situ: the run's own 2 %)
+COLUMNS = [("case", ""), ("wave", ""), ("PPV", "m/s"), ("f", "Hz"), ("sxx/syy", ""), ("static broken bonds", ""),
+           ("static failure depth", "m"), ("dynamic broken bonds", ""), ("failure depth after the wave", "m"),
+           ("PPV free field", "m/s"), ("PPV wall max", "m/s"), ("ejected mass", "kg/m"), ("ejected fragments", ""),
+           ("ejection velocity mean", "m/s"), ("ejection velocity max", "m/s"), ("ejected kinetic energy", "J/m"),
+           ("energy demand max", "kJ/m2"), ("run wall time", "s")]
+
+
+def variants():
+    """(run name, label) of every study run; drift.toml itself is PPV 2 m/s, 40 Hz, sxx/syy 1, P."""
+    grid = [("drift" if (v, f) == ("2", "40") else f"drift-v{v}-f{f}") for v in PPV for f in FREQ]
+    return grid + [f"drift-k{k}" for k in RATIOS] + ["drift-S"]
+
+
+def row(name, m, case) -> dict:
+    p = case
+    ratio = p["insitu"]["sxx"] / p["insitu"]["syy"] if p["insitu"]["syy"] else float("nan")
+    values = [name, p["input"]["wave"], p["input"]["ppv"], p["input"]["frequency"], ratio, m["static_broken_bonds"],
+              m["static_failure_depth"], m["dynamic_broken_bonds"], m["dynamic_failure_depth"], m["ppv_free_field"],
+              m["ppv_wall_max"], m["ejected_mass"], m["ejected_fragments"], m["ejection_velocity_mean"],
+              m["ejection_velocity_max"], m["ejected_kinetic_energy"], m["energy_demand_max"], m["wall_time"]]
+    return {f"{c} ({u})" if u else c: v for (c, u), v in zip(COLUMNS, values)}
+
+
+def elastic_checks(runs, out):
+    """Kirsch and the checker on the elastic runs: rows for the table, checks, and the profiles figure."""
+    checks, lines = [], []
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, name in zip(axes, ("drift-elastic", "drift-elastic-2")):
+        d = rundir.default("yade", name, runs)
+        m = load_metrics(d)
+        params = json.loads((d / "params.json").read_text())
+        p, model = params["case"], params["model"]
+        a, cell = p["opening"]["radius"], p["sample"]["edge_length"]
+        sxx, syy = p["insitu"]["sxx"], p["insitu"]["syy"]
+        radius = np.asarray(model["particles"]["radius"])
+        center = params["center"]
+        st = analysis.stresses(pd.read_csv(d / "static.csv"), radius, model["thickness"], m["sample"]["porosity"], center)
+        ref = lambda r, th: analytic.kirsch(sxx, syy, a, r, th)[:2]  # noqa: E731
+        far = analysis.ring_profiles(st, a + 2 * cell, 4 * a, cell, reference=ref)
+        err = max((far.stt / far.stt_ref - 1).abs().max(), (far.srr / far.srr_ref - 1).abs().max())
+        sol = excavation.drift_equilibrium(model)
+        pos = np.asarray(model["particles"]["positions"])
+        mine = pd.DataFrame({"x": pos[:, 0], "y": pos[:, 1], "alive": sol["keep"].astype(int), "mxx": sol["moment"][:, 0],
+                             "myy": sol["moment"][:, 1], "mxy": sol["moment"][:, 2]})
+        st_c = analysis.stresses(mine, radius, model["thickness"], m["sample"]["porosity"], center)
+        ring_y = analysis.ring_profiles(st, a, 4 * a, cell, reference=ref)
+        ring_c = analysis.ring_profiles(st_c, a, 4 * a, cell)
+        diff = float((ring_y.stt / ring_c.stt - 1).abs().max())
+        label = f"sxx/syy = {sxx / syy:g}"
+        checks += [Check("Drift", f"in-situ mean stress, {label}", m["insitu_stress_error"], 0.0, "", within(INSITU_TOL),
+                         m["insitu_stress_error"] <= INSITU_TOL),
+                   Check("Drift", f"rings vs Kirsch (r >= a + 2 cells), {label}", err, 0.0, "", within(KIRSCH_TOL), err <= KIRSCH_TOL),
+                   Check("Drift", f"hoop stress YADE vs checker, {label}", diff, 0.0, "", within(CHECKER_TOL), diff <= CHECKER_TOL)]
+        wall = analysis.springline_hoop(st, a, a + 2 * radius.mean(), 2 * a, 2 * radius.mean())
+        lines.append([label, m["insitu_stress_error"], err, diff, wall, 3 * syy - sxx])
+        for axis, marker in (("x", "o"), ("y", "s")):
+            y, c = ring_y[ring_y.axis == axis], ring_c[ring_c.axis == axis]
+            ax.plot(y.r / a, y.stt / 1e6, marker, mfc="none", label=f"YADE hoop, {axis} axis")
+            ax.plot(c.r / a, c.stt / 1e6, "+", ms=9, label=f"checker hoop, {axis} axis")
+            ax.plot(y.r / a, y.stt_ref / 1e6, "-", lw=1, label=f"Kirsch hoop, {axis} axis")
+            ax.plot(y.r / a, y.srr / 1e6, marker, ms=4, label=f"YADE radial, {axis} axis")
+            ax.plot(y.r / a, y.srr_ref / 1e6, "--", lw=1)
+        ax.axvline(1 + 2 * cell / a, color="grey", lw=0.5)
+        ax.set(xlabel="r / a", ylabel="stress (MPa, compression +)", title=f"circular opening, {label}")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out / "fig_drift_kirsch.png", dpi=130)
+    plt.close(fig)
+    return checks, lines
+
+
+def damage_figure(run_dir, out):
+    params = json.loads((run_dir / "params.json").read_text())
+    static = pd.read_csv(run_dir / "static.csv")
+    bonds = pd.read_csv(run_dir / "bonds.csv")
+    xy = static[["x_excavated", "y_excavated"]].to_numpy()
+    mid = 0.5 * (xy[bonds.i] + xy[bonds.j])
+    line = np.asarray(params["outline"])
+    c = np.asarray(params["center"])
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.4))
+    styles = {(1, 1): ("tension, joint", "tab:blue"), (1, 0): ("tension, intact", "tab:cyan"),
+              (2, 1): ("shear, joint", "tab:red"), (2, 0): ("shear, intact", "tab:orange")}
+    for ax, (title, stages) in zip(axes, (("static: in-situ and excavation", (0, 1)), ("after the wave (all)", (0, 1, 2)))):
+        ax.fill(*np.vstack([line, line[:1]]).T, color="0.92")
+        for (mode, jt), (label, color) in styles.items():
+            sel = (bonds.state == mode) & (bonds.joint == jt) & bonds.stage.isin(stages)
+            ax.plot(mid[sel, 0] - c[0], mid[sel, 1] - c[1], ".", ms=2, color=color, label=f"{label} ({sel.sum()})")
+        ax.set(aspect="equal", xlim=(-6, 6), ylim=(-6, 6), xlabel="x (m)", ylabel="y (m)", title=title)
+        ax.legend(fontsize=7, loc="upper right", markerscale=4)
+    fig.suptitle("Broken bonds around the drift (drift.toml)")
+    fig.tight_layout()
+    fig.savefig(out / "fig_drift_damage.png", dpi=130)
+    plt.close(fig)
+
+
+def ejection_figure(run_dir, m, out):
+    ej = pd.read_csv(run_dir / "ejection.csv")
+    st = pd.read_csv(run_dir / "stretches.csv")
+    st.to_csv(out / "drift_stretches.csv", index=False)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    if len(ej):
+        axes[0].hist(ej.speed, bins=20, weights=ej.mass, color="tab:orange")
+    axes[0].axvline(2 * m["_ppv"], color="k", ls="--", label="2 PPV (1D rigid block, free face)")
+    axes[0].set(xlabel="ejection velocity (m/s)", ylabel="ejected mass (kg/m)", title="ejection velocity distribution")
+    axes[0].legend(fontsize=8)
+    axes[1].bar(0.5 * (st.s_start + st.s_end), st.energy_demand, width=0.9 * (st.s_end - st.s_start))
+    axes[1].set(xlabel="arc length along the perimeter from the right springline, anticlockwise (m)",
+                ylabel="energy demand (kJ/m2)", title="support energy demand around the perimeter")
+    fig.tight_layout()
+    fig.savefig(out / "fig_drift_ejection.png", dpi=130)
+    plt.close(fig)
+
+
+def grid_figure(table, out):
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    grid = table[table["case"].str.match(r"^drift(-v.*)?$")]
+    for f in FREQ:
+        sel = grid[grid["f (Hz)"] == float(f)].sort_values("PPV (m/s)")
+        for ax, col in zip(axes, ("ejected mass (kg/m)", "energy demand max (kJ/m2)", "dynamic broken bonds")):
+            ax.plot(sel["PPV (m/s)"], sel[col], "o-", label=f"{f} Hz")
+            ax.set(xlabel="PPV (m/s)", ylabel=col)
+    axes[0].legend()
+    fig.suptitle("Drift under a P wave from below: damage and ejection against PPV and frequency")
+    fig.tight_layout()
+    fig.savefig(out / "fig_drift_grid.png", dpi=130)
+    plt.close(fig)
+
+
+def frequency_thesis(table) -> str:
+    """Sec. 5.4's thesis on the grid: at the same PPV, does a higher frequency do more damage at the wall?"""
+    lines = []
+    grid = table[table["case"].str.match(r"^drift(-v.*)?$")]
+    for v in PPV:
+        sel = grid[grid["PPV (m/s)"] == float(v)].sort_values("f (Hz)")
+        mass = sel["ejected mass (kg/m)"].to_numpy()
+        broken = sel["dynamic broken bonds"].to_numpy()
+        trend = lambda a: "rises" if np.all(np.diff(a) > 0) else "falls" if np.all(np.diff(a) < 0) else "is not monotonic"  # noqa: E731
+        lines.append(f"- PPV {v} m/s, 20 -> 40 -> 60 Hz: ejected mass {' -> '.join(f'{x:.0f}' for x in mass)} kg/m "
+                     f"({trend(mass)}), bonds broken by the wave {' -> '.join(str(int(x)) for x in broken)} ({trend(broken)}).")
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--runs", default="runs")
+    ap.add_argument("--out", default="results")
+    args = ap.parse_args()
+    out = Path(args.out)
+    out.mkdir(exist_ok=True)
+    rows, metrics = [], {}
+    for name in variants():
+        d = rundir.default("yade", name, args.runs)
+        m = metrics[name] = load_metrics(d)
+        case = json.loads((d / "params.json").read_text())["case"]
+        rows.append(row(name, m, case))
+    table = pd.DataFrame(rows)
+    table.to_csv(out / "drift.csv", index=False)
+    base = rundir.default("yade", "drift", args.runs)
+    metrics["drift"]["_ppv"] = json.loads((base / "params.json").read_text())["case"]["input"]["ppv"]
+    damage_figure(base, out)
+    ejection_figure(base, metrics["drift"], out)
+    grid_figure(table, out)
+    checks, elastic = elastic_checks(args.runs, out)
+    write_checks(out / "drift_checks.csv", checks)
+    b = metrics["drift"]
+    md = ["## Drift (beyond the paper)", "",
+          "The application the paper was written for (its Sec. 2 and 7): a 3.5 m x 3.5 m horseshoe drift in the "
+          "Voronoi-clustered rock, brought to its in-situ stress, excavated with gradual relaxation of the removed "
+          "particles' forces, then struck by a plane wave from a remote source below, entering across a viscous "
+          "(Lysmer) boundary (Eq. 7) whose side boundaries carry the wave's free field. Default fidelity uses a coarser "
+          "rock mass (0.65 m blocks of 0.16 m discs, stated in workflows/cases/drift.toml); paper fidelity Table 1's "
+          "0.25 m blocks. Damage is the broken bonds by kind (joint, intact) and mode; ejected rock is fragments "
+          f"(connected over intact bonds) detached from the boundary and moving into the opening ({b['ejection_rule']}); "
+          "energy demand is their kinetic energy over the wall area of the stretch they came from.", "",
+          "### Elastic checks (unbreakable bonds, circular opening a = 1 m in 10 m x 10 m)", "",
+          markdown(["far field", "in-situ stress error", "rings vs Kirsch, max (r >= a + 2 cells)", "YADE vs checker hoop, max",
+                    "springline hoop extrapolated to the wall (Pa)", "Kirsch 3 syy - sxx (Pa)"], elastic), "",
+          "The square's traction boundary raises the stresses near the opening by about a^2 / (R^2 - a^2) = 3 % "
+          "(Lame's thick cylinder with R = 5.64 m, the disc of the same area); it is part of the ring errors. "
+          "The springline value extrapolated to the wall is not resolved at a = 10 particle diameters and 2.5 "
+          "Voronoi cells: it moves by tens of percent with the ring width and range of the fit.", "",
+          "![Kirsch](fig_drift_kirsch.png)", "", "### The study", "",
+          markdown([c for c in table.columns], table.to_numpy().tolist()), "",
+          "**Sec. 5.4's thesis on the drift** (do higher frequencies at the same PPV do more damage at the wall?):", "",
+          frequency_thesis(table), "",
+          "Eq. 11 (sigma = rho C PPV) makes the incident stress depend on PPV only; the frequency enters through the "
+          "wavelength against the opening (ka = 2 pi f a / Cp = 0.07-0.22 here, nearly quasi-static) and against the "
+          "block size, and through the strain rate of the unloading at the wall.", "",
+          "![damage](fig_drift_damage.png)", "", "![ejection](fig_drift_ejection.png)", "", "![grid](fig_drift_grid.png)", "",
+          "**Against the 1D rigid-block law.** A block at a free face in 1D leaves at most at 2 PPV (the free surface "
+          f"doubles the particle velocity). Here, at PPV {metrics['drift']['_ppv']:g} m/s, the mass-weighted mean ejection "
+          f"velocity is {b['ejection_velocity_mean']:.2f} m/s and the fastest fragment {b['ejection_velocity_max']:.2f} m/s: "
+          "the 2D opening departs from the 1D law where the wall's static hoop stress (stored strain energy) is released "
+          "as the wave breaks the rock (faster than 2 PPV), and where the wave meets the wall obliquely (slower)."]
+    (out / "drift.md").write_text("\n".join(md) + "\n")
+
+
+if __name__ == "__main__":
+    main()
