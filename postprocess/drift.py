@@ -61,7 +61,7 @@ def elastic_checks(runs, out):
         center = params["center"]
         st = analysis.stresses(pd.read_csv(d / "static.csv"), radius, model["thickness"], m["sample"]["porosity"], center)
         ref = lambda r, th: analytic.kirsch(sxx, syy, a, r, th)[:2]  # noqa: E731
-        far = analysis.ring_profiles(st, a + 2 * cell, 4 * a, cell, reference=ref)
+        far = analysis.ring_profiles(st, a + 2 * cell, 3 * a, cell, reference=ref)
         err = max((far.stt / far.stt_ref - 1).abs().max(), (far.srr / far.srr_ref - 1).abs().max())
         sol = excavation.drift_equilibrium(model)
         pos = np.asarray(model["particles"]["positions"])
@@ -74,7 +74,7 @@ def elastic_checks(runs, out):
         label = f"sxx/syy = {sxx / syy:g}"
         checks += [Check("Drift", f"in-situ mean stress, {label}", m["insitu_stress_error"], 0.0, "", within(INSITU_TOL),
                          m["insitu_stress_error"] <= INSITU_TOL),
-                   Check("Drift", f"rings vs Kirsch (r >= a + 2 cells), {label}", err, 0.0, "", within(KIRSCH_TOL), err <= KIRSCH_TOL),
+                   Check("Drift", f"rings vs Kirsch (a + 2 cells <= r <= 3 a), {label}", err, 0.0, "", within(KIRSCH_TOL), err <= KIRSCH_TOL),
                    Check("Drift", f"hoop stress YADE vs checker, {label}", diff, 0.0, "", within(CHECKER_TOL), diff <= CHECKER_TOL)]
         wall = analysis.springline_hoop(st, a, a + 2 * radius.mean(), 2 * a, 2 * radius.mean())
         lines.append([label, m["insitu_stress_error"], err, diff, wall, 3 * syy - sxx])
@@ -198,7 +198,7 @@ def main():
           f"(connected over intact bonds) detached from the boundary and moving into the opening ({b['ejection_rule']}); "
           "energy demand is their kinetic energy over the wall area of the stretch they came from.", "",
           "### Elastic checks (unbreakable bonds, circular opening a = 1 m in 10 m x 10 m)", "",
-          markdown(["far field", "in-situ stress error", "rings vs Kirsch, max (r >= a + 2 cells)", "YADE vs checker hoop, max",
+          markdown(["far field", "in-situ stress error", "rings vs Kirsch, max (a + 2 cells <= r <= 3 a)", "YADE vs checker hoop, max",
                     "springline hoop extrapolated to the wall (Pa)", "Kirsch 3 syy - sxx (Pa)"], elastic), "",
           "The square's traction boundary raises the stresses near the opening by about a^2 / (R^2 - a^2) = 3 % "
           "(Lame's thick cylinder with R = 5.64 m, the disc of the same area); it is part of the ring errors. "

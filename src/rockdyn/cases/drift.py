@@ -183,7 +183,7 @@ def _build(case) -> dict:
     wall = np.unique(np.where(gone[i[cut]], j[cut], i[cut]))       # the rock particles bonded to the opening's
     band = dyn["band"] or 2.5 * sp["mean_radius"]
     boundary, normal, length = boundary_shares(sample, band)
-    speeds = network_speeds(sample, bonds, mass, T, boundary)
+    speeds = network_speeds(sample, bonds, mass, T, band)
     sxx, syy = ins["sxx"], ins["syy"]
     static = -length[:, None] * T * (normal * np.array([sxx, syy]))   # in-situ traction, compression positive: inwards
     z_p, z_s = rock["density"] * speeds["cp"], rock["density"] * speeds["cs"]
@@ -236,13 +236,15 @@ def _build(case) -> dict:
 def boundary_shares(sample, band: float):
     """The particles of the four boundary bands, their outward normals (n, 2) and shares (m) of the side: along
     each side the band's particles, sorted, split its length half-way between neighbours. A corner particle in
-    two bands gets the sum of both sides' forces (its normal and share are per side: it is listed twice)."""
+    two bands gets the sum of both sides' forces (its normal and share are per side: it is listed twice). A
+    particle held by fewer than two bonds is left out (a force on it would swing it about its one bond)."""
     xy, r = sample.positions, sample.r
     W, H = sample.width, sample.height
+    held = np.bincount(sample.bonds.ravel(), minlength=len(r)) >= 2
     ids, normals, shares = [], [], []
     for axis, lo_side, size, along in ((0, True, W, H), (0, False, W, H), (1, True, H, W), (1, False, H, W)):
         c = xy[:, axis]
-        members = np.nonzero(c - r < band if lo_side else c + r > size - band)[0]
+        members = np.nonzero((c - r < band if lo_side else c + r > size - band) & held)[0]
         s = xy[members, 1 - axis]
         order = np.argsort(s)
         members, s = members[order], s[order]
@@ -255,13 +257,17 @@ def boundary_shares(sample, band: float):
     return np.concatenate(ids), np.concatenate(normals), np.concatenate(shares)
 
 
-def network_speeds(sample, bonds: dict, mass, thickness: float, boundary) -> dict:
+def network_speeds(sample, bonds: dict, mass, thickness: float, band: float) -> dict:
     """The domain network's static moduli (rockdyn.samples.network: uniaxial strain and simple shear with the
-    boundary bands held affine) and the P and S speeds (m/s) and lateral ratio nu/(1 - nu) = (M - 2G)/M they imply."""
+    boundary bands, `band` (m) deep, held affine, and with them the particles of fewer than two bonds, which no
+    static solve can hold) and the P and S speeds (m/s) and lateral ratio nu/(1 - nu) = (M - 2G)/M they imply."""
     from ..samples import network
 
+    x, y, r = sample.x, sample.y, sample.r
+    held = ((x - r < band) | (x + r > sample.width - band) | (y - r < band) | (y + r > sample.height - band)
+            | (np.bincount(sample.bonds.ravel(), minlength=len(r)) < 2))
     vol = sample.width * sample.height * thickness
-    mod = network.block_moduli(sample.x, sample.y, sample.r, sample.bonds, bonds["kn"], bonds["ks"], np.unique(boundary), vol)
+    mod = network.block_moduli(x, y, r, sample.bonds, bonds["kn"], bonds["ks"], np.nonzero(held)[0], vol)
     rho = float(np.sum(mass)) / vol
     m, g = mod["constrained"], mod["shear"]
     return {"constrained": m, "shear": g, "density": rho, "cp": math.sqrt(m / rho), "cs": math.sqrt(g / rho),
