@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from .. import materials
-from ..config import Field, check_size, number
+from ..config import MAX_PARTICLES, THREADS, Field, check_size, number
 from ..errors import ConfigError
 from ..model import Bonds, Particles
 
@@ -26,6 +26,15 @@ SAMPLE_FIELDS = {
     "voronoi_seed": Field("int", 2, lo=0, hi=2**31, doc="Voronoi seed (Table 1: 2)"),
     "lloyd": Field("int", 3, lo=0, hi=50, doc="Lloyd relaxation sweeps (block uniformity)"),
     "bond_gap": number(0.4, lo=0, hi=1, doc="neighbours bond when their surface gap <= bond_gap * mean of their radii"),
+}
+
+# the [run] fields every dynamic kind of the Voronoi rock ends with (bar2d, drift)
+DYNAMIC_RUN = {
+    "threads": THREADS,
+    "max_particles": MAX_PARTICLES,
+    "timeout": number(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
+    "spectrum_threshold": number(0.01, lo=0, hi=1, lo_open=True, hi_open=True, doc="as for wave1d (Eq. 1 check)"),
+    "allow_coarse": Field("bool", False, doc="run even if the particle diameter > lambda/10 (Eq. 1)"),
 }
 
 MATERIAL = Field("table", {}, table={

@@ -16,7 +16,7 @@ import sys
 import numpy as np
 
 from .. import materials, pulse
-from ..config import MAX_PARTICLES, THREADS, Field, number
+from ..config import Field, number
 from ..errors import ConfigError
 from ..model import FreeFieldBoundary, Model, PlaneWave, Recorder, Run
 from ..samples import make_sample
@@ -71,11 +71,7 @@ SCHEMA = {
         "dt_safety": number(0.3, lo=0.01, hi=1, doc="time step / critical time step"),
         "records": Field("int", 400, lo=10, hi=100000, doc="history samples over the dynamic stage"),
         "frames": Field("int", 8, lo=0, hi=1000, doc="ParaView frames over the dynamic stage (and one after each static stage)"),
-        "threads": THREADS,
-        "max_particles": MAX_PARTICLES,
-        "timeout": number(3600.0, lo=0, lo_open=True, unit="s", doc="wall-clock limit of the YADE run"),
-        "spectrum_threshold": number(0.01, lo=0, hi=1, lo_open=True, hi_open=True, doc="as for wave1d (Eq. 1 check)"),
-        "allow_coarse": Field("bool", False, doc="run even if the particle diameter > lambda/10 (Eq. 1)"),
+        **_bonded.DYNAMIC_RUN,
     }),
 }
 
