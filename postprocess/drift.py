@@ -24,7 +24,8 @@ from rockdyn.tables import Check, load_metrics, markdown, within, write_checks  
 PPV, FREQ, RATIOS = ("1", "2", "3"), ("20", "40", "60"), ("0.5", "2")
 KIRSCH_TOL, CHECKER_TOL, INSITU_TOL = 0.10, 0.03, 0.02     # the drift issue's tolerances (in-situ: the run's own 2 %)
 COLUMNS = [("case", ""), ("wave", ""), ("PPV", "m/s"), ("f", "Hz"), ("sxx/syy", ""), ("static broken bonds", ""),
-           ("static failure depth", "m"), ("dynamic broken bonds", ""), ("failure depth after the wave", "m"),
+           ("static failure depth", "m"), ("dynamic broken bonds", ""),
+           ("of them nearer the boundary than the opening", ""), ("failure depth after the wave", "m"),
            ("PPV free field", "m/s"), ("PPV wall max", "m/s"), ("ejected mass", "kg/m"), ("ejected fragments", ""),
            ("ejection velocity mean", "m/s"), ("ejection velocity max", "m/s"), ("ejected kinetic energy", "J/m"),
            ("energy demand max", "kJ/m2"), ("run wall time", "s")]
@@ -40,7 +41,8 @@ def row(name, m, case) -> dict:
     p = case
     ratio = p["insitu"]["sxx"] / p["insitu"]["syy"] if p["insitu"]["syy"] else float("nan")
     values = [name, p["input"]["wave"], p["input"]["ppv"], p["input"]["frequency"], ratio, m["static_broken_bonds"],
-              m["static_failure_depth"], m["dynamic_broken_bonds"], m["dynamic_failure_depth"], m["ppv_free_field"],
+              m["static_failure_depth"], m["dynamic_broken_bonds"],
+              m["dynamic_broken_far_field"], m["dynamic_failure_depth"], m["ppv_free_field"],
               m["ppv_wall_max"], m["ejected_mass"], m["ejected_fragments"], m["ejection_velocity_mean"],
               m["ejection_velocity_max"], m["ejected_kinetic_energy"], m["energy_demand_max"], m["wall_time"]]
     return {f"{c} ({u})" if u else c: v for (c, u), v in zip(COLUMNS, values)}

@@ -10,7 +10,8 @@ Rules (stated in metrics.json too):
   at excavation), over the bonds nearer the opening than the domain's boundary;
 - ejected: a fragment (connected component over intact bonds) that holds no boundary particle (detached from
   the rock mass), whose mass-weighted velocity at the end of the run has a component into the opening (the
-  inward normal of the outline point nearest its position at excavation) above dynamic.ejection_velocity;
+  inward normal of the outline point nearest its position at excavation) above dynamic.ejection_velocity, and
+  that has a way out: it holds a particle of the excavated wall, or touched such an ejected fragment (a chain);
 - energy demand of a stretch: the kinetic energy of the rock ejected from it (by that nearest outline point)
   over the stretch's wall area, length x thickness.
 """
@@ -60,6 +61,7 @@ def metrics(run_dir, params: dict) -> dict:
     m.update(static_broken_bonds=int(static_broken.sum()), static_broken=_by_kind(bonds, static_broken),
              static_failure_depth=_depth(depth, static_broken & near),
              dynamic_broken_bonds=int(dynamic_broken.sum()), dynamic_broken=_by_kind(bonds, dynamic_broken),
+             dynamic_broken_far_field=int((dynamic_broken & ~near).sum()),       # the wave breaking the rock mass itself
              dynamic_failure_depth=_depth(depth, (state > 0) & near),
              failure_depth_rule="largest distance (m) from the outline of a broken bond's midpoint nearer the opening "
                                 "than the boundary; dynamic: all bonds broken by the end of the run")
@@ -266,7 +268,7 @@ def ejection(run_dir, p, model, final, bonds, xy0, alive, line, T) -> dict:
     s_line = np.concatenate([[0.0], np.cumsum(seg)[:-1]])          # arc length of each outline point (m)
     perimeter = seg.sum()
     stretches = p["dynamic"]["stretches"]
-    rows = []
+    moving = {}                      # detached fragment -> (members, mass, velocity, origin, outline point, inward speed)
     for f in np.setdiff1d(np.unique(frag[alive]), anchored):
         members = np.nonzero((frag == f) & alive)[0]
         mf = mass[members].sum()
@@ -274,9 +276,12 @@ def ejection(run_dir, p, model, final, bonds, xy0, alive, line, T) -> dict:
         origin = (mass[members, None] * xy0[members]).sum(axis=0) / mf
         k = tree.query(origin)[1]
         inward = float(vf @ normals[k])
-        if inward <= p["dynamic"]["ejection_velocity"]:
-            continue
-        rows.append({"fragment": int(f), "particles": len(members), "mass": mf / T, "vx": vf[0], "vy": vf[1],
+        if inward > p["dynamic"]["ejection_velocity"]:
+            moving[int(f)] = (members, mf, vf, origin, k, inward)
+    rows = []
+    for f in sorted(through_the_opening(moving, frag, pairs, model.groups["wall"])):
+        members, mf, vf, origin, k, inward = moving[f]
+        rows.append({"fragment": f, "particles": len(members), "mass": mf / T, "vx": vf[0], "vy": vf[1],
                      "speed": float(np.hypot(*vf)), "inward_velocity": inward, "kinetic_energy": 0.5 * mf * (vf @ vf) / T,
                      "x": origin[0], "y": origin[1], "stretch": int(s_line[k] / perimeter * stretches) % stretches})
     ej = pd.DataFrame(rows, columns=["fragment", "particles", "mass", "vx", "vy", "speed", "inward_velocity",
@@ -299,8 +304,30 @@ def ejection(run_dir, p, model, final, bonds, xy0, alive, line, T) -> dict:
             "ejection_velocity_mean": float(np.sum(ej.speed * ej.mass) / total) if total > 0 else 0.0,
             "ejected_kinetic_energy": float(ej.kinetic_energy.sum()), "energy_demand_max": float(table.energy_demand.max()),
             "ejection_rule": f"detached from the boundary over intact bonds, moving into the opening faster than "
-                             f"{p['dynamic']['ejection_velocity']:g} m/s at the end of the run",
+                             f"{p['dynamic']['ejection_velocity']:g} m/s at the end of the run, and holding a particle of "
+                             "the excavated wall or touching an ejected fragment that does",
             "stretch_length": length, "perimeter": perimeter}
+
+
+def through_the_opening(moving: dict, frag, pairs, wall) -> set:
+    """The moving fragments with a way out through the opening: those holding a particle of the excavated wall,
+    then, repeatedly, those that touched (shared a bond, broken or not) a fragment already found. Rock deep in a
+    shattered mass may move towards the opening, but it is not ejected while the rock in front of it stays."""
+    out = {f for f in moving if np.any(np.isin(moving[f][0], wall))}
+    fi, fj = frag[pairs[:, 0]], frag[pairs[:, 1]]
+    cross = fi != fj
+    neighbours = {}
+    for a, b in zip(fi[cross], fj[cross]):
+        neighbours.setdefault(int(a), set()).add(int(b))
+        neighbours.setdefault(int(b), set()).add(int(a))
+    front = list(out)
+    while front:
+        f = front.pop()
+        for g in neighbours.get(f, ()):
+            if g in moving and g not in out:
+                out.add(g)
+                front.append(g)
+    return out
 
 
 def frames(run_dir, model, alive) -> Path:
