@@ -153,3 +153,18 @@ def test_dynamic_stress_concentration_is_quasi_static_kirsch(tmp_path):
             ref += np.sum(w * analytic.kirsch(net["lateral"] * syy, syy, 0.6, rr, np.arctan2(d[:, 1], d[:, 0]))[1])
             vol += w.sum()
     assert m["springline_hoop_dynamic_peak"] == pytest.approx(ref / vol, rel=0.10)
+
+
+@pytest.mark.parametrize("sets, field", [
+    (["opening.width=14.0"], "sample.width"),                          # no two cells of rock beside the opening
+    (["input.frequency=2000.0"], "sample.mean_radius"),               # Eq. 1: 0.16 m discs are too coarse
+    (["dynamic.band=5.0"], "dynamic.band"),
+    (["insitu.sxx=-1e6"], "insitu.sxx"),
+])
+def test_bad_drift_input_is_refused_naming_the_field(sets, field):
+    from rockdyn.cases import drift
+    from rockdyn.errors import RockdynError
+
+    with pytest.raises(RockdynError) as err:
+        drift.spec(load_case("drift", sets))
+    assert err.value.field == field
