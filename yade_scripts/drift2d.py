@@ -178,13 +178,12 @@ def control():
         ledger.scan()
         state["insitu_broken"] = sum(ledger.broken.values())
         write_frame("s_insitu", time_=0.0)
+        state["excavated_pos"] = [tuple(O.bodies[p].state.pos) for p in range(N)]
         if G["opening"]:
-            state["excavated_pos"] = [tuple(O.bodies[p].state.pos) for p in range(N)]
             excavate()
             ledger.current_stage = 1
             next_stage("relax")
         else:
-            state["excavated_pos"] = [tuple(O.bodies[p].state.pos) for p in range(N)]
             start_dynamic()
     elif stage == "relax" and done >= S["relax_steps"] and settled():
         start_dynamic()
