@@ -101,14 +101,15 @@ def damage_figure(run_dir, out):
     static = pd.read_csv(run_dir / "static.csv")
     bonds = pd.read_csv(run_dir / "bonds.csv")
     xy = static[["x_excavated", "y_excavated"]].to_numpy()
-    mid = 0.5 * (xy[bonds.i] + xy[bonds.j])
+    pairs = bonds[["i", "j"]].to_numpy(int)
+    mid = 0.5 * (xy[pairs[:, 0]] + xy[pairs[:, 1]])
     line = np.asarray(params["outline"])
     c = np.asarray(params["center"])
     fig, axes = plt.subplots(1, 2, figsize=(11, 5.4))
     styles = {(1, 1): ("tension, joint", "tab:blue"), (1, 0): ("tension, intact", "tab:cyan"),
               (2, 1): ("shear, joint", "tab:red"), (2, 0): ("shear, intact", "tab:orange")}
     for ax, (title, stages) in zip(axes, (("static: in-situ and excavation", (0, 1)), ("after the wave (all)", (0, 1, 2)))):
-        ax.fill(*np.vstack([line, line[:1]]).T, color="0.92")
+        ax.fill(*(np.vstack([line, line[:1]]) - c).T, color="0.92")
         for (mode, jt), (label, color) in styles.items():
             sel = (bonds.state == mode) & (bonds.joint == jt) & bonds.stage.isin(stages)
             ax.plot(mid[sel, 0] - c[0], mid[sel, 1] - c[1], ".", ms=2, color=color, label=f"{label} ({sel.sum()})")
@@ -167,6 +168,26 @@ def frequency_thesis(table) -> str:
     return "\n".join(lines)
 
 
+def frequency_falls(table) -> bool:
+    """Whether, at every PPV of the grid where the wave breaks bonds, damage falls as f rises."""
+    grid = table[table["case"].str.match(r"^drift(-v.*)?$")]
+    out = []
+    for v in PPV:
+        broken = grid[grid["PPV (m/s)"] == float(v)].sort_values("f (Hz)")["dynamic broken bonds"].to_numpy()
+        if broken.max() > 100:
+            out.append(bool(np.all(np.diff(broken) < 0)))
+    return bool(out) and all(out)
+
+
+FALLS_NOTE = ("Here the thesis is reversed: at the same PPV the lower frequency does more damage. The 1D ejection "
+              "threshold of Sec. 5.4 is set by the acceleration 2 pi f PPV that a joint must resist in tension at a free "
+              "face, which rises with f. Around the drift the rock fails in compression and shear at the springlines "
+              "and the joints open behind them; what grows that failure is how long the incident stress rho Cp PPV lasts, "
+              "its impulse per unit area rho Cp PPV / (2 f) (Eq. 10's pulse), which falls with f. Part of the trend is the "
+              "observation window, 1.5 times the crossing plus the pulse, longer at low f: failure that is still growing "
+              "at the end is counted later in a 20 Hz run than in a 60 Hz one.")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--runs", default="runs")
@@ -211,8 +232,8 @@ def main():
           "**Sec. 5.4's thesis on the drift** (do higher frequencies at the same PPV do more damage at the wall?):", "",
           frequency_thesis(table), "",
           "Eq. 11 (sigma = rho C PPV) makes the incident stress depend on PPV only; the frequency enters through the "
-          "wavelength against the opening (ka = 2 pi f a / Cp = 0.07-0.22 here, nearly quasi-static) and against the "
-          "block size, and through the strain rate of the unloading at the wall.", "",
+          "wavelength against the opening (ka = 2 pi f a / Cp = 0.07-0.22 here, nearly quasi-static) and through the "
+          "pulse's length. " + (FALLS_NOTE if frequency_falls(table) else "The grid gives no single trend with f."), "",
           "![damage](fig_drift_damage.png)", "", "![ejection](fig_drift_ejection.png)", "", "![grid](fig_drift_grid.png)", "",
           "**Against the 1D rigid-block law.** A block at a free face in 1D leaves at most at 2 PPV (the free surface "
           f"doubles the particle velocity). Here, at PPV {metrics['drift']['_ppv']:g} m/s, the mass-weighted mean ejection "
