@@ -79,7 +79,10 @@ def elastic_checks(runs, out):
                    Check("Drift", f"rings vs Kirsch (a + 2 cells <= r <= 3 a), {label}", err, 0.0, "", within(KIRSCH_TOL), err <= KIRSCH_TOL),
                    Check("Drift", f"hoop stress YADE vs checker, {label}", diff, 0.0, "", within(CHECKER_TOL), diff <= CHECKER_TOL)]
         wall = analysis.springline_hoop(st, a, a + 2 * radius.mean(), 2 * a, 2 * radius.mean())
-        lines.append([label, m["insitu_stress_error"], err, diff, wall, 3 * syy - sxx])
+        effect = boundary_effect(sxx / syy)
+        checks.append(Check("Drift", f"boundary effect on the ring hoop stresses (10 m vs 15 m square), {label}", effect, 0.0,
+                            "", within(KIRSCH_TOL), effect <= KIRSCH_TOL))
+        lines.append([label, m["insitu_stress_error"], err, diff, effect, wall, 3 * syy - sxx])
         for axis, marker in (("x", "o"), ("y", "s")):
             y, c = ring_y[ring_y.axis == axis], ring_c[ring_c.axis == axis]
             ax.plot(y.r / a, y.stt / 1e6, marker, mfc="none", label=f"YADE hoop, {axis} axis")
@@ -94,6 +97,45 @@ def elastic_checks(runs, out):
     fig.savefig(out / "fig_drift_kirsch.png", dpi=130)
     plt.close(fig)
     return checks, lines
+
+
+def boundary_effect(ratio: float, large: float = 15.0, small: float = 10.0) -> float:
+    """How much the domain's boundary changes the stresses at the opening: drift-elastic's circle in a `large` (m)
+    square, and the same particles and bonds cut to the central `small` square (its own boundary bands loaded),
+    both solved by the checker (rockdyn.checker.excavation); the largest relative difference of the ring hoop
+    stresses (one cell deep, 30 degrees of each axis) from a to 3 a."""
+    from types import SimpleNamespace
+
+    from rockdyn import load_case
+    from rockdyn.cases import drift
+
+    spec = drift.spec(load_case("drift-elastic", [f"sample.width={large}", f"sample.height={large}",
+                                                  f"insitu.sxx={ratio * 10e6!r}"]))
+    model, p = spec["model"], spec["case"]
+    pos, radius = model.particles.positions, model.particles.radius
+    a, cell = p["opening"]["radius"], p["sample"]["edge_length"]
+    stress = np.array([p["insitu"]["sxx"], p["insitu"]["syy"]])
+    rings = []
+    for size in (large, small):
+        low = (large - size) / 2
+        box = np.all((pos > low) & (pos < low + size), axis=1)
+        ids = np.nonzero(box)[0]
+        new = -np.ones(len(pos), int)
+        new[ids] = np.arange(len(ids))
+        inside = box[model.bonds.pairs[:, 0]] & box[model.bonds.pairs[:, 1]]
+        part = SimpleNamespace(positions=pos[ids] - low, r=radius[ids], width=size, height=size,
+                               bonds=new[model.bonds.pairs[inside]])
+        members, normal, length = drift.boundary_shares(part, 2.5 * p["sample"]["mean_radius"])
+        forces = np.zeros((len(ids), 2))
+        np.add.at(forces, members, -length[:, None] * model.thickness * normal * stress)
+        keep = ~np.isin(ids, model.groups["opening"])
+        sol = excavation.solve(part.positions, part.r, part.bonds, model.bonds.law["kn"][inside],
+                               model.bonds.law["ks"][inside], forces, keep)
+        st = pd.DataFrame({"x": part.positions[:, 0], "y": part.positions[:, 1], "alive": keep.astype(int),
+                           "mxx": sol["moment"][:, 0], "myy": sol["moment"][:, 1], "mxy": sol["moment"][:, 2]})
+        moments = analysis.stresses(st, part.r, model.thickness, spec["sample_stats"]["porosity"], (size / 2, size / 2))
+        rings.append(analysis.ring_profiles(moments, a, 3 * a, cell))
+    return float((rings[1].stt / rings[0].stt - 1).abs().max())
 
 
 def damage_figure(run_dir, out):
@@ -222,9 +264,12 @@ def main():
           "energy demand is their kinetic energy over the wall area of the stretch they came from.", "",
           "### Elastic checks (unbreakable bonds, circular opening a = 1 m in 10 m x 10 m)", "",
           markdown(["far field", "in-situ stress error", "rings vs Kirsch, max (a + 2 cells <= r <= 3 a)", "YADE vs checker hoop, max",
+                    "boundary effect, max (checker: the same particles in 10 m vs 15 m)",
                     "springline hoop extrapolated to the wall (Pa)", "Kirsch 3 syy - sxx (Pa)"], elastic), "",
           "The square's traction boundary raises the stresses near the opening by about a^2 / (R^2 - a^2) = 3 % "
-          "(Lame's thick cylinder with R = 5.64 m, the disc of the same area); it is part of the ring errors. "
+          "(Lame's thick cylinder with R = 5.64 m, the disc of the same area); it is part of the ring errors. Measured "
+          "(column 'boundary effect'): the checker's solve of a 15 m square against the same particles and bonds cut to "
+          "its central 10 m, each loaded on its own boundary, compared ring by ring out to 3 a. "
           "The springline value extrapolated to the wall is not resolved at a = 10 particle diameters and 2.5 "
           "Voronoi cells: it moves by tens of percent with the ring width and range of the fit.", "",
           "![Kirsch](fig_drift_kirsch.png)", "", "### The study", "",
