@@ -168,3 +168,13 @@ def test_bad_drift_input_is_refused_naming_the_field(sets, field):
     with pytest.raises(RockdynError) as err:
         drift.spec(load_case("drift", sets))
     assert err.value.field == field
+
+
+def test_drift_frames_open_in_paraview_without_the_excavated_particles(elastic):
+    import meshio
+
+    case, run_dir, m = elastic[1]
+    assert (run_dir / "frames.pvd").exists()
+    before, after = meshio.read(run_dir / "frames" / "s_insitu.vtu"), meshio.read(run_dir / "frames" / "s_static.vtu")
+    assert len(before.points) - len(after.points) == m["excavated"] > 0
+    assert set(after.cell_data) >= {"state", "joint", "intact"} and "velocity" in after.point_data
