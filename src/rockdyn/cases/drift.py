@@ -213,14 +213,14 @@ def _build(case) -> dict:
     frame_times = (np.arange(run["frames"]) + 0.5) * duration / max(1, run["frames"])
     extra = {"stages": {"ramp_steps": ins["ramp_steps"], "relax_steps": ins["relax_steps"], "damping": ins["damping"],
                         "tolerance": ins["tolerance"], "max_steps": ins["max_steps"]},
-             "insitu": [sxx, syy], "porosity": sample.stats["porosity"],
-             "dynamic_damping": math.pi * dyn["damping"]}     # Itasca's local damping alpha = pi D
+             "insitu": [sxx, syy], "porosity": sample.stats["porosity"]}
     model = Model(
         particles=model_particles(sample, mass), bonds=model_bonds(sample, bonds, sp["bond_gap"], micro["bond_modulus"]),
         groups=groups, loads=loads, boundaries=boundaries,
         recorders=[Recorder("gauges", ["free_field", "center"] + [g for g in groups if g.startswith("spring_")],
                             every=max(1, steps // run["records"])),
                    Recorder("frames", times=frame_times)],
+        # material damping D as Itasca's local damping alpha = pi D (the static stages use insitu.damping)
         run=Run(dt=dt, dt_critical=dt_crit, dt_safety=run["dt_safety"], steps=steps, damping=math.pi * dyn["damping"]),
         size=np.array([W, H]), thickness=T, extra=extra)
     return {"case": p, "model": model, "micro": micro, "network": speeds, "adequacy": adequacy, "center": center.tolist(),
