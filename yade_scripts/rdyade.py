@@ -4,8 +4,8 @@ The run directory holds params.json (read here), the case script, this file, his
 written last, done.json. A run that dies leaves no done.json, so it never looks complete.
 The pieces a script assembles (from params.json's "model", rockdyn.model): bond_material, add_particles
 (add_model_particles), bond_columns, records, bonded_interactions, pulse_input,
-lysmer_dashpots, bond_sample; recorders particle_state, slab_velocity, save_table; guards
-check_finite, EnergyGuard; Progress; finish.
+lysmer_dashpots, bond_sample; BondLedger (which bonds broke, how and when); recorders particle_state,
+slab_velocity, love_stress, particle_moments, save_table; guards check_finite, EnergyGuard; Progress; finish.
 """
 import json
 import math

@@ -5,7 +5,6 @@ spheres, out-of-plane motion blocked (plane strain), grips are bonded bands of p
 a prescribed velocity. Rerun by hand in this folder: the line in command.txt (YADE imported by launch.py)
 Reads params.json, writes histories.csv, final.csv, bonds.csv and, last, done.json.
 """
-import math
 import os
 import sys
 import time
@@ -63,9 +62,6 @@ left, right = G["left_edge"], G["right_edge"]
 xl0 = sum(O.bodies[i].state.pos[0] for i in left) / len(left)
 xr0 = sum(O.bodies[i].state.pos[0] for i in right) / len(right)
 state = {"phase": "consolidate" if confined else "load", "peak": 0.0, "stop": False, "consolidated_at": 0.0, "record_wall": 0.0}
-bond_state = [0] * len(B["i"])       # 0 intact, 1 broken in tension, 2 broken in shear
-bond_time = [0.0] * len(B["i"])
-broken = {(mode, jt): 0 for mode in (1, 2) for jt in (0, 1)}     # broken bonds by mode and joint flag, kept as they break
 hist = {k: [] for k in ("t", "axial_strain", "axial_stress", "lateral_strain", "lateral_stress", "broken_tension", "broken_shear",
                         "broken_joint", "broken_intra", "kinetic_energy")}
 
@@ -124,36 +120,8 @@ def servo():
             print("rockdyn: confinement %.4g Pa reached after %d steps" % (sl, O.iter), flush=True)
 
 
-bond_index = {(i, j): k for k, (i, j) in enumerate(zip(B["i"], B["j"]))}
-bond_iter = O.iter - 1                   # the bonding step: a contact made real later is not a bond
-law.traceEnergy = True                   # the bond law (labelled "law") sums its plastic slip (J) in C++; no other effect
-seen = {"real": -1, "slip": -1.0}
-
-
-def scan_bonds():
-    """Mark the bonds broken since the last scan, by what the law did to them: tension (1) or shear (2).
-
-    Law2_ScGeom6D_CohFrictPhys_CohesionMoment erases a bond failing in tension; one failing in shear loses
-    cohesion (cohesionBroken) and stays as a frictional contact until it is pulled apart, then it is erased
-    too. So: in contact without cohesion, or erased but unable to fail in tension (infinite strength): shear;
-    erased: tension. The scan is skipped at a record where the real-interaction count and the law's plastic
-    dissipation (C++ sums) are those of the last one: no bond was erased or slipped since.
-    """
-    real, slip = O.interactions.countReal(), law.plasticDissipation()
-    if real == seen["real"] and slip == seen["slip"]:
-        return
-    seen["real"], seen["slip"] = real, slip
-    found = [0] * len(bond_state)        # 1: bonded, 2: lost cohesion, still in contact (0: erased)
-    for inter in O.interactions:         # one pass over the real interactions: bonds, contacts, walls
-        k = bond_index.get((min(inter.id1, inter.id2), max(inter.id1, inter.id2)))
-        if k is None or bond_state[k] or inter.iterMadeReal > bond_iter:    # made later: a new contact, not the bond
-            continue
-        found[k] = 2 if inter.phys.cohesionBroken else 1
-    for k, f in enumerate(found):
-        if f != 1 and not bond_state[k]:
-            bond_state[k] = 2 if f == 2 or math.isinf(B["tensile"][k]) else 1
-            bond_time[k] = O.time
-            broken[bond_state[k], 1 if B["joint"][k] else 0] += 1
+ledger = rdyade.BondLedger(B, law)      # which bonds broke, when and how (tension 1, shear 2), kept as they break
+broken = ledger.broken                   # by mode and joint flag
 
 
 def record():
@@ -165,7 +133,7 @@ def record():
 
 
 def measure():
-    scan_bonds()
+    ledger.scan()
     ea = axial_strain()
     el, sl = lateral()
     sa = grip_force() / (W0 * T)
@@ -204,6 +172,6 @@ record()
 rdyade.save_table("histories.csv", hist)
 final = dict(rdyade.particle_state(len(M["particles"]["radius"])), r=M["particles"]["radius"], cell=M["particles"]["cell"])
 rdyade.save_table("final.csv", final)
-rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": bond_state, "time": bond_time})
+rdyade.save_table("bonds.csv", {"i": B["i"], "j": B["j"], "joint": B["joint"], "state": ledger.state, "time": ledger.time})
 rdyade.finish({"stopped_early": bool(state["stop"]), "peak": state["peak"], "loop_wall_time": loop_wall,
                "record_wall_time": state["record_wall"]})
