@@ -67,8 +67,7 @@ def elastic_checks(runs, out):
         err = max((far.stt / far.stt_ref - 1).abs().max(), (far.srr / far.srr_ref - 1).abs().max())
         sol = excavation.drift_equilibrium(model)
         pos = np.asarray(model["particles"]["positions"])
-        mine = pd.DataFrame({"x": pos[:, 0], "y": pos[:, 1], "alive": sol["keep"].astype(int), "mxx": sol["moment"][:, 0],
-                             "myy": sol["moment"][:, 1], "mxy": sol["moment"][:, 2]})
+        mine = analysis.static_state(pos, sol["keep"], sol["moment"])
         st_c = analysis.stresses(mine, radius, model["thickness"], m["sample"]["porosity"], center)
         ring_y = analysis.ring_profiles(st, a, 4 * a, cell, reference=ref)
         ring_c = analysis.ring_profiles(st_c, a, 4 * a, cell)
@@ -131,8 +130,7 @@ def boundary_effect(ratio: float, large: float = 15.0, small: float = 10.0) -> f
         keep = ~np.isin(ids, model.groups["opening"])
         sol = excavation.solve(part.positions, part.r, part.bonds, model.bonds.law["kn"][inside],
                                model.bonds.law["ks"][inside], forces, keep)
-        st = pd.DataFrame({"x": part.positions[:, 0], "y": part.positions[:, 1], "alive": keep.astype(int),
-                           "mxx": sol["moment"][:, 0], "myy": sol["moment"][:, 1], "mxy": sol["moment"][:, 2]})
+        st = analysis.static_state(part.positions, keep, sol["moment"])
         moments = analysis.stresses(st, part.r, model.thickness, spec["sample_stats"]["porosity"], (size / 2, size / 2))
         rings.append(analysis.ring_profiles(moments, a, 3 * a, cell))
     return float((rings[1].stt / rings[0].stt - 1).abs().max())

@@ -65,8 +65,7 @@ def test_checker_hoop_stresses_match_yade(elastic):
         params = json.loads((run_dir / "params.json").read_text())["model"]
         sol = excavation.drift_equilibrium(params)
         pos, keep = np.asarray(params["particles"]["positions"]), sol["keep"]
-        mine = pd.DataFrame({"x": pos[:, 0], "y": pos[:, 1], "alive": keep.astype(int), "mxx": sol["moment"][:, 0],
-                             "myy": sol["moment"][:, 1], "mxy": sol["moment"][:, 2]})
+        mine = analysis.static_state(pos, keep, sol["moment"])
         yade = analysis.ring_profiles(_stresses(run_dir, m), 1.0, 4.0, 0.4)
         checker = analysis.ring_profiles(_stresses(run_dir, m, mine), 1.0, 4.0, 0.4)
         diff = (yade.stt / checker.stt - 1).abs()

@@ -113,9 +113,14 @@ def hold_forces():
         O.forces.setPermT(p, (0.0, 0.0, left * tz))
 
 
+group_volume = {}                        # summed bulk volume (m^3) of a group, computed once
+
+
 def region_stress(name):
-    ids = G[name]
-    return rdyade.love_stress(ids, sum(volume[i] for i in ids))
+    """Mean stress (sxx, syy, sxy; Pa, compression positive) of a group of particles."""
+    if name not in group_volume:
+        group_volume[name] = sum(volume[i] for i in G[name])
+    return rdyade.love_stress(G[name], group_volume[name])
 
 
 def excavate():
@@ -225,7 +230,6 @@ def save_static():
 gauges = [g for g in gauge_rec["groups"] if G.get(g)]
 springs = [g for g in gauges if g.startswith("spring_")]
 velocity_gauges = [g for g in gauges if not g.startswith("spring_")]
-spring_volume = {g: sum(volume[i] for i in G[g]) for g in springs}
 hist = {"t": [], "kinetic_energy": [], "wall_speed_max": [], "broken": []}
 for g in velocity_gauges:
     hist[g + "_vx"], hist[g + "_vy"] = [], []
@@ -265,7 +269,7 @@ def record():
         hist[g + "_vx"].append(vx)
         hist[g + "_vy"].append(vy)
     for g in springs:
-        hist[g + "_syy"].append(rdyade.love_stress(G[g], spring_volume[g])[1])
+        hist[g + "_syy"].append(region_stress(g)[1])
     sxx, syy, _ = region_stress("monitor")
     hist["monitor_sxx"].append(sxx)
     hist["monitor_syy"].append(syy)

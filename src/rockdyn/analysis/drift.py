@@ -78,7 +78,7 @@ def metrics(run_dir, params: dict) -> dict:
     m.update(dynamic_hoop(hist, params, model))
     if len(line):
         m.update(ejection(run_dir, p, model, final, bonds, xy0, alive, line, T))
-        profiles(run_dir, static, model, center, p, params).to_csv(run_dir / "profiles.csv", index=False)
+        profiles(static, model, center, p, params).to_csv(run_dir / "profiles.csv", index=False)
     frames(run_dir, model, alive)
     m.update(network=params["network"], adequacy=params["adequacy"], sample=params["sample_stats"], micro=params["micro"],
              dt=model.run.dt, dt_critical=model.run.dt_critical, dt_safety=model.run.dt_safety,
@@ -160,7 +160,7 @@ def springline_ring(model, center, a: float) -> tuple[list, np.ndarray]:
     """The recorded springline bins (groups spring_<k>: one particle diameter deep, within 15 degrees of the x axis
     on both sides) that lie within r < 2 a (m) of the opening's centre, and their bulk volumes (m^3)."""
     xy = model.particles.positions
-    vol = np.pi * model.particles.radius ** 2 * model.thickness / (1 - model.extra["porosity"])
+    vol = bulk_volume(model.particles.radius, model.thickness, model.extra["porosity"])
     names = [g for g in sorted(model.groups) if g.startswith("spring_")
              and np.mean(np.hypot(*(xy[model.groups[g]] - center).T)) < 2 * a]
     return names, np.array([vol[model.groups[g]].sum() for g in names])
@@ -181,6 +181,18 @@ def dynamic_hoop(hist, params, model) -> dict:
                                     "from the wall to r = 2 a"}
 
 
+def bulk_volume(radius, thickness: float, porosity: float) -> np.ndarray:
+    """Each particle's share of the bulk volume (m^3), pi r^2 T / (1 - porosity)."""
+    return np.pi * np.asarray(radius) ** 2 * thickness / (1 - porosity)
+
+
+def static_state(positions, alive, moment) -> pd.DataFrame:
+    """A static state in static.csv's columns (x, y, alive, mxx, myy, mxy) from arrays: positions (n, 2) m,
+    alive (n,) bool, stress moments (n, 3) N m, e.g. the checker's solve of the same model."""
+    return pd.DataFrame({"x": positions[:, 0], "y": positions[:, 1], "alive": np.asarray(alive).astype(int),
+                         "mxx": moment[:, 0], "myy": moment[:, 1], "mxy": moment[:, 2]})
+
+
 def stresses(static: pd.DataFrame, radius, thickness: float, porosity: float, center):
     """Per particle of a static state (columns x, y, mxx, myy, mxy, alive): distance r (m) and angle theta
     (rad, from the x axis) from the opening's centre, radial and hoop stress moments (N m) and bulk volume
@@ -193,7 +205,7 @@ def stresses(static: pd.DataFrame, radius, thickness: float, porosity: float, ce
     return {"r": np.hypot(d[:, 0], d[:, 1]), "theta": theta, "alive": static.alive.to_numpy(bool),
             "m_rr": mom[:, 0] * c * c + mom[:, 1] * s * s + 2 * mom[:, 2] * s * c,
             "m_tt": mom[:, 0] * s * s + mom[:, 1] * c * c - 2 * mom[:, 2] * s * c,
-            "volume": np.pi * np.asarray(radius) ** 2 * thickness / (1 - porosity)}
+            "volume": bulk_volume(radius, thickness, porosity)}
 
 
 def _sector(theta, directions, half_angle):
@@ -245,7 +257,7 @@ def springline_hoop(st: dict, a: float, r_from: float, r_to: float, ring: float)
     return wall_value(b1, b2, s)
 
 
-def profiles(run_dir, static, model, center, p, params) -> pd.DataFrame:
+def profiles(static, model, center, p, params) -> pd.DataFrame:
     """ring_profiles of the static equilibrium: rings one Voronoi cell deep from the wall out to the boundary
     bands (a circle's wall; a horseshoe's half span)."""
     st = stresses(static, model.particles.radius, model.thickness, model.extra["porosity"], center)
