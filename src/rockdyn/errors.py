@@ -21,8 +21,12 @@ class YadeNotFound(RockdynError):
     """The yade binary is not installed or not on PATH."""
 
 
+class LammpsNotFound(RockdynError):
+    """LAMMPS (the lmp program of PyPI's lammps wheel) or, for ranks > 1, mpiexec is not installed."""
+
+
 class RunFailed(RockdynError):
-    """A YADE run ended without writing done.json (crash, timeout, blow-up)."""
+    """An engine run ended without writing done.json (crash, timeout, blow-up)."""
 
 
 class Interrupted(RunFailed):

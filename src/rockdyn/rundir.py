@@ -113,17 +113,23 @@ def prepare(folder: Path, case: str, kind: str, engine: str, replace: bool = Fal
     return folder
 
 
-def mark_failed(folder: Path, case: str, exc: BaseException) -> None:
-    """failed.json: why the run in `folder` has no result (read by the report; removed by the next run)."""
+def mark_failed(folder: Path, case: str, exc: BaseException, log: str = "yade.log") -> None:
+    """failed.json: why the run in `folder` has no result (read by the report; removed by the next run);
+    `log`: the engine's log in the folder."""
     why = str(exc) or type(exc).__name__
     info = {"case": case, "error": type(exc).__name__, "reason": why.splitlines()[0], "message": why,
-            "log": "yade.log", "time": time.strftime("%Y-%m-%dT%H:%M:%S")}
+            "log": log, "time": time.strftime("%Y-%m-%dT%H:%M:%S")}
     _write_whole(Path(folder) / "failed.json", json.dumps(info, indent=2))
 
 
 def write_metrics(folder: Path, metrics: dict) -> None:
     """metrics.json, written whole or not at all."""
     _write_whole(Path(folder) / "metrics.json", json.dumps(metrics, indent=2, allow_nan=True))
+
+
+def write_json(path: Path, obj: dict) -> None:
+    """A JSON file, written whole or not at all."""
+    _write_whole(Path(path), json.dumps(obj, indent=2, allow_nan=True))
 
 
 def _write_whole(path: Path, text: str) -> None:

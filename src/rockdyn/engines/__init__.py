@@ -12,7 +12,7 @@ from typing import Callable
 
 from ..errors import ConfigError
 
-MODULES = ("yade", "checker")          # the engine modules of this package, imported when first asked for
+MODULES = ("yade", "checker", "lammps")         # the engine modules of this package, imported when first asked for
 
 
 @dataclass(frozen=True)

@@ -12,25 +12,20 @@ failed; if rockdyn itself is killed (SIGKILL), the kernel kills YADE (PR_SET_PDE
 """
 from __future__ import annotations
 
-import ctypes
-import contextlib
 import functools
 import json
 import os
 import re
 import shutil
-import signal
 import subprocess
 import sys
-import threading
-import time
 from pathlib import Path
 
 from .. import rundir
 from .._paths import data_dir
-from ..errors import ConfigError, Interrupted, RunFailed, YadeNotFound
+from ..errors import ConfigError, RunFailed, YadeNotFound
 from ..model import Model
-from . import register
+from . import _process, register
 
 NAME = "yade"
 
@@ -189,91 +184,14 @@ def execute(run_dir: Path, threads: int = 1, timeout: float = 1800.0, echo: bool
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), PYTHONDONTWRITEBYTECODE="1")
     cmd = command(threads)
     (run_dir / "command.txt").write_text(f"cd {run_dir} && OMP_NUM_THREADS={int(threads)} {' '.join(cmd)}\n")
-    log_path = run_dir / "yade.log"
-    start = time.time()
-    with open(log_path, "w") as log, _signals_interrupt():
-        proc = subprocess.Popen(cmd, cwd=run_dir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, env=env, start_new_session=True, text=True,
-                                preexec_fn=_die_with_parent(os.getpid()))
-        try:
-            _pump(proc, log, echo, start + timeout)
-        except TimeoutError:
-            _kill(proc)
-            raise RunFailed(_failure(run_dir, f"timed out after {timeout:g} s (process group killed)"))
-        except BaseException:
-            _kill(proc)
-            raise
-    code = proc.returncode
+    try:
+        code = _process.run_logged(cmd, run_dir, env, run_dir / "yade.log", timeout, echo)
+    except TimeoutError:
+        raise RunFailed(_failure(run_dir, f"timed out after {timeout:g} s (process group killed)"))
     done = run_dir / "done.json"
     if code != 0 or not done.exists():
         raise RunFailed(_failure(run_dir, f"exit code {code}" + ("" if done.exists() else ", no done.json")))
     return json.loads(done.read_text())
-
-
-@contextlib.contextmanager
-def _signals_interrupt():
-    """While YADE runs, SIGTERM/SIGINT/SIGHUP raise Interrupted (so the caller kills YADE and says why)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    caught = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
-
-    def handler(signum, frame):
-        for s in caught:                  # a second signal must not break the clean-up
-            signal.signal(s, signal.SIG_IGN)
-        raise Interrupted(signum)
-
-    old = {s: signal.signal(s, handler) for s in caught}
-    try:
-        yield
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
-
-
-def _die_with_parent(parent: int):
-    """preexec_fn of the YADE process: the kernel sends it SIGKILL when `parent` dies, whatever kills it."""
-    libc = ctypes.CDLL(None, use_errno=True)
-
-    def set_death_signal():
-        libc.prctl(1, signal.SIGKILL, 0, 0, 0)       # PR_SET_PDEATHSIG = 1
-        if os.getppid() != parent:                    # the parent died before prctl took effect
-            os._exit(1)
-    return set_death_signal
-
-
-def _kill(proc) -> None:
-    """SIGKILL the YADE process group and reap it; ignore a group already gone."""
-    with contextlib.suppress(ProcessLookupError):
-        os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-
-
-def _pump(proc, log, echo, deadline):
-    import selectors
-    sel = selectors.DefaultSelector()
-    sel.register(proc.stdout, selectors.EVENT_READ)
-    while True:
-        if time.time() > deadline:
-            raise TimeoutError
-        if not sel.select(timeout=1.0):
-            if proc.poll() is not None:
-                break
-            continue
-        line = proc.stdout.readline()
-        if not line:
-            if proc.poll() is not None:
-                break
-            continue
-        log.write(line)
-        log.flush()
-        if echo and line.startswith("rockdyn-progress"):
-            sys.stderr.write("\r" + line.strip()[len("rockdyn-progress "):] + "   ")
-            sys.stderr.flush()
-    proc.wait()
-    if echo:
-        sys.stderr.write("\n")
 
 
 def _failure(run_dir: Path, why: str) -> str:

@@ -1,0 +1,103 @@
+"""Running an engine's program as a child that never outlives rockdyn (shared by the YADE and LAMMPS engines).
+
+`run_logged` starts the command in its own process group in the run folder, copies its output to a log
+(and its ``rockdyn-progress`` lines to the terminal when asked), and kills the whole group at the
+timeout (raised as TimeoutError), on SIGTERM, SIGINT or SIGHUP of this process (raised as
+`Interrupted`), and (PR_SET_PDEATHSIG) when this process dies, whatever kills it.
+"""
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+from ..errors import Interrupted
+
+
+def run_logged(cmd: list[str], cwd: Path, env: dict, log_path: Path, timeout: float, echo: bool) -> int:
+    """Run `cmd` in `cwd` with environment `env`, its output into `log_path`; return its exit code."""
+    start = time.time()
+    with open(log_path, "w") as log, _signals_interrupt():
+        proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, env=env, start_new_session=True, text=True,
+                                preexec_fn=_die_with_parent(os.getpid()))
+        try:
+            _pump(proc, log, echo, start + timeout)
+        except BaseException:
+            _kill(proc)
+            raise
+    return proc.returncode
+
+
+@contextlib.contextmanager
+def _signals_interrupt():
+    """While the engine runs, SIGTERM/SIGINT/SIGHUP raise Interrupted (so the caller kills the engine and says why)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    caught = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
+
+    def handler(signum, frame):
+        for s in caught:                  # a second signal must not break the clean-up
+            signal.signal(s, signal.SIG_IGN)
+        raise Interrupted(signum)
+
+    old = {s: signal.signal(s, handler) for s in caught}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+def _die_with_parent(parent: int):
+    """preexec_fn of the engine process: the kernel sends it SIGKILL when `parent` dies, whatever kills it."""
+    libc = ctypes.CDLL(None, use_errno=True)
+
+    def set_death_signal():
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)       # PR_SET_PDEATHSIG = 1
+        if os.getppid() != parent:                    # the parent died before prctl took effect
+            os._exit(1)
+    return set_death_signal
+
+
+def _kill(proc) -> None:
+    """SIGKILL the engine process group and reap it; ignore a group already gone."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+
+
+def _pump(proc, log, echo, deadline):
+    import selectors
+    sel = selectors.DefaultSelector()
+    sel.register(proc.stdout, selectors.EVENT_READ)
+    while True:
+        if time.time() > deadline:
+            raise TimeoutError
+        if not sel.select(timeout=1.0):
+            if proc.poll() is not None:
+                break
+            continue
+        line = proc.stdout.readline()
+        if not line:
+            if proc.poll() is not None:
+                break
+            continue
+        log.write(line)
+        log.flush()
+        if echo and line.startswith("rockdyn-progress"):
+            sys.stderr.write("\r" + line.strip()[len("rockdyn-progress "):] + "   ")
+            sys.stderr.flush()
+    proc.wait()
+    if echo:
+        sys.stderr.write("\n")
+
+

@@ -1,0 +1,176 @@
+"""The LAMMPS engine (BPM package): a profile (find LAMMPS from PyPI's `lammps` wheel and mpich's `mpiexec`,
+read its version, run an input headless in a run folder, serial or on MPI ranks), a template per case
+kind (model -> data.lmp + in.lmp, rerunnable by hand with the line in command.txt) and a reader (LAMMPS's
+dumps and prints -> the same histories.csv, bonds.csv, final.csv and done.json a YADE run writes, so the
+kind's own `metrics` reads them unchanged).
+
+A kind is modelled when a module of this package maps it (KINDS). Each such module has
+`write(model, params, run_dir)` (the inputs) and `read(model, params, run_dir)` (the outputs); the bond
+law they share is in `template`. A run is complete only when LAMMPS exited 0 and the reader wrote
+done.json (last); anything else raises RunFailed naming the run folder, the exit code and the log's tail.
+
+A serial run is the `lmp` program alone (MPICH singleton: no process manager, no socket). With ranks > 1
+it runs under mpich's `mpiexec -n RANKS -launcher fork`, whose process manager talks to its ranks over
+the loopback interface only (-iface lo).
+"""
+from __future__ import annotations
+
+import functools
+import importlib
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from ... import rundir
+from ...errors import ConfigError, LammpsNotFound, RunFailed
+from ...model import Model
+from .. import _process, register
+
+NAME = "lammps"
+KINDS = ("wave1d",)          # case kinds with a template module here
+INSTALL_HINT = "install it with: pip install 'rockdyn[lammps]'  (PyPI's lammps and mpich wheels), or set ROCKDYN_LMP"
+
+
+def run(case, out: Path, threads: int | None = None, echo: bool | None = None, replace: bool = False,
+        ranks: int | None = None) -> dict:
+    """Run a validated case in LAMMPS in folder `out` on `ranks` MPI ranks (default 1: serial): build the
+    kind's run spec, write data.lmp and in.lmp, run, read the histories, write and return metrics.json's
+    content. `threads` is accepted for the common interface (LAMMPS runs one thread per rank)."""
+    from ...cases import builder
+
+    kind = builder(case.kind)
+    ranks = check_ranks(ranks)
+    params = kind.spec(case)               # may raise ConfigError / AdequacyError: nothing written yet
+    model = params["model"]
+    template = _template(case.kind)
+    template.check(model, params)          # a law BPM cannot carry is refused here, naming the field
+    lmp_version()                          # may raise LammpsNotFound: nothing written yet
+    out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
+    plain = {k: v.to_json() if isinstance(v, Model) else v for k, v in params.items() if not k.startswith("_")}
+    (out / "params.json").write_text(json.dumps(plain, indent=1, allow_nan=True))
+    if "_sample" in params:
+        params["_sample"].save(out / "sample.npz")
+    try:
+        template.write(model, params, out)
+        wall = execute(out, ranks=ranks, timeout=case.params["run"]["timeout"], echo=echo)
+        done = template.read(model, params, out)
+        done.update(lammps_version=lmp_version(), wall_time=wall, ranks=ranks)
+        rundir.write_json(out / "done.json", done)
+        metrics = kind.metrics(out, params)
+    except BaseException as exc:           # also Ctrl-C: the folder says why it has no metrics.json
+        rundir.mark_failed(out, case.name, exc, log="log.lammps")
+        raise
+    metrics.update(case=case.name, kind=case.kind, engine=NAME, lammps_version=done["lammps_version"],
+                   steps=done["steps"], simulated_time=done["simulated_time"], wall_time=wall, ranks=ranks)
+    rundir.write_metrics(out, metrics)
+    return metrics
+
+
+def check_ranks(ranks) -> int:
+    """--ranks as a positive integer (None: 1)."""
+    if ranks is None:
+        return 1
+    try:
+        n = int(ranks)
+    except (TypeError, ValueError):
+        n = 0
+    if n < 1 or str(ranks).strip() != str(n):
+        raise ConfigError("--ranks", f"a whole number of MPI ranks >= 1, got {ranks!r}")
+    return n
+
+
+def _template(kind: str):
+    return importlib.import_module(f"{__name__}.{kind}")
+
+
+# ------------------------------------------------------------------ profile
+def _beside_python(name: str) -> str | None:
+    """A program installed in this Python's environment (a venv's bin/), else on PATH."""
+    here = Path(sys.executable).parent / name
+    return str(here) if here.exists() else shutil.which(name)
+
+
+@functools.cache
+def find_lmp() -> str:
+    """Path of the `lmp` program ($ROCKDYN_LMP, else the lammps wheel's entry point beside this Python, else
+    PATH). The wheel's entry point finds mpich's libmpi.so.12 itself: no variable to set."""
+    exe = os.environ.get("ROCKDYN_LMP") or _beside_python("lmp")
+    if not exe or not Path(exe).exists():
+        raise LammpsNotFound(f"LAMMPS (lmp) not found; {INSTALL_HINT}")
+    return exe
+
+
+@functools.cache
+def find_mpiexec() -> str:
+    """mpich's mpiexec (the one the lammps wheel's libmpi.so.12 belongs to)."""
+    exe = os.environ.get("ROCKDYN_MPIEXEC") or _beside_python("mpiexec")
+    if not exe:
+        raise LammpsNotFound(f"mpiexec not found for a multi-rank LAMMPS run; {INSTALL_HINT}")
+    return exe
+
+
+@functools.cache
+def lmp_version() -> str:
+    """The version LAMMPS prints, e.g. '22 Jul 2025 - Update 4'."""
+    try:
+        out = subprocess.run([find_lmp(), "-h"], capture_output=True, text=True, timeout=120,
+                             stdin=subprocess.DEVNULL)
+    except OSError as exc:
+        raise LammpsNotFound(f"{find_lmp()} does not run ({exc}); {INSTALL_HINT}")
+    m = re.search(r"Simulator - (.+)", out.stdout)
+    if out.returncode != 0 or not m:
+        raise LammpsNotFound(f"could not read the LAMMPS version from `{find_lmp()} -h` (exit {out.returncode}): "
+                             f"{(out.stdout + out.stderr)[-300:]}; {INSTALL_HINT}")
+    return m.group(1).strip()
+
+
+def command(ranks: int = 1) -> list[str]:
+    """The command that runs in.lmp in a run folder: `lmp` alone, or under mpiexec on `ranks` ranks."""
+    lmp = [find_lmp(), "-in", "in.lmp", "-log", "none", "-nocite"]
+    if ranks == 1:
+        return lmp
+    return [find_mpiexec(), "-launcher", "fork", "-iface", "lo", "-n", str(int(ranks))] + lmp
+
+
+def execute(run_dir: Path, ranks: int = 1, timeout: float = 1800.0, echo: bool | None = None) -> float:
+    """Run in.lmp in ``run_dir`` (see `command`); its screen output goes to log.lammps (progress lines to the
+    terminal when ``echo``, default: stderr is a terminal). Returns the wall time (s). The process group
+    is killed at ``timeout`` seconds, on SIGTERM/SIGINT/SIGHUP (Interrupted) and when rockdyn dies."""
+    run_dir = Path(run_dir)
+    echo = sys.stderr.isatty() if echo is None else echo
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    cmd = command(ranks)
+    (run_dir / "command.txt").write_text(f"cd {run_dir} && OMP_NUM_THREADS=1 {' '.join(cmd)}\n")
+    start = time.time()
+    try:
+        code = _process.run_logged(cmd, run_dir, env, run_dir / "log.lammps", timeout, echo)
+    except TimeoutError:
+        raise RunFailed(_failure(run_dir, f"timed out after {timeout:g} s (process group killed)"))
+    if code != 0:
+        raise RunFailed(_failure(run_dir, f"exit code {code}"))
+    return time.time() - start
+
+
+def _failure(run_dir: Path, why: str) -> str:
+    log = run_dir / "log.lammps"
+    tail = log.read_text(errors="replace").splitlines()[-15:] if log.exists() else ["(no log)"]
+    return f"LAMMPS run in {run_dir} failed: {why}\n--- last lines of {log} ---\n" + "\n".join(tail)
+
+
+def sources(kind) -> list[str]:
+    """What shapes a LAMMPS run of a kind module: its SOURCES, its template module and the shared template."""
+    here = "src/rockdyn/engines/lammps"
+    return list(kind.SOURCES) + [f"{here}/{kind.KIND}.py", f"{here}/template.py", f"{here}/__init__.py"]
+
+
+def models(kind) -> bool:
+    """The kinds a template module here maps (KINDS)."""
+    return kind.KIND in KINDS and hasattr(kind, "spec")
+
+
+register(NAME, models, run, sources)

@@ -1,0 +1,66 @@
+"""Reading what a rockdyn LAMMPS input writes: fix print tables, local dumps (bonds, contacts) and the final
+custom dump of the particles."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ...errors import RunFailed
+
+
+def print_table(path: Path, columns: list[str]) -> pd.DataFrame:
+    """A `fix print ... file` table (its first line is a comment) with the given column names."""
+    if not Path(path).exists():
+        raise RunFailed(f"LAMMPS wrote no {path}")
+    table = pd.read_csv(path, sep=r"\s+", comment="#", header=None, names=columns)
+    return table.drop_duplicates("step", keep="last").reset_index(drop=True)
+
+
+def local_dump(path: Path) -> pd.DataFrame:
+    """All snapshots of a `dump local` file: a 'step' column, then the dump's columns c1, c2, ..."""
+    frames = []
+    step, rows, reading = None, [], False
+    with open(path) as fh:
+        for line in fh:
+            if line.startswith("ITEM:"):
+                if rows:
+                    frames.append((step, rows))
+                    rows = []
+                reading = line.startswith("ITEM: ENTRIES")
+                if line.startswith("ITEM: TIMESTEP"):
+                    step = int(next(fh))
+                continue
+            if reading:
+                rows.append(line.split())
+    if rows:
+        frames.append((step, rows))
+    if not frames:
+        return pd.DataFrame({"step": np.zeros(0, int)})
+    width = len(frames[0][1][0])
+    data = np.array([[s] + r for s, rs in frames for r in rs], float)
+    out = pd.DataFrame(data, columns=["step"] + [f"c{k + 1}" for k in range(width)])
+    out["step"] = out["step"].astype(np.int64)
+    return out
+
+
+def atom_dump(path: Path) -> pd.DataFrame:
+    """The last snapshot of a `dump custom` / `write_dump custom` file, by its own column names, sorted by id."""
+    with open(path) as fh:
+        lines = fh.read().splitlines()
+    start = max(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
+    names = lines[start].split()[2:]
+    data = np.array([line.split() for line in lines[start + 1:] if line.strip()], float)
+    table = pd.DataFrame(data, columns=names)
+    return table.sort_values("id").reset_index(drop=True)
+
+
+def bond_state(path: Path, pairs: np.ndarray) -> np.ndarray:
+    """True for each model bond (pairs, 0-based ids) still present with a positive type in a local dump of
+    batom1 batom2 btype."""
+    left = local_dump(path)
+    if len(left):
+        left = left[left["c3"] > 0]
+    present = {(min(a, b), max(a, b)) for a, b in zip(left.get("c1", []).astype(int), left.get("c2", []).astype(int))}
+    return np.array([(min(a, b) + 1, max(a, b) + 1) in present for a, b in np.asarray(pairs)], bool)

@@ -1,0 +1,207 @@
+"""What every rockdyn LAMMPS input shares: the data file of a Model, and rockdyn's bond law mapped onto the
+BPM package (SI units, `units si`; 2D runs are `dimension 2` discs of the model's thickness).
+
+The bond law (rockdyn.model.Bonds.law) onto `bond_style bpm/rotational` (Wang 2009; LAMMPS 2025):
+- normal spring kn -> Kr and shear spring ks -> Ks (N/m, `normalize no`); twist and bending springs 0,
+  like YADE's CohFrictPhys without a moment law; no bond damping. For equal radii the shear kinematics
+  are the same (the bond's rotation minus the mean of the particles' spins); for unequal radii YADE
+  weights the spins by the radii, BPM by halves.
+- strengths: tensile -> Fcr, cohesion -> Fcs (N). BPM breaks a bond when
+  Fr/Fcr + |Fs|/Fcs (+ torque terms, zero here) >= 1, Fr signed (tension positive). YADE's brittle
+  bond breaks when the tension exceeds `tensile` or |Fs| exceeds cohesion + Fn tan(phi). The two agree
+  exactly when one mode is loaded and the friction term is zero; elsewhere BPM is weaker in combined
+  tension-shear and has no frictional strengthening under compression. `check` refuses what BPM cannot
+  carry at all: a plastic ("fragile" false) bond of finite strength.
+- after a bond breaks (or between particles never bonded): `pair_style granular`, Hookean normal
+  spring with Coulomb friction (linear_history), stiffness from the model's breakable bonds (their
+  median kn and ks), else contact_young x mean radius; YADE keeps each broken bond's own kn and ks.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...errors import ConfigError
+
+HUGE = 1e300            # an infinite strength (an unbreakable bond)
+
+
+def num(x) -> str:
+    """A number as LAMMPS reads it back exactly (shortest round-trip repr)."""
+    return repr(float(x))
+
+
+def check_law(model, field: str) -> None:
+    """Refuse a bond law BPM cannot carry (before anything is written); `field`: the case field that sets
+    the bonds' behaviour."""
+    law = model.bonds.law
+    fragile = np.asarray(law.get("fragile", np.ones(len(model.bonds.pairs), bool)), bool)
+    finite = np.isfinite(law["tensile"]) | np.isfinite(law["cohesion"])
+    if np.any(~fragile & finite):
+        raise ConfigError(field, "LAMMPS's BPM bonds break at strength; a 'plastic' bond of finite strength "
+                                       "(YADE's non-fragile CohFrictPhys, which slides at its shear strength) has no "
+                                       "BPM equivalent: use 'brittle', or run it on YADE")
+    if model.run.damping:
+        raise ConfigError("run.damping", f"LAMMPS here has no local (Cundall) damping of dynamic runs; 0 only, got "
+                                         f"{model.run.damping:g}")
+
+
+def bond_types(law: dict) -> tuple[np.ndarray, list[tuple]]:
+    """One LAMMPS bond type per distinct (kn, ks, tensile, cohesion): each bond's type (1-based) and the
+    types' parameters in order."""
+    keys = np.column_stack([np.asarray(law[k], float) for k in ("kn", "ks", "tensile", "cohesion")])
+    unique, index = np.unique(keys, axis=0, return_inverse=True)
+    return index.reshape(-1) + 1, [tuple(row) for row in unique]
+
+
+def _strength(value: float) -> float:
+    return HUGE if not math.isfinite(value) else max(float(value), 1e-300)
+
+
+def bond_coeffs(types: list[tuple]) -> str:
+    """bond_coeff lines: Kr Ks Kt Kb Fcr Fcs Tct Tcb and four zero damping coefficients."""
+    lines = []
+    for t, (kn, ks, tensile, cohesion) in enumerate(types, start=1):
+        lines.append(f"bond_coeff {t} {num(kn)} {num(ks)} 0.0 0.0 {num(_strength(tensile))} {num(_strength(cohesion))} "
+                     f"{num(HUGE)} {num(HUGE)} 0.0 0.0 0.0 0.0")
+    return "\n".join(lines)
+
+
+def contact_stiffness(model) -> tuple[float, float, float]:
+    """kn, ks (N/m) and tan(friction) of the contacts after a bond breaks (see the module docstring)."""
+    law = model.bonds.law
+    breakable = np.isfinite(law["tensile"]) | np.isfinite(law["cohesion"])
+    if np.any(breakable):
+        kn, ks = float(np.median(law["kn"][breakable])), float(np.median(law["ks"][breakable]))
+        mu = float(np.median(law["tan_friction"][breakable]))
+    else:
+        kn = float(model.bonds.contact_young * np.mean(model.particles.radius))
+        ks, mu = 0.5 * kn, float(np.median(law["tan_friction"])) if len(law["tan_friction"]) else 0.0
+    return max(kn, 1e-12), max(ks, 0.0), mu
+
+
+def write_data(model, path, title: str) -> np.ndarray:
+    """data.lmp for `atom_style bpm/sphere`: atoms (id 1.. in model order, molecule 0, type 1, diameter,
+    density giving the model's mass, x y z) and bonds (types from bond_types). Returns the bond types."""
+    p = model.particles
+    n = len(p.radius)
+    xyz = np.zeros((n, 3))
+    xyz[:, :model.dim] = p.positions
+    # LAMMPS's sphere mass is density x 4/3 pi r^3 in 2D too: the density is chosen to give the model's mass
+    density = p.mass / (4.0 / 3.0 * math.pi * p.radius ** 3)
+    types, coeffs = bond_types(model.bonds.law)
+    rmax = float(p.radius.max())
+    lo, hi = xyz.min(axis=0) - 2 * rmax, xyz.max(axis=0) + 2 * rmax
+    if model.dim == 2:
+        lo[2], hi[2] = -rmax, rmax
+    out = [f"rockdyn: {title}", "", f"{n} atoms", f"{len(types)} bonds", "1 atom types", f"{len(coeffs)} bond types",
+           "4 extra bond per atom", "6 extra special per atom", "",
+           f"{num(lo[0])} {num(hi[0])} xlo xhi", f"{num(lo[1])} {num(hi[1])} ylo yhi", f"{num(lo[2])} {num(hi[2])} zlo zhi", "",
+           "Atoms # bpm/sphere", ""]
+    out += [f"{i + 1} 0 1 {num(2 * p.radius[i])} {num(density[i])} {num(xyz[i, 0])} {num(xyz[i, 1])} {num(xyz[i, 2])}" for i in range(n)]
+    out += ["", "Bonds", ""]
+    out += [f"{k + 1} {types[k]} {a + 1} {b + 1}" for k, (a, b) in enumerate(model.bonds.pairs)]
+    with open(path, "w") as fh:
+        fh.write("\n".join(out) + "\n")
+    return types
+
+
+def header(model, coeffs: str) -> str:
+    """The opening of in.lmp: system, data file, bond law, contacts, neighbour lists (2D: enforce2d)."""
+    radius = model.particles.radius
+    rmean = float(np.mean(radius))
+    lengths = np.linalg.norm(np.diff(model.particles.positions[model.bonds.pairs], axis=1)[:, 0, :], axis=1)
+    kn, ks, mu = contact_stiffness(model)
+    skin = 0.3 * rmean
+    # ghosts must reach across the longest bond (a remote S-joint bond is metres long)
+    cutoff = max(float(lengths.max(initial=0.0)), 2 * float(radius.max())) + 2 * skin
+    return f"""# rockdyn: the model as LAMMPS (BPM package), SI units. Rerun by hand: the line in command.txt.
+units           si
+dimension       {model.dim}
+boundary        m m {'p' if model.dim == 2 else 'm'}
+atom_style      bpm/sphere
+atom_modify     map array
+newton          on off
+comm_modify     vel yes cutoff {num(cutoff)}
+read_data       data.lmp
+
+# rockdyn's bond law on bpm/rotational (see rockdyn.engines.lammps.template):
+#   Kr = kn, Ks = ks (N/m), no twist or bending springs; Fcr = tensile, Fcs = cohesion (N);
+#   smooth no: full force up to the break (the default smooth yes scales it by 1 - B^4, halving the peak)
+bond_style      bpm/rotational smooth no
+{coeffs}
+# bonded pairs carry no contact force; a bond that breaks becomes a frictional contact at once
+special_bonds   lj 0 1 1 coul 1 1 1
+pair_style      granular
+pair_coeff      * * hooke {num(kn)} 0.0 tangential linear_history {num(ks)} 0.0 {num(mu)} damping viscoelastic
+neighbor        {num(skin)} bin
+neigh_modify    every 1 delay 0 check yes
+compute         final_bonds all property/local batom1 batom2 btype   # the bonds left, written at the end
+timestep        {num(model.run.dt)}
+# the step counter runs one ahead of the steps taken (time = (step - 1) dt): prints every N steps then
+# see the states after N - 1, 2N - 1, ... steps, the ones YADE's recorders see (YADE records the forces
+# of iteration i at O.time = i dt, when they are computed)
+reset_timestep  1 time 0.0
+"""
+
+
+def integrator(model) -> str:
+    """Time integration honouring the blocked degrees of freedom (YADE's letters x y z X Y Z)."""
+    blocked = model.particles.blocked
+    p = model.particles
+    lines = []
+    spins = not all(c in blocked for c in "XYZ")
+    if spins:
+        ratio = p.inertia / (p.mass * p.radius ** 2)
+        if np.allclose(ratio, 0.5, rtol=1e-9):
+            style = "nve/bpm/sphere disc"
+        elif np.allclose(ratio, 0.4, rtol=1e-9):
+            style = "nve/bpm/sphere"
+        else:
+            raise ConfigError("particles.inertia", "LAMMPS's spheres have I = 0.4 m r^2 (sphere) or 0.5 m r^2 (disc); "
+                                                   f"the model has I/(m r^2) from {ratio.min():.4g} to {ratio.max():.4g}")
+        lines.append(f"fix             integrate all {style}")
+    else:
+        lines.append("fix             integrate all nve           # translations only: rotations blocked")
+    fixed = ["0.0" if c in blocked else "NULL" for c in "xyz"]
+    if model.dim == 2:
+        lines.append("fix             plane all enforce2d")
+        fixed[2] = "NULL"
+    if any(f != "NULL" for f in fixed):
+        lines.append(f"fix             blocked all setforce {' '.join(fixed)}   # blocked translations")
+    return "\n".join(lines)
+
+
+def piecewise(times: np.ndarray, values: np.ndarray, var: str = "time") -> str:
+    """An equal-style expression of `var` interpolating (times, values) linearly, zero outside."""
+    terms = []
+    for k in range(len(times) - 1):
+        t0, t1, f0, f1 = times[k], times[k + 1], values[k], values[k + 1]
+        if f0 == 0.0 and f1 == 0.0:
+            continue
+        slope = (f1 - f0) / (t1 - t0)
+        terms.append(f"({var}>={num(t0)})*({var}<{num(t1)})*({num(f0)}+{num(slope)}*({var}-{num(t0)}))")
+    return " + &\n    ".join(terms) if terms else "0.0"
+
+
+def group(name: str, ids) -> str:
+    """A group of particles by rockdyn id (0-based; LAMMPS ids are 1-based)."""
+    ids = [int(i) + 1 for i in np.atleast_1d(ids)]
+    return f"group           {name} id {' '.join(map(str, ids))}"
+
+
+def progress(steps: int, lines: int = 50) -> str:
+    """A progress line on the screen about `lines` times per run (rockdyn echoes it to the terminal)."""
+    every = max(1, int(steps) // lines)
+    return (f'fix             progress all print {every} "rockdyn-progress iter=$(step) time=$(time:%.6g) s '
+            f'done=$(100.0*(step-1)/{int(steps)}:%.1f)%" screen yes')
+
+
+def final_state() -> str:
+    """The final particles (final.dump: id, position, velocity) and bonds (final_bonds.dump: the bonds left)."""
+    return """# final state: particles and the bonds that are left (a broken BPM bond is gone or has type <= 0)
+write_dump      all custom final.dump id x y z vx vy vz modify sort id format float %.17g
+write_dump      all local final_bonds.dump c_final_bonds[1] c_final_bonds[2] c_final_bonds[3]
+print           "rockdyn-done steps=$(step-1) time=$(time)"
+"""
