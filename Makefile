@@ -1,5 +1,5 @@
 # rockdyn: `make paper` and `make test` set up whatever is missing, then run.
-#   setup : YADE from Debian (apt-get), a .venv with rockdyn and its workflow/test extras
+#   setup : YADE from Debian (apt-get), a .venv with rockdyn and its workflow/test/lammps extras (LAMMPS from PyPI)
 #   paper : the paper workflow (Snakemake) -> results/
 #   test  : the default test suite (real YADE, real checker; `slow` cases excluded)
 PYTHON ?= python3
@@ -21,7 +21,7 @@ yade:
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[test,workflow]'
+	$(BIN)/pip install -q -e '.[test,workflow,lammps]'
 	@touch $@
 
 # `rockdyn paper` runs Snakemake with the local profile (keep going past a failed case, rerun whatever a

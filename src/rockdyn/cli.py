@@ -31,6 +31,7 @@ def main(argv: list[str] | None = None) -> int:
         if name == "run":
             p.add_argument("--engine", choices=ENGINES, default="yade", help="the engine that runs the case")
             p.add_argument("--threads", help="YADE threads: an integer, or auto (2 for a large model, 1 otherwise; default run.threads)")
+            p.add_argument("--ranks", help="MPI ranks of a LAMMPS run (default 1: serial, no MPI process manager)")
     p = sub.add_parser("sweep", help="ejecting-block sweeps of one (f, PPV): strength grid or threshold by bisection")
     p.add_argument("sweep", choices=["eject-grid", "eject-threshold"])
     p.add_argument("--engine", choices=ENGINES, default="yade")
@@ -86,7 +87,8 @@ def _run(args) -> int:
     threads = None if threads is None else check_option(threads, cases.get(case.kind).SCHEMA, "run.threads", "--threads")
     out = rundir.default(engine, case.name) if args.out is None else args.out
     # run_case refuses a kind the engine does not model and an unusable --out before anything is written
-    metrics = run_case(case, out, threads=threads, replace=args.replace, engine=engine)
+    metrics = run_case(case, out, threads=threads, replace=args.replace, engine=engine,
+                       ranks=getattr(args, "ranks", None))
     _summary(case.name, engine, out, metrics)
     return 0
 

@@ -9,9 +9,10 @@ A kind is modelled when a module of this package maps it (KINDS). Each such modu
 law they share is in `template`. A run is complete only when LAMMPS exited 0 and the reader wrote
 done.json (last); anything else raises RunFailed naming the run folder, the exit code and the log's tail.
 
-A serial run is the `lmp` program alone (MPICH singleton: no process manager, no socket). With ranks > 1
-it runs under mpich's `mpiexec -n RANKS -launcher fork`, whose process manager talks to its ranks over
-the loopback interface only (-iface lo).
+A serial run is the `lmp` program alone (an MPICH singleton, its transport held to shared memory: no socket). With ranks > 1
+it runs on this machine under mpich's forking launcher (`mpiexec.gforker -n RANKS`: no listening process
+manager) with the ranks talking through shared memory (UCX_TLS=self,sm): nothing listens on the network.
+$ROCKDYN_MPIEXEC names another launcher (a cluster's own, across nodes) and leaves its transports alone.
 """
 from __future__ import annotations
 
@@ -107,8 +108,8 @@ def find_lmp() -> str:
 
 @functools.cache
 def find_mpiexec() -> str:
-    """mpich's mpiexec (the one the lammps wheel's libmpi.so.12 belongs to)."""
-    exe = os.environ.get("ROCKDYN_MPIEXEC") or _beside_python("mpiexec")
+    """$ROCKDYN_MPIEXEC, else mpich's forking launcher (the MPI the lammps wheel's libmpi.so.12 belongs to)."""
+    exe = os.environ.get("ROCKDYN_MPIEXEC") or _beside_python("mpiexec.gforker")
     if not exe:
         raise LammpsNotFound(f"mpiexec not found for a multi-rank LAMMPS run; {INSTALL_HINT}")
     return exe
@@ -134,7 +135,16 @@ def command(ranks: int = 1) -> list[str]:
     lmp = [find_lmp(), "-in", "in.lmp", "-log", "none", "-nocite"]
     if ranks == 1:
         return lmp
-    return [find_mpiexec(), "-launcher", "fork", "-iface", "lo", "-n", str(int(ranks))] + lmp
+    return [find_mpiexec(), "-n", str(int(ranks))] + lmp
+
+
+def _environment(ranks: int) -> dict:
+    """One OpenMP thread per rank; serial, or on this machine's own launcher: MPI over shared memory only (UCX,
+    the MPI transport, otherwise listens on every interface even in a serial run)."""
+    env = dict(OMP_NUM_THREADS="1")
+    if ranks == 1 or not os.environ.get("ROCKDYN_MPIEXEC"):
+        env.update(UCX_TLS="self,sm", UCX_NET_DEVICES="lo")
+    return env
 
 
 def execute(run_dir: Path, ranks: int = 1, timeout: float = 1800.0, echo: bool | None = None) -> float:
@@ -143,9 +153,11 @@ def execute(run_dir: Path, ranks: int = 1, timeout: float = 1800.0, echo: bool |
     is killed at ``timeout`` seconds, on SIGTERM/SIGINT/SIGHUP (Interrupted) and when rockdyn dies."""
     run_dir = Path(run_dir)
     echo = sys.stderr.isatty() if echo is None else echo
-    env = dict(os.environ, OMP_NUM_THREADS="1")
+    extra = _environment(ranks)
+    env = dict(os.environ, **extra)
     cmd = command(ranks)
-    (run_dir / "command.txt").write_text(f"cd {run_dir} && OMP_NUM_THREADS=1 {' '.join(cmd)}\n")
+    settings = " ".join(f"{k}={v}" for k, v in extra.items())
+    (run_dir / "command.txt").write_text(f"cd {run_dir} && {settings} {' '.join(cmd)}\n")
     start = time.time()
     try:
         code = _process.run_logged(cmd, run_dir, env, run_dir / "log.lammps", timeout, echo)
