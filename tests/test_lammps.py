@@ -1,0 +1,123 @@
+"""The second engine: the paper's 1D suite on the real LAMMPS (BPM package), against the analytic values and
+against the real YADE on the same case files (issue 14).
+
+Tolerances: where rockdyn's bond law maps exactly onto BPM (normal springs; a joint broken in pure
+tension), the two codes integrate the same equations with the same step, so their metrics must agree to
+0.1 % of the incident amplitude (measured: 1e-6 or better). BPM's shear force comes from the bond angle
+acos(r0.r / |r0||r|), which loses precision at small strains (round-off ~1e-8 rad against ~1e-6 rad of
+the paper's 0.1 m/s S wave); the elastic P45 and S joints are therefore compared at 10 m/s, where the
+chain is as linear and the angle resolved.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from rockdyn import ConfigError, load_case, run_case
+from rockdyn.checker import analytic
+from rockdyn.references import paper
+
+from reference_values import elastic, table5
+
+pytestmark = [pytest.mark.yade, pytest.mark.lammps]
+
+EXACT = ["table5", "joint-p", "joint-soft", "joint-tension", "joint-tension-reflection"]
+SHEAR = ["joint-p45", "joint-s"]
+STRONG = ["input.ppv=10"]          # a 10 m/s wave: BPM's bond angle resolved (see the module docstring)
+METRICS = ["incident_strain", "reflected_strain", "transmitted_strain", "incident_stress", "reflected_stress",
+           "transmitted_stress", "incident_velocity", "reflected_velocity", "transmitted_velocity"]
+
+
+@pytest.fixture(scope="session")
+def lammps_metrics(runs_dir):
+    """metrics.json of the 1D paper cases BPM carries, on LAMMPS (2-4 s each)."""
+    return {name: run_case(load_case(name), runs_dir / f"{name}-lammps", engine="lammps") for name in EXACT + SHEAR}
+
+
+@pytest.fixture(scope="session")
+def strong(runs_dir):
+    """The elastic P45 and S joints at 10 m/s on both engines: {name: (yade, lammps)}."""
+    return {name: tuple(run_case(load_case(name, STRONG), runs_dir / f"{name}-strong-{e}", engine=e)
+                        for e in ("yade", "lammps")) for name in SHEAR}
+
+
+def assert_same(y, lm, tol):
+    """Every wave metric within `tol` of the incident amplitude of the same quantity."""
+    for key in METRICS:
+        scale = abs(y["incident_" + key.split("_")[1]])
+        assert abs(y[key] - lm[key]) <= tol * scale, f"{key}: yade {y[key]:.8g}, lammps {lm[key]:.8g}"
+
+
+def test_table5_strains_within_a_tenth_of_a_percent_of_the_analytic(lammps_metrics):
+    m, a = lammps_metrics["table5"], table5()
+    for key in ("incident", "reflected", "transmitted"):
+        assert m[f"{key}_strain"] == pytest.approx(a[key], rel=1e-3), key
+
+
+@pytest.mark.parametrize("name", EXACT)
+def test_lammps_and_yade_agree_where_the_law_maps_exactly(name, lammps_metrics, yade_metrics):
+    y, lm = yade_metrics[name], lammps_metrics[name]
+    assert lm["engine"] == "lammps" and lm["lammps_version"]
+    assert_same(y, lm, 1e-3)
+    if "failure_stress_normal" in y:
+        assert lm["split_at_joint"] == y["split_at_joint"]
+        assert lm["broken_bonds"] == y["broken_bonds"]
+        assert lm["failure_stress_normal"] == pytest.approx(y["failure_stress_normal"], rel=1e-3)
+        assert lm["failure_time"] == pytest.approx(y["failure_time"], rel=1e-3)
+
+
+@pytest.mark.parametrize("name", SHEAR)
+def test_inclined_and_shear_joints_agree_at_ten_metres_per_second(name, strong):
+    y, lm = strong[name]
+    assert_same(y, lm, 1e-3)
+
+
+@pytest.mark.parametrize("name", ["joint-p", "joint-p45", "joint-s"])
+def test_paper_joint_transmits_the_wave_on_lammps(name, lammps_metrics):
+    # Sec. 5.2: "the compression wave passes through the joint virtually unaltered" (YADE's test, on LAMMPS)
+    m = lammps_metrics[name]
+    assert m["transmission_stress"] >= 0.99 and m["transmission_velocity"] >= 0.99
+    assert not m["joint_broken"]
+
+
+def test_soft_joint_matches_displacement_discontinuity_on_lammps(lammps_metrics):
+    m = lammps_metrics["joint-soft"]
+    rock = elastic("rock")
+    for f, ratio in zip(m["spectral_frequencies"], m["spectral_transmission"]):
+        assert ratio == pytest.approx(analytic.joint_transmission(2 * math.pi * f, rock["zp"], 20e9), rel=0.02), f"at {f} Hz"
+
+
+@pytest.mark.parametrize("name", ["joint-tension", "joint-tension-reflection"])
+def test_tensile_failure_on_lammps_within_yades_tolerance(name, lammps_metrics):
+    m = lammps_metrics[name]
+    assert m["split_at_joint"] and m["broken_bonds"] == [m["joint_bond"]]
+    assert m["failure_stress_normal"] == pytest.approx(paper()["joints"]["voronoi"]["tensile_strength"], rel=0.02)
+
+
+def test_a_plastic_joint_is_refused_before_anything_is_written(tmp_path):
+    # BPM bonds break at strength: the perfectly plastic joint of Fig 13 has no BPM equivalent
+    with pytest.raises(ConfigError, match="joint.behaviour"):
+        run_case(load_case("joint-shear-failure"), tmp_path / "run", engine="lammps")
+    assert not (tmp_path / "run").exists()
+
+
+def test_two_ranks_give_the_serial_result(lammps_metrics, runs_dir):
+    two = run_case(load_case("joint-soft"), runs_dir / "joint-soft-lammps-2ranks", engine="lammps", ranks=2)
+    one = lammps_metrics["joint-soft"]
+    assert two["ranks"] == 2
+    for key in METRICS:
+        assert two[key] == pytest.approx(one[key], rel=1e-9, abs=1e-15), key
+
+
+def test_ejection_threshold_and_velocity_within_half_a_percent_of_yade(tmp_path):
+    from rockdyn.sweeps import ejection_threshold
+
+    from test_eject import closed, overrides
+
+    star = closed(60, 3, 0)["threshold"]
+    found = {e: ejection_threshold("eject", 60, 3, tmp_path / e, engine=e, rel_tol=1e-3, start=star)["threshold"]
+             for e in ("yade", "lammps")}
+    assert found["lammps"] == pytest.approx(found["yade"], rel=5e-3)
+    case = load_case("eject", overrides(60, 3, 0.5 * star))
+    v = {e: run_case(case, tmp_path / f"half-{e}", engine=e)["ejection_velocity"] for e in ("yade", "lammps")}
+    assert np.isfinite(v["yade"]) and v["lammps"] == pytest.approx(v["yade"], rel=5e-3)
