@@ -32,9 +32,9 @@ def num(x) -> str:
     return repr(float(x))
 
 
-def check_law(model, field: str) -> None:
+def check_law(model, field: str, local_damping: bool = False) -> None:
     """Refuse a bond law BPM cannot carry (before anything is written); `field`: the case field that sets
-    the bonds' behaviour."""
+    the bonds' behaviour; `local_damping`: the kind applies run.damping itself (fix damping/cundall)."""
     law = model.bonds.law
     fragile = np.asarray(law.get("fragile", np.ones(len(model.bonds.pairs), bool)), bool)
     finite = np.isfinite(law["tensile"]) | np.isfinite(law["cohesion"])
@@ -42,7 +42,7 @@ def check_law(model, field: str) -> None:
         raise ConfigError(field, "LAMMPS's BPM bonds break at strength; a 'plastic' bond of finite strength "
                                        "(YADE's non-fragile CohFrictPhys, which slides at its shear strength) has no "
                                        "BPM equivalent: use 'brittle', or run it on YADE")
-    if model.run.damping:
+    if model.run.damping and not local_damping:
         raise ConfigError("run.damping", f"LAMMPS here has no local (Cundall) damping of dynamic runs; 0 only, got "
                                          f"{model.run.damping:g}")
 

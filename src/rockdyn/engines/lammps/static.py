@@ -1,0 +1,95 @@
+"""The static kind on LAMMPS: direct tension or UCS of a Voronoi-clustered sample, as yade_scripts/static2d.py.
+
+The grips (bonded bands at both ends) move at their prescribed velocities (fix move); every other disc is
+integrated with its spin (fix nve/bpm/sphere disc, plane strain by enforce2d) under YADE's local damping
+(fix damping/cundall: the same per-component non-viscous law, F - alpha |F| sign(v)). in.lmp prints the
+grips' and edges' mean positions, the grips' forces, the kinetic energy and the bonds left every
+`every` steps; `read` writes the histories.csv, final.csv and bonds.csv of the YADE script.
+
+Not carried (check refuses them, naming the field): lateral confinement (YADE's servo walls; the UCS and
+direct tension are unconfined). BPM does not report how a bond broke: every broken bond is counted as
+broken_tension (state 1) with broken_shear 0, and the metrics are compared on the total. The run goes to
+test.max_strain: YADE's early stop after the peak (test.stop_drop) only shortens a run.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ...errors import ConfigError
+from ...model import ServoWalls, Velocity
+from . import template
+from .reader import atom_dump, bond_state, print_table
+from .template import num
+
+COLUMNS = ["step", "time", "y_top", "y_bottom", "x_left", "x_right", "f_top", "f_bottom", "ke", "bonds"]
+
+
+def check(model, params) -> None:
+    template.check_law(model, "material.micro", local_damping=True)
+    if model.of_type("loads", ServoWalls):
+        raise ConfigError("test.confinement", "LAMMPS runs unconfined static tests only (0, UCS or direct tension); "
+                                              "the servo-controlled walls of a triaxial test are YADE's")
+
+
+def write(model, params, run_dir) -> None:
+    template.write_data(model, run_dir / "data.lmp", params["case"]["name"] if "name" in params["case"] else "static")
+    _, coeffs = template.bond_types(model.bonds.law)
+    damping = model.run.damping
+    G = model.groups
+    lines = [template.header(model, template.bond_coeffs(coeffs))]
+    for name in ("bottom_grip", "top_grip", "left_edge", "right_edge"):
+        lines.append(template.group(name, G[name]))
+    lines.append("group           grips union bottom_grip top_grip")
+    lines.append("group           free subtract all grips")
+    lines.append(template.integrator(model).replace("integrate all", "integrate free"))
+    for k, grip in enumerate(model.of_type("loads", Velocity)):
+        name = "bottom_grip" if np.array_equal(grip.ids, G["bottom_grip"]) else "top_grip"
+        v = [num(c) for c in grip.velocity] + ["0.0"] * (3 - len(grip.velocity))
+        lines.append(f"fix             move_{name} {name} move linear {' '.join(v)}   # grips at their velocity (m/s)")
+    if damping:
+        lines.append(f"fix             local free damping/cundall {num(damping)} {num(damping)}   # YADE's local damping")
+    for name in ("top_grip", "bottom_grip", "left_edge", "right_edge"):
+        axis = "x" if "edge" in name else "y"
+        lines.append(f"compute         mean_{name} {name} reduce ave {axis}")
+    lines.append("compute         spin all erotate/sphere")
+    lines.append("variable        f_top equal fcm(top_grip,y)")
+    lines.append("variable        f_bottom equal fcm(bottom_grip,y)")
+    lines.append("variable        ke equal ke+c_spin")
+    every = model.recorders[0].every
+    values = "$(step) $(time) $(c_mean_top_grip) $(c_mean_bottom_grip) $(c_mean_left_edge) $(c_mean_right_edge) " \
+             "$(v_f_top) $(v_f_bottom) $(v_ke) $(bonds)"
+    lines.append(f'fix             record all print {every} "{values}" file histories.txt screen no')
+    lines += [template.progress(model.run.steps), "", f"run             {model.run.steps}", "", template.final_state()]
+    (run_dir / "in.lmp").write_text("\n".join(lines) + "\n")
+
+
+def read(model, params, run_dir) -> dict:
+    h = print_table(run_dir / "histories.txt", COLUMNS)
+    W0, H0 = model.size
+    T = model.thickness
+    G = model.groups
+    pos = model.particles.positions
+    gauge = pos[G["top_grip"], 1].mean() - pos[G["bottom_grip"], 1].mean()
+    width0 = pos[G["right_edge"], 0].mean() - pos[G["left_edge"], 0].mean()
+    broken = len(model.bonds.pairs) - h["bonds"].to_numpy()
+    hist = pd.DataFrame({
+        "t": h["time"], "axial_strain": -((h["y_top"] - h["y_bottom"]) - gauge) / gauge,
+        "axial_stress": 0.5 * (h["f_top"] - h["f_bottom"]) / (W0 * T),
+        "lateral_strain": ((h["x_right"] - h["x_left"]) - width0) / width0, "lateral_stress": 0.0,
+        "broken_tension": broken, "broken_shear": 0, "broken_joint": np.nan, "broken_intra": np.nan,
+        "kinetic_energy": h["ke"]})
+    intact = bond_state(run_dir / "final_bonds.dump", model.bonds.pairs)
+    joint = model.bonds.joint
+    hist.loc[hist.index[-1], ["broken_joint", "broken_intra"]] = [int((~intact & joint).sum()), int((~intact & ~joint).sum())]
+    if not np.all(np.isfinite(hist[["axial_strain", "axial_stress", "kinetic_energy"]].to_numpy())):
+        raise RuntimeError("numerical blow-up in the LAMMPS run: axial stress / strain / kinetic energy not finite")
+    hist.to_csv(run_dir / "histories.csv", index=False)
+    atoms = atom_dump(run_dir / "final.dump")
+    pd.DataFrame({"x": atoms["x"], "y": atoms["y"], "vx": atoms["vx"], "vy": atoms["vy"], "r": model.particles.radius,
+                  "cell": model.particles.cell}).to_csv(run_dir / "final.csv", index=False)
+    pairs = model.bonds.pairs
+    pd.DataFrame({"i": pairs[:, 0], "j": pairs[:, 1], "joint": joint.astype(int), "state": np.where(intact, 0, 1),
+                  "time": np.where(intact, np.nan, float(h["time"].iloc[-1]))}).to_csv(run_dir / "bonds.csv", index=False)
+    return {"steps": model.run.steps, "simulated_time": model.run.steps * model.run.dt,
+            "bonds_broken": int((~intact).sum())}
