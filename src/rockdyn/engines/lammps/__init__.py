@@ -44,9 +44,18 @@ def run(case, out: Path, threads: int | None = None, echo: bool | None = None, r
     content. `threads` is accepted for the common interface (LAMMPS runs one thread per rank)."""
     from ...cases import builder
 
+    params = builder(case.kind).spec(case)     # may raise ConfigError / AdequacyError: nothing written yet
+    return run_spec(case, params, out, echo=echo, replace=replace, ranks=ranks)
+
+
+def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: bool = False,
+             ranks: int | None = None) -> dict:
+    """`run` from a run spec already built by the case's kind (whose model a caller may have changed, as the
+    benchmarks shorten a run): check, write the folder, run, read the histories and metrics."""
+    from ...cases import builder
+
     kind = builder(case.kind)
     ranks = check_ranks(ranks)
-    params = kind.spec(case)               # may raise ConfigError / AdequacyError: nothing written yet
     model = params["model"]
     template = _template(case.kind)
     template.check(model, params)          # a law BPM cannot carry is refused here, naming the field
@@ -60,16 +69,23 @@ def run(case, out: Path, threads: int | None = None, echo: bool | None = None, r
         template.write(model, params, out)
         wall = execute(out, ranks=ranks, timeout=case.params["run"]["timeout"], echo=echo)
         done = template.read(model, params, out)
-        done.update(lammps_version=lmp_version(), wall_time=wall, ranks=ranks)
+        done.update(lammps_version=lmp_version(), wall_time=wall, ranks=ranks, loop_wall_time=_loop_time(out))
         rundir.write_json(out / "done.json", done)
         metrics = kind.metrics(out, params)
     except BaseException as exc:           # also Ctrl-C: the folder says why it has no metrics.json
         rundir.mark_failed(out, case.name, exc, log="log.lammps")
         raise
     metrics.update(case=case.name, kind=case.kind, engine=NAME, lammps_version=done["lammps_version"],
-                   steps=done["steps"], simulated_time=done["simulated_time"], wall_time=wall, ranks=ranks)
+                   steps=done["steps"], simulated_time=done["simulated_time"], wall_time=wall, ranks=ranks,
+                   loop_wall_time=done["loop_wall_time"])
     rundir.write_metrics(out, metrics)
     return metrics
+
+
+def _loop_time(run_dir: Path) -> float:
+    """The stepping's wall time (s) LAMMPS reports ("Loop time of T on N procs for S steps ...")."""
+    m = re.findall(r"Loop time of (\S+) on", (Path(run_dir) / "log.lammps").read_text(errors="replace"))
+    return float(m[-1]) if m else float("nan")
 
 
 def check_ranks(ranks) -> int:
