@@ -121,3 +121,45 @@ def test_ejection_threshold_and_velocity_within_half_a_percent_of_yade(tmp_path)
     case = load_case("eject", overrides(60, 3, 0.5 * star))
     v = {e: run_case(case, tmp_path / f"half-{e}", engine=e)["ejection_velocity"] for e in ("yade", "lammps")}
     assert np.isfinite(v["yade"]) and v["lammps"] == pytest.approx(v["yade"], rel=5e-3)
+
+
+# the small samples of test_static (0.5 x 1 m, r = 25 mm), both engines run to max_strain (no early stop)
+SMALL = ["sample.width=0.5", "sample.height=1.0", "sample.mean_radius=0.025", "sample.porosity=0.19",
+         "test.stop_drop=0.0"]
+
+
+@pytest.fixture(scope="module")
+def static_pairs(tmp_path_factory):
+    """Direct tension and UCS of the same Voronoi sample (same particles and bonds) on both engines."""
+    d = tmp_path_factory.mktemp("static-engines")
+    cases = {"tension": load_case("direct-tension", SMALL), "ucs": load_case("ucs", SMALL + ["test.max_strain=4e-3"])}
+    return {name: {e: run_case(case, d / f"{name}-{e}", engine=e) for e in ("yade", "lammps")} for name, case in cases.items()}
+
+
+@pytest.mark.parametrize("test", ["tension", "ucs"])
+def test_same_sample_same_slope(test, static_pairs):
+    # the bonds' normal and shear springs map exactly: the elastic slope and Poisson ratio agree
+    y, lm = static_pairs[test]["yade"], static_pairs[test]["lammps"]
+    assert lm["particles"] == y["particles"] and lm["bonds"] == y["bonds"]
+    assert lm["modulus_2d"] == pytest.approx(y["modulus_2d"], rel=0.01)
+    assert lm["poisson_2d"] == pytest.approx(y["poisson_2d"], rel=0.02)
+
+
+def test_direct_tension_strength_within_five_percent(static_pairs):
+    # in tension the joints fail in tension (Fr >= Fcr in BPM, Fn > T in YADE): the criteria coincide
+    y, lm = static_pairs["tension"]["yade"], static_pairs["tension"]["lammps"]
+    assert lm["peak_stress"] == pytest.approx(y["peak_stress"], rel=0.05)
+
+
+def test_ucs_is_higher_on_bpm_as_its_criterion_predicts(static_pairs):
+    # BPM breaks a bond at Fr/Fcr + |Fs|/Fcs >= 1: under compression (Fr < 0) its shear strength is
+    # Fcs (1 + |Fr|/Fcr), a friction coefficient Fcs/Fcr (= cohesion/tensile, about 48 for the Voronoi
+    # joints) where YADE's Coulomb bond has tan(phi) = 0.62. The joints hold on far longer in compression.
+    y, lm = static_pairs["ucs"]["yade"], static_pairs["ucs"]["lammps"]
+    assert lm["peak_stress"] > 1.2 * y["peak_stress"]
+
+
+def test_triaxial_confinement_is_refused_on_lammps(tmp_path):
+    with pytest.raises(ConfigError, match="test.confinement"):
+        run_case(load_case("triaxial", SMALL), tmp_path / "run", engine="lammps")
+    assert not (tmp_path / "run").exists()

@@ -9,9 +9,11 @@ The bond law (rockdyn.model.Bonds.law) onto `bond_style bpm/rotational` (Wang 20
 - strengths: tensile -> Fcr, cohesion -> Fcs (N). BPM breaks a bond when
   Fr/Fcr + |Fs|/Fcs (+ torque terms, zero here) >= 1, Fr signed (tension positive). YADE's brittle
   bond breaks when the tension exceeds `tensile` or |Fs| exceeds cohesion + Fn tan(phi). The two agree
-  exactly when one mode is loaded and the friction term is zero; elsewhere BPM is weaker in combined
-  tension-shear and has no frictional strengthening under compression. `check` refuses what BPM cannot
-  carry at all: a plastic ("fragile" false) bond of finite strength.
+  exactly in pure tension (a joint in direct tension, a 1D joint) and in shear at zero normal force. Under
+  compression BPM's shear strength is Fcs (1 + |Fr|/Fcr): a friction coefficient Fcs/Fcr instead of
+  tan(phi) (about 48 against 0.62 for the paper's Voronoi joints), so a UCS comes out stronger; an
+  unbreakable-in-tension bond (tensile inf) has none. `check` refuses what BPM cannot carry at all: a
+  plastic ("fragile" false) bond of finite strength.
 - after a bond breaks (or between particles never bonded): `pair_style granular`, Hookean normal
   spring with Coulomb friction (linear_history), stiffness from the model's breakable bonds (their
   median kn and ks), else contact_young x mean radius; YADE keeps each broken bond's own kn and ks.
