@@ -163,3 +163,19 @@ def test_triaxial_confinement_is_refused_on_lammps(tmp_path):
     with pytest.raises(ConfigError, match="test.confinement"):
         run_case(load_case("triaxial", SMALL), tmp_path / "run", engine="lammps")
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("name", ["wavespeed-p", "wavespeed-s"])
+def test_table6_wave_speeds_within_two_percent_of_yade(name, runs_dir):
+    # the same periodic Voronoi bar (same particles and bonds), Eq. 7 input and Lysmer ends on both engines
+    bar = ["sample.width=4.0", "sample.height=0.3", "bar.gauges.near=1.0", "bar.gauges.far=3.0", "run.duration=0.003"]
+    y, lm = (run_case(load_case(name, bar), runs_dir / f"{name}-{e}", engine=e) for e in ("yade", "lammps"))
+    assert lm["particles"] == y["particles"] and lm["bonds"] == y["bonds"]
+    assert lm["wave_speed"] == pytest.approx(y["wave_speed"], rel=0.02)
+    assert lm["amplitude_far"] == pytest.approx(y["amplitude_far"], rel=0.02)
+
+
+def test_face_joints_are_refused_on_lammps(tmp_path):
+    with pytest.raises(ConfigError, match="bar.joint_criterion"):
+        run_case(load_case("wavespeed-p", ["bar.joint_criterion=face"]), tmp_path / "run", engine="lammps")
+    assert not (tmp_path / "run").exists()

@@ -46,13 +46,14 @@ def local_dump(path: Path) -> pd.DataFrame:
 
 
 def atom_dump(path: Path) -> pd.DataFrame:
-    """The last snapshot of a `dump custom` / `write_dump custom` file, by its own column names, sorted by id."""
+    """The last snapshot of a `dump custom` / `write_dump custom` file, by its own column names (unwrapped
+    positions xu yu zu as x y z), sorted by id."""
     with open(path) as fh:
         lines = fh.read().splitlines()
     start = max(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
     names = lines[start].split()[2:]
     data = np.array([line.split() for line in lines[start + 1:] if line.strip()], float)
-    table = pd.DataFrame(data, columns=names)
+    table = pd.DataFrame(data, columns=[{"xu": "x", "yu": "y", "zu": "z"}.get(n, n) for n in names])
     return table.sort_values("id").reset_index(drop=True)
 
 
@@ -64,3 +65,27 @@ def bond_state(path: Path, pairs: np.ndarray) -> np.ndarray:
         left = left[left["c3"] > 0]
     present = {(min(a, b), max(a, b)) for a, b in zip(left.get("c1", []).astype(int), left.get("c2", []).astype(int))}
     return np.array([(min(a, b) + 1, max(a, b) + 1) in present for a, b in np.asarray(pairs)], bool)
+
+
+def leapfrog_velocity(atoms: pd.DataFrame, dt: float) -> pd.DataFrame:
+    """vx, vy, vz as YADE stores them (half a step after the forces: v + dt/2 f/m) from a dump with forces."""
+    out = atoms.copy()
+    for c in "xyz":
+        if f"v{c}" in out and f"f{c}" in out:
+            out[f"v{c}"] = out[f"v{c}"] + 0.5 * dt * out[f"f{c}"] / out["mass"]
+    return out
+
+
+def frames(run_dir: Path, model, frame_times) -> None:
+    """frames_raw/fNNN.dump and -bonds.dump (template.run_with_frames) -> the frames_raw/*.csv a YADE run writes
+    (x, y, vx, vy; intact per model bond; index.csv of time and frame)."""
+    run_dir = Path(run_dir)
+    dumps = sorted((run_dir / "frames_raw").glob("f[0-9][0-9][0-9].dump"))
+    times = []
+    for k, path in enumerate(dumps):
+        atoms = leapfrog_velocity(atom_dump(path), model.run.dt)
+        pd.DataFrame({c: atoms[c] for c in ("x", "y", "vx", "vy")}).to_csv(path.with_suffix(".csv"), index=False)
+        intact = bond_state(path.with_name(path.stem + "-bonds.dump"), model.bonds.pairs)
+        pd.DataFrame({"intact": intact.astype(float)}).to_csv(path.with_name(path.stem + "-bonds.csv"), index=False)
+        times.append(sorted(frame_times)[k] if k < len(frame_times) else np.nan)
+    pd.DataFrame({"time": times, "frame": np.arange(len(dumps))}).to_csv(run_dir / "frames_raw" / "index.csv", index=False)

@@ -19,7 +19,7 @@ import pandas as pd
 from ...errors import ConfigError
 from ...model import ServoWalls, Velocity
 from . import template
-from .reader import atom_dump, bond_state, print_table
+from .reader import atom_dump, bond_state, leapfrog_velocity, print_table
 from .template import num
 
 COLUMNS = ["step", "time", "y_top", "y_bottom", "x_left", "x_right", "f_top", "f_bottom", "ke", "bonds"]
@@ -85,7 +85,7 @@ def read(model, params, run_dir) -> dict:
     if not np.all(np.isfinite(hist[["axial_strain", "axial_stress", "kinetic_energy"]].to_numpy())):
         raise RuntimeError("numerical blow-up in the LAMMPS run: axial stress / strain / kinetic energy not finite")
     hist.to_csv(run_dir / "histories.csv", index=False)
-    atoms = atom_dump(run_dir / "final.dump")
+    atoms = leapfrog_velocity(atom_dump(run_dir / "final.dump"), model.run.dt)
     pd.DataFrame({"x": atoms["x"], "y": atoms["y"], "vx": atoms["vx"], "vy": atoms["vy"], "r": model.particles.radius,
                   "cell": model.particles.cell}).to_csv(run_dir / "final.csv", index=False)
     pairs = model.bonds.pairs

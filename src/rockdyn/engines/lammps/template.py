@@ -97,6 +97,9 @@ def write_data(model, path, title: str) -> np.ndarray:
     lo, hi = xyz.min(axis=0) - 2 * rmax, xyz.max(axis=0) + 2 * rmax
     if model.dim == 2:
         lo[2], hi[2] = -rmax, rmax
+    for axis, length in _periods(model).items():      # a periodic axis: the cell [0, L), as YADE's
+        lo[axis], hi[axis] = 0.0, float(length)
+        xyz[:, axis] = np.mod(xyz[:, axis], length)
     out = [f"rockdyn: {title}", "", f"{n} atoms", f"{len(types)} bonds", "1 atom types", f"{len(coeffs)} bond types",
            "4 extra bond per atom", "6 extra special per atom", "",
            f"{num(lo[0])} {num(hi[0])} xlo xhi", f"{num(lo[1])} {num(hi[1])} ylo yhi", f"{num(lo[2])} {num(hi[2])} zlo zhi", "",
@@ -107,6 +110,14 @@ def write_data(model, path, title: str) -> np.ndarray:
     with open(path, "w") as fh:
         fh.write("\n".join(out) + "\n")
     return types
+
+
+def _periods(model) -> dict:
+    """axis -> period (m) of the model's Periodic record, if any."""
+    from ...model import Periodic
+
+    cells = model.of_type("boundaries", Periodic)
+    return {a: float(L) for a, L in enumerate(cells[0].lengths)} if cells else {}
 
 
 def header(model, coeffs: str) -> str:
@@ -121,7 +132,7 @@ def header(model, coeffs: str) -> str:
     return f"""# rockdyn: the model as LAMMPS (BPM package), SI units. Rerun by hand: the line in command.txt.
 units           si
 dimension       {model.dim}
-boundary        m m {'p' if model.dim == 2 else 'm'}
+boundary        {_boundary(model)}
 atom_style      bpm/sphere
 atom_modify     map array
 newton          on off
@@ -146,6 +157,15 @@ timestep        {num(model.run.dt)}
 # of iteration i at O.time = i dt, when they are computed)
 reset_timestep  1 time 0.0
 """
+
+
+def _boundary(model) -> str:
+    """LAMMPS's boundary letters: p on a periodic axis (and z of a 2D model), m (shrink-wrapped) elsewhere."""
+    periods = _periods(model)
+    letters = ["p" if a in periods else "m" for a in range(3)]
+    if model.dim == 2:
+        letters[2] = "p"
+    return " ".join(letters)
 
 
 def integrator(model) -> str:
@@ -201,9 +221,31 @@ def progress(steps: int, lines: int = 50) -> str:
 
 
 def final_state() -> str:
-    """The final particles (final.dump: id, position, velocity) and bonds (final_bonds.dump: the bonds left)."""
+    """The final particles (final.dump: id, position, velocity, force, mass) and bonds (final_bonds.dump: the
+    bonds left)."""
     return """# final state: particles and the bonds that are left (a broken BPM bond is gone or has type <= 0)
-write_dump      all custom final.dump id x y z vx vy vz modify sort id format float %.17g
+write_dump      all custom final.dump id xu yu zu vx vy vz fx fy fz mass modify sort id format float %.17g
 write_dump      all local final_bonds.dump c_final_bonds[1] c_final_bonds[2] c_final_bonds[3]
 print           "rockdyn-done steps=$(step-1) time=$(time)"
 """
+
+
+def run_with_frames(model, frame_times) -> str:
+    """`run` for the model's steps, stopping at each frame time (s) to dump the particles (frames_raw/fNNN.dump)
+    and the bonds left (frames_raw/fNNN-bonds.dump); a plain `run` without frames."""
+    steps = int(model.run.steps)
+    marks = sorted({min(steps, max(1, int(math.ceil(t / model.run.dt)))) for t in frame_times})
+    if not marks:
+        return f"run             {steps}"
+    lines, done = ["shell           mkdir frames_raw"], 0
+    for k, mark in enumerate(marks):
+        if mark > done:
+            lines.append(f"run             {mark - done} {'pre yes' if done == 0 else 'pre no'} post no")
+            done = mark
+        lines.append(f"write_dump      all custom frames_raw/f{k:03d}.dump id xu yu zu vx vy vz fx fy fz mass "
+                     "modify sort id format float %.17g")
+        lines.append(f"write_dump      all local frames_raw/f{k:03d}-bonds.dump c_final_bonds[1] c_final_bonds[2] "
+                     "c_final_bonds[3]")
+    if steps > done:
+        lines.append(f"run             {steps - done} pre no post yes")
+    return "\n".join(lines)

@@ -14,7 +14,7 @@ import pandas as pd
 
 from . import template
 from .template import num
-from .reader import atom_dump, bond_state, local_dump, print_table
+from .reader import atom_dump, bond_state, leapfrog_velocity, local_dump, print_table
 
 
 def check(model, params) -> None:
@@ -147,7 +147,7 @@ def read(model, params, run_dir) -> dict:
     _check_finite(hist)
     pd.DataFrame(hist).to_csv(run_dir / "histories.csv", index=False)
 
-    atoms = atom_dump(run_dir / "final.dump")
+    atoms = leapfrog_velocity(atom_dump(run_dir / "final.dump"), model.run.dt)
     pd.DataFrame({"x": ref[:, 0], "displacement": atoms["xyz"[dof]].to_numpy() - ref[:, dof],
                   "velocity": atoms[f"v{'xyz'[dof]}"].to_numpy()}).to_csv(run_dir / "final.csv", index=False)
     intact = bond_state(run_dir / "final_bonds.dump", model.bonds.pairs)
