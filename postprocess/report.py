@@ -110,6 +110,7 @@ TABLES = (
     ("eject_length", True, ["fig_eject_length.png"]),
     ("spall", True, ["fig21_spall.png"]),
     ("drift", True, []),             # drift.md places its own figures
+    ("engines", True, []),
 )
 STYLE = ("body{font-family:sans-serif;max-width:75em;margin:2em auto;padding:0 1em;line-height:1.4}"
          "div.table{overflow-x:auto;margin:0.5em 0}table{border-collapse:collapse}"
@@ -136,9 +137,10 @@ def failed_runs(runs: Path) -> list[dict]:
     return found
 
 
-def header(fidelity, yade_versions, failed) -> str:
-    text = (f"# rockdyn paper report\n\nRaffaldi & Loken (2016), reproduced with YADE. "
+def header(fidelity, yade_versions, failed, lammps_versions=()) -> str:
+    text = (f"# rockdyn paper report\n\nRaffaldi & Loken (2016), reproduced with YADE and cross-checked on LAMMPS. "
             f"rockdyn {__version__}, git {git_commit()}, YADE {', '.join(yade_versions) or '-'}, "
+            f"LAMMPS {', '.join(lammps_versions) or '-'}, "
             f"fidelity `{fidelity}`, made {datetime.datetime.now().isoformat(timespec='seconds')}.\n\n"
             f"Every table gives the paper's value (references/paper.toml), the analytic value, rockdyn's YADE "
             f"value and the independent numpy checker's, the deviation and, where the paper or an issue sets one, "
@@ -198,6 +200,7 @@ def main():
     failed = failed_runs(runs)
     metrics = {(p.parent.name, p.parent.parent.name): json.loads(p.read_text()) for p in sorted(runs.glob("*/*/metrics.json"))}
     yade_versions = sorted({m.get("yade_version") for m in metrics.values() if m.get("yade_version")})
+    lammps_versions = sorted({m.get("lammps_version") for m in metrics.values() if m.get("lammps_version")})
     sections, checks, missing = [], [], []
     for name, checked, figs in TABLES:
         if not (out / f"{name}.md").exists() and args.partial:
@@ -208,7 +211,7 @@ def main():
         sections += [f"![{f}]({f})\n" for f in figs if (out / f).exists() or not args.partial]
         if checked:
             checks += read_checks(out / f"{name}_checks.csv")
-    parts = [header(args.fidelity, yade_versions, failed), summary(checks, failed, missing), *sections, DERIVATION]
+    parts = [header(args.fidelity, yade_versions, failed, lammps_versions), summary(checks, failed, missing), *sections, DERIVATION]
     if failed:
         parts.append(failed_section(failed))
     parts.append(run_times(runs, metrics))
