@@ -51,8 +51,9 @@ def main():
             scale = abs(y[f"incident_{quantity}"])
             diff = abs(lm[key] - y[key]) / scale if scale else float("nan")
             checked = case in EXACT
+            note = NOTES[case] if which == "incident" and quantity == "strain" else "not checked (above)"
             rows.append([case, f"{key} ({unit})" if unit != "-" else key, y[key], lm[key], diff,
-                         "0.1 % of incident" if checked else "-", mark(diff <= 1e-3) if checked else NOTES[case]])
+                         "0.1 % of incident" if checked else "-", mark(diff <= 1e-3) if checked else note])
             if checked:
                 checks.append(Check("YADE and LAMMPS", f"{case}: {key}", lm[key], y[key], unit if unit != "-" else "",
                                     "0.1 % of the incident", diff <= 1e-3))

@@ -33,7 +33,7 @@ from ...model import Model
 from .. import _process, register
 
 NAME = "lammps"
-KINDS = ("wave1d", "static", "bar2d")          # case kinds with a template module here
+KINDS = ("wave1d", "static", "bar2d", "drift")          # case kinds with a template module here
 INSTALL_HINT = "install it with: pip install 'rockdyn[lammps]'  (PyPI's lammps and mpich wheels), or set ROCKDYN_LMP"
 
 

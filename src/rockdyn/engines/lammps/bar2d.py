@@ -36,6 +36,7 @@ def _recorders(model):
 
 def write(model, params, run_dir) -> None:
     template.write_data(model, run_dir / "data.lmp", params["case"].get("name", "bar2d"))
+    (run_dir / "frames_raw").mkdir(exist_ok=True)
     _, coeffs = template.bond_types(model.bonds.law)
     lines = [template.header(model, template.bond_coeffs(coeffs)), template.integrator(model), ""]
     (source,) = model.of_type("loads", ForceTable)

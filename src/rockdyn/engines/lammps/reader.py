@@ -76,16 +76,35 @@ def leapfrog_velocity(atoms: pd.DataFrame, dt: float) -> pd.DataFrame:
     return out
 
 
+def full_state(atoms: pd.DataFrame, model) -> pd.DataFrame:
+    """x, y, vx, vy (leapfrog velocities) and alive of every model particle from a dump of the particles left: a
+    deleted (excavated) particle keeps its initial position and no velocity, as YADE's frames write it."""
+    n = len(model.particles.radius)
+    atoms = leapfrog_velocity(atoms, model.run.dt)
+    ids = atoms["id"].to_numpy(int) - 1
+    out = pd.DataFrame({"x": model.particles.positions[:, 0].copy(), "y": model.particles.positions[:, 1].copy(),
+                        "vx": np.zeros(n), "vy": np.zeros(n), "alive": np.zeros(n, int)})
+    for c in ("x", "y", "vx", "vy"):
+        out.loc[ids, c] = atoms[c].to_numpy()
+    out.loc[ids, "alive"] = 1
+    return out
+
+
+def frame(run_dir: Path, model, tag: str) -> None:
+    """frames_raw/<tag>.dump and <tag>-bonds.dump -> frames_raw/<tag>.csv (x, y, vx, vy) and <tag>-bonds.csv."""
+    raw = Path(run_dir) / "frames_raw"
+    state = full_state(atom_dump(raw / f"{tag}.dump"), model)
+    state[["x", "y", "vx", "vy"]].to_csv(raw / f"{tag}.csv", index=False)
+    intact = bond_state(raw / f"{tag}-bonds.dump", model.bonds.pairs)
+    pd.DataFrame({"intact": intact.astype(float)}).to_csv(raw / f"{tag}-bonds.csv", index=False)
+
+
 def frames(run_dir: Path, model, frame_times) -> None:
     """frames_raw/fNNN.dump and -bonds.dump (template.run_with_frames) -> the frames_raw/*.csv a YADE run writes
     (x, y, vx, vy; intact per model bond; index.csv of time and frame)."""
     run_dir = Path(run_dir)
     dumps = sorted((run_dir / "frames_raw").glob("f[0-9][0-9][0-9].dump"))
-    times = []
-    for k, path in enumerate(dumps):
-        atoms = leapfrog_velocity(atom_dump(path), model.run.dt)
-        pd.DataFrame({c: atoms[c] for c in ("x", "y", "vx", "vy")}).to_csv(path.with_suffix(".csv"), index=False)
-        intact = bond_state(path.with_name(path.stem + "-bonds.dump"), model.bonds.pairs)
-        pd.DataFrame({"intact": intact.astype(float)}).to_csv(path.with_name(path.stem + "-bonds.csv"), index=False)
-        times.append(sorted(frame_times)[k] if k < len(frame_times) else np.nan)
+    for path in dumps:
+        frame(run_dir, model, path.stem)
+    times = [sorted(frame_times)[k] if k < len(frame_times) else np.nan for k in range(len(dumps))]
     pd.DataFrame({"time": times, "frame": np.arange(len(dumps))}).to_csv(run_dir / "frames_raw" / "index.csv", index=False)

@@ -83,9 +83,10 @@ def contact_stiffness(model) -> tuple[float, float, float]:
     return max(kn, 1e-12), max(ks, 0.0), mu
 
 
-def write_data(model, path, title: str) -> np.ndarray:
+def write_data(model, path, title: str, extra: dict | None = None) -> np.ndarray:
     """data.lmp for `atom_style bpm/sphere`: atoms (id 1.. in model order, molecule 0, type 1, diameter,
-    density giving the model's mass, x y z) and bonds (types from bond_types). Returns the bond types."""
+    density giving the model's mass, x y z) and bonds (types from bond_types); `extra`: {id (0-based): values}
+    of the per-particle properties `header` declares, as the section "Properties". Returns the bond types."""
     p = model.particles
     n = len(p.radius)
     xyz = np.zeros((n, 3))
@@ -107,6 +108,11 @@ def write_data(model, path, title: str) -> np.ndarray:
     out += [f"{i + 1} 0 1 {num(2 * p.radius[i])} {num(density[i])} {num(xyz[i, 0])} {num(xyz[i, 1])} {num(xyz[i, 2])}" for i in range(n)]
     out += ["", "Bonds", ""]
     out += [f"{k + 1} {types[k]} {a + 1} {b + 1}" for k, (a, b) in enumerate(model.bonds.pairs)]
+    if extra:                              # LAMMPS reads one line per particle: zeros where none is given
+        width = len(next(iter(extra.values())))
+        zeros = " ".join(["0.0"] * width)
+        out += ["", "Properties", ""]
+        out += [f"{i + 1} {' '.join(num(v) for v in extra[i]) if i in extra else zeros}" for i in range(n)]
     with open(path, "w") as fh:
         fh.write("\n".join(out) + "\n")
     return types
@@ -120,8 +126,9 @@ def _periods(model) -> dict:
     return {a: float(L) for a, L in enumerate(cells[0].lengths)} if cells else {}
 
 
-def header(model, coeffs: str) -> str:
-    """The opening of in.lmp: system, data file, bond law, contacts, neighbour lists (2D: enforce2d)."""
+def header(model, coeffs: str, properties: tuple[str, ...] = ()) -> str:
+    """The opening of in.lmp: system, data file, bond law, contacts, neighbour lists. `properties`: per-particle
+    values (fix property/atom d_<name>) read from the data file's section "Properties" (write_data's `extra`)."""
     radius = model.particles.radius
     rmean = float(np.mean(radius))
     lengths = np.linalg.norm(np.diff(model.particles.positions[model.bonds.pairs], axis=1)[:, 0, :], axis=1)
@@ -137,8 +144,7 @@ atom_style      bpm/sphere
 atom_modify     map array
 newton          on off
 comm_modify     vel yes cutoff {num(cutoff)}
-read_data       data.lmp
-
+{_properties(properties)}
 # rockdyn's bond law on bpm/rotational (see rockdyn.engines.lammps.template):
 #   Kr = kn, Ks = ks (N/m), no twist or bending springs; Fcr = tensile, Fcs = cohesion (N);
 #   smooth no: full force up to the break (the default smooth yes scales it by 1 - B^4, halving the peak)
@@ -157,6 +163,13 @@ timestep        {num(model.run.dt)}
 # of iteration i at O.time = i dt, when they are computed)
 reset_timestep  1 time 0.0
 """
+
+
+def _properties(names) -> str:
+    if not names:
+        return "read_data       data.lmp\n"
+    return (f"fix             properties all property/atom {' '.join('d_' + n for n in names)}\n"
+            "read_data       data.lmp fix properties NULL Properties\n")
 
 
 def _boundary(model) -> str:
@@ -213,11 +226,12 @@ def group(name: str, ids) -> str:
     return f"group           {name} id {' '.join(map(str, ids))}"
 
 
-def progress(steps: int, lines: int = 50) -> str:
-    """A progress line on the screen about `lines` times per run (rockdyn echoes it to the terminal)."""
+def progress(steps: int, lines: int = 50, start: str = "1") -> str:
+    """A progress line on the screen about `lines` times over `steps` steps counted from step `start` (a number
+    or an equal-style variable; rockdyn echoes the line to the terminal)."""
     every = max(1, int(steps) // lines)
     return (f'fix             progress all print {every} "rockdyn-progress iter=$(step) time=$(time:%.6g) s '
-            f'done=$(100.0*(step-1)/{int(steps)}:%.1f)%" screen yes')
+            f'done=$(100.0*(step-{start})/{int(steps)}:%.1f)%" screen yes')
 
 
 def final_state() -> str:
@@ -231,13 +245,14 @@ print           "rockdyn-done steps=$(step-1) time=$(time)"
 
 
 def run_with_frames(model, frame_times) -> str:
-    """`run` for the model's steps, stopping at each frame time (s) to dump the particles (frames_raw/fNNN.dump)
-    and the bonds left (frames_raw/fNNN-bonds.dump); a plain `run` without frames."""
+    """`run` for the model's steps, stopping at each frame time (s from the run's start) to dump the particles
+    (frames_raw/fNNN.dump, a folder the kind's write makes) and the bonds left (frames_raw/fNNN-bonds.dump); a
+    plain `run` without frames."""
     steps = int(model.run.steps)
     marks = sorted({min(steps, max(1, int(math.ceil(t / model.run.dt)))) for t in frame_times})
     if not marks:
         return f"run             {steps}"
-    lines, done = ["shell           mkdir frames_raw"], 0
+    lines, done = [], 0
     for k, mark in enumerate(marks):
         if mark > done:
             lines.append(f"run             {mark - done} {'pre yes' if done == 0 else 'pre no'} post no")

@@ -1,0 +1,290 @@
+"""The drift kind on LAMMPS: an opening in the Voronoi rock under in-situ stress, struck by a plane wave, as
+yade_scripts/drift2d.py, in one in.lmp with the same three stages:
+
+1. in-situ: each boundary particle's share of the in-situ traction (fix addforce of per-particle values
+   read from data.lmp) ramped over ramp_steps, local damping (fix damping/cundall), until the unbalanced
+   force is below insitu.tolerance and the stress region's Love-Weber stress (compute stress/atom, pair
+   and bond parts) is within 2 % of the request;
+2. excavation: the opening's particles deleted with their bonds; the forces they exerted on the wall
+   (each wall particle's force before minus after, damping off) relaxed to zero over relax_steps, then to
+   equilibrium again;
+3. dynamic: the free-field viscous boundary of rockdyn.model.FreeFieldBoundary as one atom-style force per
+   boundary particle: static force + the plane wave's traction + normal and shear Lysmer dashpots on the
+   velocity relative to the free field (a corner particle's two sides summed: sum of L n, and
+   C = sum Cn n n + Cs s s), local damping pi D when D > 0.
+
+Differences from the YADE script, stated: the unbalanced force is the mean |f| over the mean |normal
+bond force| (YADE: over the mean |contact force|), with f after the local damping; the ramp is continuous
+(YADE: stepped every 100 steps); the wall torques of the excavated particles are not relaxed (LAMMPS has
+no per-particle torque fix), only their forces; BPM does not tell how a bond broke: every break counts
+as tension (state 1); a break is dated by the stage it happened in (the time column is the stage's end).
+"""
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pandas as pd
+
+from ...model import FreeFieldBoundary, PlaneWave
+from . import template
+from .reader import atom_dump, bond_state, frame, frames, full_state, print_table
+from .template import num
+
+PROPERTIES = ("fsx", "fsy", "lnx", "lny", "cxx", "cxy", "cyy", "x0", "y0")
+STAGES = ("insitu", "relax", "dynamic")
+
+
+def check(model, params) -> None:
+    template.check_law(model, "material.micro", local_damping=True)
+
+
+def _boundary_values(model) -> dict:
+    """Per boundary particle (0-based id): summed static force (N), sum of L n (m), dashpot tensor C (N s/m),
+    initial position (m), in PROPERTIES order."""
+    (ff,) = model.of_type("boundaries", FreeFieldBoundary)
+    out = {}
+    for p, n, length, f0, cn, cs in zip(ff.ids, ff.normal, ff.length, ff.static, ff.impedance_n, ff.impedance_s):
+        s = np.array([-n[1], n[0]])
+        c = cn * np.outer(n, n) + cs * np.outer(s, s)
+        v = out.setdefault(int(p), np.zeros(7))
+        v += [f0[0], f0[1], length * n[0], length * n[1], c[0, 0], c[0, 1], c[1, 1]]
+    pos = model.particles.positions
+    return {p: list(v) + [pos[p, 0], pos[p, 1]] for p, v in out.items()}
+
+
+def _volume(model, ids) -> float:
+    """Summed bulk volume (m^3) of particles `ids`: pi r^2 T / (1 - porosity), as analysis.drift.bulk_volume."""
+    r = model.particles.radius[np.asarray(ids, int)]
+    return float(np.sum(math.pi * r * r * model.thickness / (1 - model.extra["porosity"])))
+
+
+def _wave_force(model, wave) -> list[str]:
+    """Atom-style variables of the dynamic boundary force (fx_ff, fy_ff) of the free-field boundary."""
+    T = model.thickness
+    k, pol = np.asarray(wave.direction, float), np.asarray(wave.polarisation, float)
+    if wave.wave == "P":
+        A = wave.lateral * np.eye(2) + (1 - wave.lateral) * np.outer(k, k)
+    else:
+        A = np.outer(k, pol) + np.outer(pol, k)
+    f, ppv = wave.frequency, wave.ppv
+    if wave.cycles == 0:
+        shape = f"0.5*{num(ppv)}*(1-cos(2*PI*{num(f)}*v_tau))*(v_tau>=0)*(v_tau<={num(1 / f)})"
+    else:
+        shape = f"{num(ppv)}*sin(2*PI*{num(f)}*v_tau)*(v_tau>=0)*(v_tau<={num(wave.cycles / f)})"
+    zc = wave.density * wave.speed
+    return [
+        f"variable        tau atom time-v_t0-((d_x0*{num(k[0])}+d_y0*{num(k[1])})-{num(wave.origin)})/{num(wave.speed)}",
+        f"variable        vin atom {shape}",
+        f"variable        rx atom v_vin*{num(pol[0])}-vx     # velocity relative to the free field (m/s)",
+        f"variable        ry atom v_vin*{num(pol[1])}-vy",
+        # traction -sigma.n per unit area times the share L T: sigma = rho c v A (compression positive)
+        f"variable        fx_ff atom d_fsx-{num(zc * T)}*v_vin*({num(A[0, 0])}*d_lnx+{num(A[0, 1])}*d_lny)"
+        "+d_cxx*v_rx+d_cxy*v_ry",
+        f"variable        fy_ff atom d_fsy-{num(zc * T)}*v_vin*({num(A[1, 0])}*d_lnx+{num(A[1, 1])}*d_lny)"
+        "+d_cxy*v_rx+d_cyy*v_ry",
+    ]
+
+
+def _groups(model) -> list[str]:
+    names = [g for g, ids in model.groups.items() if len(ids)]
+    return [template.group(g, model.groups[g]) for g in names]
+
+
+def _stress(model, name) -> list[str]:
+    """Equal-style variables s<c>_<name> (Pa, compression positive) of a group's Love-Weber stress."""
+    V = _volume(model, model.groups[name])
+    out = []
+    for c, col in (("xx", 1), ("yy", 2), ("xy", 4)):
+        out.append(f"compute         m{c}_{name} {name} reduce sum c_moment[{col}]")
+        out.append(f"variable        s{c}_{name} equal -c_m{c}_{name}/{num(V)}")
+    return out
+
+
+def _stage_loop(name: str, model, condition: str) -> list[str]:
+    """Step in chunks of 100 until `condition` (a LAMMPS if-expression) holds; fail past insitu.max_steps."""
+    S = model.extra["stages"]
+    return [
+        f"variable        {name}_start equal $(step)",
+        f"label           {name}_loop",
+        "run             100 pre no post no",
+        f"variable        {name}_done equal step-v_{name}_start",
+        f'if "{condition}" then "jump SELF {name}_end"',
+        f'if "${{{name}_done}} > {int(S["max_steps"])}" then &\n'
+        f'    "print \'rockdyn: stage {name} did not reach equilibrium (unbalanced force $(v_unbalanced) > tolerance '
+        f'{S["tolerance"]:g}) in {int(S["max_steps"])} steps: raise insitu.max_steps or insitu.damping\'" "quit 1"',
+        f"jump            SELF {name}_loop",
+        f"label           {name}_end",
+        f'print           "rockdyn-stage {name} steps=${{{name}_done}} unbalanced=$(v_unbalanced)" append stages.txt screen yes',
+    ]
+
+
+def write(model, params, run_dir) -> None:
+    S = model.extra["stages"]
+    G = model.groups
+    (run_dir / "frames_raw").mkdir(exist_ok=True)
+    template.write_data(model, run_dir / "data.lmp", params["case"].get("name", "drift"), extra=_boundary_values(model))
+    _, coeffs = template.bond_types(model.bonds.law)
+    sxx, syy = model.extra["insitu"]
+    scale = max(sxx, syy)
+    wave = (model.of_type("loads", PlaneWave) or [None])[0]
+    gauge_rec, frame_rec = model.recorders
+    springs = [g for g in gauge_rec.groups if g.startswith("spring_") and len(G.get(g, []))]
+    velocity_gauges = [g for g in gauge_rec.groups if not g.startswith("spring_") and len(G.get(g, []))]
+    L = [template.header(model, template.bond_coeffs(coeffs), PROPERTIES), template.integrator(model), ""]
+    L += _groups(model)
+    L += ["", "# stress moments of the particles (N m): pair and bond parts of the virial, no kinetic part",
+          "compute         moment all stress/atom NULL pair bond",
+          "variable        fmag atom sqrt(fx*fx+fy*fy)",
+          "compute         fmean all reduce ave v_fmag",
+          "compute         bond_force all bond/local force",
+          "compute         bmean all reduce aveabs c_bond_force inputs local",
+          "variable        unbalanced equal c_fmean/(c_bmean+1e-300)"]
+    L += _stress(model, "stress_region")
+    L += [f"variable        ex equal abs(v_sxx_stress_region-{num(sxx)})/{num(scale if scale > 0 else 1.0)}",
+          f"variable        ey equal abs(v_syy_stress_region-{num(syy)})/{num(scale if scale > 0 else 1.0)}",
+          "variable        insitu_error equal ternary(v_ex>v_ey,v_ex,v_ey)"]
+    L += ["thermo          100",
+          "thermo_style    custom step time ke v_unbalanced v_insitu_error bonds",
+          "thermo_modify   norm no flush yes", "",
+          "# ---- stage 1: in-situ stress, ramped over ramp_steps, local damping, to equilibrium",
+          f"variable        ramp equal ternary(step-1<{int(S['ramp_steps'])},(step-1)/{int(S['ramp_steps'])},1.0)",
+          "variable        fx_static atom v_ramp*d_fsx",
+          "variable        fy_static atom v_ramp*d_fsy",
+          "fix             insitu boundary addforce v_fx_static v_fy_static 0.0",
+          f"fix             local all damping/cundall {num(S['damping'])} {num(S['damping'])}"]
+    L += _stage_loop("insitu", model, f"${{insitu_done}} >= {int(S['ramp_steps'])} && ${{unbalanced}} < "
+                                      f"{S['tolerance']!r} && ${{insitu_error}} < 0.02")
+    L += ['print           "rockdyn-insitu-stress $(v_sxx_stress_region) $(v_syy_stress_region) $(v_sxy_stress_region)" '
+          "append stages.txt screen no",
+          "write_dump      all custom frames_raw/s_insitu.dump id xu yu zu vx vy vz fx fy fz mass modify sort id "
+          "format float %.17g",
+          "write_dump      all local frames_raw/s_insitu-bonds.dump c_final_bonds[1] c_final_bonds[2] c_final_bonds[3]"]
+    if len(G["opening"]):
+        L += ["", "# ---- stage 2: excavation; the wall's forces from the opening relaxed over relax_steps",
+              "unfix           local",
+              "run             0 post no",
+              "fix             before wall store/state 0 fx fy",
+              "delete_atoms    group opening bond yes compress no",
+              "run             0 post no",
+              "fix             after wall store/state 0 fx fy",
+              "variable        relax_start equal $(step)",
+              f"variable        left equal ternary(step-v_relax_start<{int(S['relax_steps'])},"
+              f"1.0-(step-v_relax_start)/{int(S['relax_steps'])},0.0)",
+              "variable        fx_relax atom v_left*(f_before[1]-f_after[1])",
+              "variable        fy_relax atom v_left*(f_before[2]-f_after[2])",
+              "fix             relax wall addforce v_fx_relax v_fy_relax 0.0",
+              f"fix             local all damping/cundall {num(S['damping'])} {num(S['damping'])}"]
+        L += _stage_loop("relax", model, f"${{relax_done}} >= {int(S['relax_steps'])} && ${{unbalanced}} < {S['tolerance']!r}")
+        L += ["unfix           relax"]
+    L += ["write_dump      all custom frames_raw/s_static.dump id xu yu zu vx vy vz fx fy fz mass c_moment[1] c_moment[2] "
+          "c_moment[4] modify sort id format float %.17g",
+          "write_dump      all local frames_raw/s_static-bonds.dump c_final_bonds[1] c_final_bonds[2] c_final_bonds[3]",
+          "", "# ---- stage 3: dynamic; free-field viscous boundary, material damping pi D",
+          "unfix           local", "unfix           insitu",
+          "velocity        all set 0.0 0.0 0.0",
+          "set             group all omega 0.0 0.0 0.0",
+          "variable        t0 equal $(time)"]
+    if wave is not None:
+        L += _wave_force(model, wave)
+    else:
+        L += ["variable        fx_ff atom d_fsx-d_cxx*vx-d_cxy*vy", "variable        fy_ff atom d_fsy-d_cxy*vx-d_cyy*vy"]
+    L.append("fix             free_field boundary addforce v_fx_ff v_fy_ff 0.0")
+    if model.run.damping:
+        L.append(f"fix             material all damping/cundall {num(model.run.damping)} {num(model.run.damping)}")
+    # histories: as YADE's recorders see a step (leapfrog velocities half a step on)
+    wall_speed = "$(c_wall_speed)" if len(G["wall"]) else "0.0"
+    values, columns = ["$(step)", "$(time-v_t0)", "$(ke+c_spin)", wall_speed, "$(bonds)"], \
+        ["step", "t", "kinetic_energy", "wall_speed_max", "bonds"]
+    L += ["compute         spin all erotate/sphere",
+          "variable        speed atom sqrt((vx+0.5*dt*fx/mass)^2+(vy+0.5*dt*fy/mass)^2)"]
+    if len(G["wall"]):
+        L.append("compute         wall_speed wall reduce max v_speed")
+    for g in velocity_gauges:
+        for c in "xy":
+            L.append(f"variable        {g}_v{c} equal vcm({g},{c})+0.5*dt*fcm({g},{c})/mass({g})")
+            values.append(f"$(v_{g}_v{c})")
+            columns.append(f"{g}_v{c}")
+    for g in springs + ["monitor"]:
+        L += _stress(model, g)
+    for g in springs:
+        values.append(f"$(v_syy_{g})")
+        columns.append(f"{g}_syy")
+    values += ["$(v_sxx_monitor)", "$(v_syy_monitor)"]
+    columns += ["monitor_sxx", "monitor_syy"]
+    (run_dir / "histories.columns").write_text(" ".join(columns) + "\n")
+    L.append(f'fix             record all print {gauge_rec.every} "{" ".join(values)}" file histories.txt screen no')
+    L += ['print           "rockdyn-stage dynamic start" append stages.txt screen yes',
+          "variable        dynamic_start equal $(step)",
+          template.progress(model.run.steps, start="v_dynamic_start"), template.run_with_frames(model, list(frame_rec.times)), "",
+          template.final_state()]
+    (run_dir / "in.lmp").write_text("\n".join(L) + "\n")
+    (run_dir / "stages.txt").write_text("")
+
+
+def read(model, params, run_dir) -> dict:
+    n = len(model.particles.radius)
+    pairs = model.bonds.pairs
+    G = model.groups
+    stages = (run_dir / "stages.txt").read_text()
+    info = {}
+    for name, steps, unbalanced in re.findall(r"rockdyn-stage (\w+) steps=(\S+) unbalanced=(\S+)", stages):
+        info[f"{name}_steps"], info[f"{name}_unbalanced"] = int(float(steps)), float(unbalanced)
+    (measured,) = re.findall(r"rockdyn-insitu-stress (\S+) (\S+) (\S+)", stages)
+    info["insitu_stress"] = [float(v) for v in measured]
+
+    # bonds: the stage each broke in (0 in-situ, 1 relaxation, 2 dynamic), -1 for the excavated's
+    raw = run_dir / "frames_raw"
+    after_insitu = bond_state(raw / "s_insitu-bonds.dump", pairs)
+    after_static = bond_state(raw / "s_static-bonds.dump", pairs)
+    final = bond_state(run_dir / "final_bonds.dump", pairs)
+    gone = np.zeros(n, bool)
+    gone[G["opening"]] = True
+    removed = gone[pairs[:, 0]] | gone[pairs[:, 1]]
+    state = np.where(final, 0, 1)
+    stage = np.where(~after_insitu, 0, np.where(~after_static, 1, np.where(~final, 2, 0)))
+    state = np.where(removed & after_insitu, -1, state)
+    h = print_table(run_dir / "histories.txt", (run_dir / "histories.columns").read_text().split())
+    t_end = float(h["t"].iloc[-1]) if len(h) else 0.0
+    time = np.where(state > 0, np.where(stage == 2, t_end, 0.0), 0.0)
+    joint = model.bonds.joint
+    pd.DataFrame({"i": pairs[:, 0], "j": pairs[:, 1], "joint": joint.astype(int), "state": state, "time": time,
+                  "stage": np.where(state > 0, stage, 0)}).to_csv(run_dir / "bonds.csv", index=False)
+    info["insitu_broken"] = int((~after_insitu).sum())
+    static = (state > 0) & (stage <= 1)
+    info["static_broken"] = {"tension_joint": int((static & joint).sum()), "tension_intra": int((static & ~joint).sum()),
+                             "shear_joint": 0, "shear_intra": 0}
+
+    # histories: the bonds broken so far, counting from the bonds of the static state
+    hist = h.drop(columns=["step"])
+    hist["broken"] = int(static.sum()) + (int(after_static.sum()) - hist.pop("bonds"))   # bonds lost since the static state
+    if not np.all(np.isfinite(hist[["kinetic_energy", "monitor_syy"]].to_numpy())):
+        raise RuntimeError("numerical blow-up in the LAMMPS run: kinetic energy / monitor stress not finite")
+    hist.to_csv(run_dir / "histories.csv", index=False)
+
+    # static.csv: positions at excavation and at equilibrium, stress moments (compression positive), alive
+    insitu = full_state(atom_dump(raw / "s_insitu.dump"), model)
+    dump = atom_dump(raw / "s_static.dump")
+    st = full_state(dump, model)
+    moments = np.zeros((n, 3))
+    ids = dump["id"].to_numpy(int) - 1
+    for k, col in enumerate(("c_moment[1]", "c_moment[2]", "c_moment[4]")):
+        moments[ids, k] = -dump[col].to_numpy()
+    pd.DataFrame({"x_excavated": insitu.x, "y_excavated": insitu.y, "x": np.where(st.alive, st.x, insitu.x),
+                  "y": np.where(st.alive, st.y, insitu.y), "alive": st.alive, "mxx": moments[:, 0],
+                  "myy": moments[:, 1], "mxy": moments[:, 2]}).to_csv(run_dir / "static.csv", index=False)
+    for tag in ("s_insitu", "s_static"):
+        frame(run_dir, model, tag)
+    frames(run_dir, model, list(model.recorders[1].times))
+    end = full_state(atom_dump(run_dir / "final.dump"), model)
+    p = model.particles
+    end = end.assign(x=np.where(end.alive, end.x, insitu.x), y=np.where(end.alive, end.y, insitu.y))
+    end[["x", "y", "vx", "vy"]].assign(r=p.radius, cell=p.cell, mass=p.mass, alive=end.alive).to_csv(
+        run_dir / "final.csv", index=False)
+    log = (run_dir / "log.lammps").read_text(errors="replace")
+    dynamic_log = log[log.find("rockdyn-stage dynamic start"):]
+    info["loop_wall_time"] = float(sum(float(v) for v in re.findall(r"Loop time of (\S+) on", dynamic_log)))
+    steps = sum(info.get(f"{s}_steps", 0) for s in STAGES[:2]) + model.run.steps     # all three stages, as YADE's
+    info.update(steps=steps, simulated_time=steps * model.run.dt, bonds_broken=int((state > 0).sum()))
+    return info
