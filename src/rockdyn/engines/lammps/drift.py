@@ -106,6 +106,7 @@ def _stage_loop(name: str, model, condition: str) -> list[str]:
     """Step in chunks of 100 until `condition` (a LAMMPS if-expression) holds; fail past insitu.max_steps."""
     S = model.extra["stages"]
     return [
+        "run             0 post no      # set up the stage's new fixes (the loop's runs skip the setup: pre no)",
         f"variable        {name}_start equal $(step)",
         f"label           {name}_loop",
         "run             100 pre no post no",
@@ -169,9 +170,9 @@ def write(model, params, run_dir) -> None:
               "delete_atoms    group opening bond yes compress no",
               "run             0 post no",
               "fix             after wall store/state 0 fx fy",
-              "variable        relax_start equal $(step)",
-              f"variable        left equal ternary(step-v_relax_start<{int(S['relax_steps'])},"
-              f"1.0-(step-v_relax_start)/{int(S['relax_steps'])},0.0)",
+              "variable        excavated_at equal $(step)",
+              f"variable        left equal ternary(step-v_excavated_at<{int(S['relax_steps'])},"
+              f"1.0-(step-v_excavated_at)/{int(S['relax_steps'])},0.0)",
               "variable        fx_relax atom v_left*(f_before[1]-f_after[1])",
               "variable        fy_relax atom v_left*(f_before[2]-f_after[2])",
               "fix             relax wall addforce v_fx_relax v_fy_relax 0.0",
