@@ -179,3 +179,33 @@ def test_face_joints_are_refused_on_lammps(tmp_path):
     with pytest.raises(ConfigError, match="bar.joint_criterion"):
         run_case(load_case("wavespeed-p", ["bar.joint_criterion=face"]), tmp_path / "run", engine="lammps")
     assert not (tmp_path / "run").exists()
+
+
+# a small elastic drift: a = 0.6 m circle in a 4 m square under 10/10 MPa, then a 1 m/s, 500 Hz P wave from below
+DRIFT = ["opening.shape=circle", "opening.radius=0.6", "sample.width=4.0", "sample.height=4.0", "sample.mean_radius=0.05",
+         "sample.edge_length=0.4", "insitu.sxx=10e6", "insitu.syy=10e6", "input.frequency=500.0", "input.ppv=1.0",
+         "bonds.breakable=false", "run.frames=2", "name=small-drift"]
+
+
+@pytest.fixture(scope="module")
+def drift_pair(tmp_path_factory):
+    d = tmp_path_factory.mktemp("drift-engines")
+    case = load_case("drift", DRIFT)
+    return {e: run_case(case, d / e, engine=e) for e in ("yade", "lammps")}
+
+
+def test_drift_stages_reach_equilibrium_on_lammps(drift_pair):
+    m = drift_pair["lammps"]
+    assert m["insitu_stress_error"] < 0.02                       # the stage's own criterion (2 %)
+    assert all(v < 1e-3 for v in m["unbalanced_force"].values())
+    assert m["static_broken_bonds"] == 0 and m["dynamic_broken_bonds"] == 0 and m["excavated"] > 0
+
+
+@pytest.mark.parametrize("key, tol", [("convergence_horizontal", 0.02), ("convergence_vertical", 0.02),
+                                      ("springline_hoop_static", 0.03), ("springline_hoop_dynamic_peak", 0.03),
+                                      ("ppv_free_field", 0.01), ("ppv_wall_max", 0.02)])
+def test_drift_on_lammps_agrees_with_yade(drift_pair, key, tol):
+    # the same sample, stages and free-field boundary; what differs is stated in engines/lammps/drift.py (the
+    # unbalanced-force measure, a continuous ramp, no relaxation of the wall torques): within a few percent
+    y, lm = drift_pair["yade"][key], drift_pair["lammps"][key]
+    assert lm == pytest.approx(y, rel=tol)
