@@ -40,14 +40,7 @@ def write(model, params, run_dir) -> None:
     _, coeffs = template.bond_types(model.bonds.law)
     lines = [template.header(model, template.bond_coeffs(coeffs)), template.integrator(model), ""]
     (source,) = model.of_type("loads", ForceTable)
-    lines.append(template.group("source", source.ids))
-    lines.append("variable        pulse equal &\n    " + template.piecewise(source.times, source.forces))
-    comps = ["0.0", "0.0", "0.0"]
-    for c in range(model.dim):
-        if source.direction[c] != 0.0:
-            comps[c] = f"v_pulse_{'xyz'[c]}"
-            lines.append(f"variable        pulse_{'xyz'[c]} equal {num(source.direction[c])}*v_pulse")
-    lines.append(f"fix             input source addforce {' '.join(comps)}   # Eq. 7: 2 Z A v(t), shared by the band")
+    lines += template.force_input(source, model.dim, "Eq. 7: 2 Z A v(t), shared by the band")
     for k, d in enumerate(model.of_type("boundaries", Dashpot)):
         for j, c in enumerate(np.unique(d.coefficient)):
             lines.append(template.group(f"dashpot{k}_{j}", d.ids[d.coefficient == c]))

@@ -220,6 +220,19 @@ def piecewise(times: np.ndarray, values: np.ndarray, var: str = "time") -> str:
     return " + &\n    ".join(terms) if terms else "0.0"
 
 
+def force_input(source, dim: int, note: str = "") -> list[str]:
+    """A ForceTable as LAMMPS commands: group `source`, the table as a piecewise-linear time function (N) and
+    fix addforce applying it along the table's direction to each particle of the group."""
+    lines = [group("source", source.ids), "variable        pulse equal &\n    " + piecewise(source.times, source.forces)]
+    comps = ["0.0", "0.0", "0.0"]
+    for c in range(dim):
+        if source.direction[c] != 0.0:
+            comps[c] = f"v_pulse_{'xyz'[c]}"
+            lines.append(f"variable        pulse_{'xyz'[c]} equal {num(source.direction[c])}*v_pulse")
+    lines.append(f"fix             input source addforce {' '.join(comps)}" + (f"   # {note}" if note else ""))
+    return lines
+
+
 def group(name: str, ids) -> str:
     """A group of particles by rockdyn id (0-based; LAMMPS ids are 1-based)."""
     ids = [int(i) + 1 for i in np.atleast_1d(ids)]

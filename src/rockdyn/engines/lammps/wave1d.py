@@ -40,14 +40,7 @@ def write(model, params, run_dir) -> None:
     lines = [template.header(model, template.bond_coeffs(coeffs)), template.integrator(model), ""]
 
     # stress input across the viscous boundary: F = 2 Z A v(t) along the wave (Eq. 7), zero after the pulse
-    lines.append(template.group("source", source.ids))
-    lines.append("variable        pulse equal &\n    " + template.piecewise(source.times, source.forces))
-    comps = ["0.0", "0.0", "0.0"]
-    for c in range(model.dim):
-        if source.direction[c] != 0.0:
-            comps[c] = f"v_pulse_{'xyz'[c]}"
-            lines.append(f"variable        pulse_{'xyz'[c]} equal {num(float(source.direction[c]))}*v_pulse")
-    lines.append(f"fix             input source addforce {' '.join(comps)}")
+    lines += template.force_input(source, model.dim, "Eq. 7: 2 Z A v(t)")
     lines.append("")
     for k, d in enumerate(model.boundaries):       # Lysmer dashpots on the end nodes: -c v
         for j, (node, c) in enumerate(zip(d.ids, d.coefficient)):
