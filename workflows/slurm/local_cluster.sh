@@ -1,0 +1,187 @@
+#!/usr/bin/env bash
+# A throwaway single-node Slurm cluster on this machine, for testing the Slurm profile for real
+# (tests/test_slurm.py; README "Running on Slurm").  As root:
+#
+#   workflows/slurm/local_cluster.sh start   # munged + slurmctld + slurmd in $DIR, waits for the node to be idle
+#   . "$DIR/env.sh"                          # SLURM_CONF for sinfo/sbatch/squeue (and the jobs, via --export=ALL)
+#   workflows/slurm/local_cluster.sh status
+#   workflows/slurm/local_cluster.sh stop    # stops the three daemons (by their pid files) and removes $DIR
+#
+# DIR is $ROCKDYN_SLURM_DIR, default /tmp/rockdyn-slurm.  Everything lives there: slurm.conf, the munge key and
+# socket, state and spool dirs, logs, pid files.  Nothing is written to /etc, nothing is left running after `stop`.
+#
+# The cluster: one node (this host, NodeAddr 127.0.0.1) with the CPUs and memory `slurmd -C` reports (memory
+# less 10 %, or ROCKDYN_SLURM_MEM_MB), one partition `local` (Default=YES, no time limit), CPUs and memory as
+# consumable resources (select/cons_tres, CR_CPU_Memory) so that jobs run side by side as they fit.  It works in
+# a container or VM without systemd or cgroups: proctrack/linuxproc, task/none, jobacct_gather/none, no cgroup.conf.
+# Daemons run as root (SlurmUser=root), on ports ROCKDYN_SLURM_PORT (default 6817) and +1.
+#
+# No accounting: AccountingStorageType=accounting_storage/none (a real site has slurmdbd and a MariaDB behind
+# it; this one has neither), so `sacct` cannot answer here, while `squeue` sees a finished job for MinJobAge
+# (600 s here) after it ends.  Run Snakemake against it with `--slurm-status-command squeue` (see README).
+#
+# Installs: only if slurmctld/slurmd/munged are missing, `apt-get install slurm-wlm munge` (Debian 12: 22.05);
+# ROCKDYN_SLURM_NO_INSTALL=1 makes a missing Slurm an error instead.
+set -euo pipefail
+
+DIR=${ROCKDYN_SLURM_DIR:-/tmp/rockdyn-slurm}
+PORT=${ROCKDYN_SLURM_PORT:-6817}
+TIMEOUT=${ROCKDYN_SLURM_TIMEOUT:-60}   # seconds to wait for the node to be idle
+
+die() { echo "local_cluster: $*" >&2; exit 1; }
+say() { echo "local_cluster: $*" >&2; }
+
+ensure_installed() {
+    if command -v slurmctld >/dev/null && command -v slurmd >/dev/null && command -v munged >/dev/null \
+        && command -v sbatch >/dev/null && command -v squeue >/dev/null; then
+        return
+    fi
+    [ "${ROCKDYN_SLURM_NO_INSTALL:-0}" = 1 ] && die "slurm-wlm/munge missing and ROCKDYN_SLURM_NO_INSTALL=1"
+    command -v apt-get >/dev/null || die "slurm-wlm/munge missing and no apt-get to install them"
+    say "installing slurm-wlm and munge (apt-get)"
+    apt-get update -q >&2
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends slurm-wlm munge >&2
+}
+
+pid_of() {   # pid of a daemon from its pid file, if that process is alive
+    local f="$DIR/run/$1.pid" p
+    [ -s "$f" ] || return 1
+    p=$(cat "$f")
+    kill -0 "$p" 2>/dev/null || return 1
+    echo "$p"
+}
+
+stop_one() {   # TERM a daemon by its pid file, wait up to 15 s, then KILL
+    local name=$1 p i
+    p=$(pid_of "$name") || return 0
+    kill -TERM "$p" 2>/dev/null || true
+    for i in $(seq 150); do kill -0 "$p" 2>/dev/null || return 0; sleep 0.1; done
+    say "$name ($p) ignored SIGTERM, killing it"
+    kill -KILL "$p" 2>/dev/null || true
+}
+
+write_conf() {
+    local node cpus boards sockets cores threads mem
+    local line
+    line=$(slurmd -C | head -1)          # NodeName=vm CPUs=2 Boards=1 SocketsPerBoard=1 ... RealMemory=24105
+    node=$(hostname -s)
+    cpus=$(sed -n 's/.* CPUs=\([0-9]*\).*/\1/p' <<<"$line")
+    boards=$(sed -n 's/.* Boards=\([0-9]*\).*/\1/p' <<<"$line")
+    sockets=$(sed -n 's/.* SocketsPerBoard=\([0-9]*\).*/\1/p' <<<"$line")
+    cores=$(sed -n 's/.* CoresPerSocket=\([0-9]*\).*/\1/p' <<<"$line")
+    threads=$(sed -n 's/.* ThreadsPerCore=\([0-9]*\).*/\1/p' <<<"$line")
+    mem=$(sed -n 's/.* RealMemory=\([0-9]*\).*/\1/p' <<<"$line")
+    mem=${ROCKDYN_SLURM_MEM_MB:-$((mem * 9 / 10))}
+    cat >"$DIR/etc/slurm.conf" <<EOF
+# written by workflows/slurm/local_cluster.sh: a single-node test cluster, no accounting
+ClusterName=rockdyn-local
+SlurmctldHost=$node(127.0.0.1)
+SlurmctldPort=$PORT
+SlurmdPort=$((PORT + 1))
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+CredType=cred/munge
+AuthInfo=socket=$DIR/munge/munge.socket
+StateSaveLocation=$DIR/state
+SlurmdSpoolDir=$DIR/spool
+SlurmctldPidFile=$DIR/run/slurmctld.pid
+SlurmdPidFile=$DIR/run/slurmd.pid
+SlurmctldLogFile=$DIR/log/slurmctld.log
+SlurmdLogFile=$DIR/log/slurmd.log
+SlurmctldDebug=info
+SlurmdDebug=info
+# no systemd, no cgroups (containers, gVisor, plain VMs)
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+MpiDefault=none
+# CPUs and memory are what a job asks for (sbatch --cpus-per-task, --mem)
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU_Memory
+SchedulerType=sched/backfill
+# no slurmdbd: sacct has nothing to read; squeue keeps a finished job for MinJobAge seconds
+AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/none
+MinJobAge=600
+ReturnToService=2
+SlurmdTimeout=60
+InactiveLimit=0
+KillWait=10
+Waittime=0
+NodeName=$node NodeAddr=127.0.0.1 CPUs=$cpus Boards=$boards SocketsPerBoard=$sockets CoresPerSocket=$cores ThreadsPerCore=$threads RealMemory=$mem State=UNKNOWN
+PartitionName=local Nodes=$node Default=YES MaxTime=INFINITE State=UP OverSubscribe=NO
+EOF
+    cat >"$DIR/env.sh" <<EOF
+# source me: the clients (sinfo, sbatch, squeue, scancel, srun) find the test cluster by SLURM_CONF
+export SLURM_CONF=$DIR/etc/slurm.conf
+EOF
+}
+
+start() {
+    [ "$(id -u)" = 0 ] || die "run as root (the daemons run as root in the test cluster)"
+    ensure_installed
+    if pid_of slurmctld >/dev/null || pid_of slurmd >/dev/null || pid_of munged >/dev/null; then
+        die "a cluster is already running in $DIR; '$0 stop' first"
+    fi
+    rm -rf "$DIR"
+    mkdir -p "$DIR"/{etc,state,spool,run,log,munge}
+    chmod 755 "$DIR/munge"   # munged: the socket dir must be searchable by all, writable by root only
+    # munge: its own key, socket, pid and seed files in $DIR (the system's /etc/munge is left alone)
+    dd if=/dev/urandom of="$DIR/munge/munge.key" bs=1024 count=1 status=none
+    chmod 400 "$DIR/munge/munge.key"
+    munged --key-file="$DIR/munge/munge.key" --socket="$DIR/munge/munge.socket" \
+        --pid-file="$DIR/run/munged.pid" --log-file="$DIR/log/munged.log" --seed-file="$DIR/munge/munged.seed" \
+        || { cat "$DIR/log/munged.log" >&2 2>/dev/null; die "munged did not start"; }
+    write_conf
+    export SLURM_CONF=$DIR/etc/slurm.conf
+    slurmctld -f "$SLURM_CONF" -i || { tail -20 "$DIR/log/slurmctld.log" >&2; stop; die "slurmctld did not start"; }
+    slurmd -f "$SLURM_CONF" || { tail -20 "$DIR/log/slurmd.log" >&2; stop; die "slurmd did not start"; }
+    local t0=$SECONDS state=""
+    while [ $((SECONDS - t0)) -lt "$TIMEOUT" ]; do
+        state=$(sinfo -h -N -o %T 2>/dev/null | head -1 || true)
+        [ "$state" = idle ] && break
+        sleep 1
+    done
+    if [ "$state" != idle ]; then
+        sinfo -N -l >&2 || true
+        tail -20 "$DIR/log/slurmctld.log" "$DIR/log/slurmd.log" >&2 || true
+        stop
+        die "the node did not become idle within ${TIMEOUT}s (last state: ${state:-none})"
+    fi
+    say "up in $((SECONDS - t0))s: $(sinfo -h -o '%P %D nodes, %c CPUs, %m MB, %T'); . $DIR/env.sh"
+}
+
+stop() {
+    # jobs first (so that no slurmstepd outlives slurmd), then slurmd, slurmctld, and munged last (the others
+    # authenticate through it)
+    local i
+    if pid_of slurmctld >/dev/null; then
+        export SLURM_CONF=$DIR/etc/slurm.conf
+        if [ -n "$(squeue -h -o %i 2>/dev/null)" ]; then
+            squeue -h -o %i | xargs -r scancel 2>/dev/null || true
+            for i in $(seq 30); do [ -z "$(squeue -h -t all -o %i -t PD,R,CG 2>/dev/null)" ] && break; sleep 1; done
+        fi
+    fi
+    stop_one slurmd
+    stop_one slurmctld
+    stop_one munged
+    [ -d "$DIR" ] && rm -rf "$DIR"
+    say "stopped; $DIR removed"
+}
+
+status() {
+    local n
+    for n in munged slurmctld slurmd; do
+        if p=$(pid_of $n); then echo "$n: running ($p)"; else echo "$n: not running"; fi
+    done
+    if pid_of slurmctld >/dev/null; then SLURM_CONF=$DIR/etc/slurm.conf sinfo -N -l; fi
+}
+
+case "${1:-}" in
+    start) start ;;
+    stop) stop ;;
+    status) status ;;
+    env) cat "$DIR/env.sh" ;;
+    *) echo "usage: $0 start|stop|status|env   (DIR=\${ROCKDYN_SLURM_DIR:-/tmp/rockdyn-slurm})" >&2; exit 2 ;;
+esac
