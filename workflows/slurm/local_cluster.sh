@@ -3,12 +3,18 @@
 # (tests/test_slurm.py; README "Running on Slurm").  As root:
 #
 #   workflows/slurm/local_cluster.sh start   # munged + slurmctld + slurmd in $DIR, waits for the node to be idle
-#   . "$DIR/env.sh"                          # SLURM_CONF for sinfo/sbatch/squeue (and the jobs, via --export=ALL)
 #   workflows/slurm/local_cluster.sh status
-#   workflows/slurm/local_cluster.sh stop    # stops the three daemons (by their pid files) and removes $DIR
+#   workflows/slurm/local_cluster.sh stop    # cancels its jobs, stops the daemons (by their pid files), removes $DIR
 #
 # DIR is $ROCKDYN_SLURM_DIR, default /tmp/rockdyn-slurm.  Everything lives there: slurm.conf, the munge key and
-# socket, state and spool dirs, logs, pid files.  Nothing is written to /etc, nothing is left running after `stop`.
+# socket, state and spool dirs, logs, pid files.  Nothing is left running after `stop`.
+#
+# One file outside $DIR: /etc/slurm/slurm.conf, a symlink to $DIR/etc/slurm.conf, removed by `stop`.  The
+# clients need the config at its compiled-in path: the Slurm executor's job step (snakemake-executor-plugin-
+# slurm-jobstep) drops every SLURM_* variable but the job's identity, SLURM_CONF too, before the `srun` it runs
+# inside the job, and that srun then finds no config ("fetch_config: DNS SRV lookup failed").  A real site has
+# its slurm.conf there (or configless).  `start` refuses to run if /etc/slurm/slurm.conf exists and is not its
+# own symlink: that machine has a Slurm of its own.
 #
 # The cluster: one node (this host, NodeAddr 127.0.0.1) with the CPUs and memory `slurmd -C` reports (memory
 # less 10 %, or ROCKDYN_SLURM_MEM_MB), one partition `local` (Default=YES, no time limit), CPUs and memory as
@@ -27,6 +33,7 @@ set -euo pipefail
 DIR=${ROCKDYN_SLURM_DIR:-/tmp/rockdyn-slurm}
 PORT=${ROCKDYN_SLURM_PORT:-6817}
 TIMEOUT=${ROCKDYN_SLURM_TIMEOUT:-60}   # seconds to wait for the node to be idle
+CONF=/etc/slurm/slurm.conf             # where the clients look (see above)
 
 die() { echo "local_cluster: $*" >&2; exit 1; }
 say() { echo "local_cluster: $*" >&2; }
@@ -112,10 +119,6 @@ Waittime=0
 NodeName=$node NodeAddr=127.0.0.1 CPUs=$cpus Boards=$boards SocketsPerBoard=$sockets CoresPerSocket=$cores ThreadsPerCore=$threads RealMemory=$mem State=UNKNOWN
 PartitionName=local Nodes=$node Default=YES MaxTime=INFINITE State=UP OverSubscribe=NO
 EOF
-    cat >"$DIR/env.sh" <<EOF
-# source me: the clients (sinfo, sbatch, squeue, scancel, srun) find the test cluster by SLURM_CONF
-export SLURM_CONF=$DIR/etc/slurm.conf
-EOF
 }
 
 start() {
@@ -123,6 +126,11 @@ start() {
     ensure_installed
     if pid_of slurmctld >/dev/null || pid_of slurmd >/dev/null || pid_of munged >/dev/null; then
         die "a cluster is already running in $DIR; '$0 stop' first"
+    fi
+    if [ -e "$CONF" ] || [ -L "$CONF" ]; then
+        [ "$(readlink "$CONF" || true)" = "$DIR/etc/slurm.conf" ] \
+            || die "$CONF exists and is not this script's: this machine has a Slurm of its own, not starting a test cluster"
+        rm -f "$CONF"
     fi
     rm -rf "$DIR"
     mkdir -p "$DIR"/{etc,state,spool,run,log,munge}
@@ -132,11 +140,16 @@ start() {
     chmod 400 "$DIR/munge/munge.key"
     munged --key-file="$DIR/munge/munge.key" --socket="$DIR/munge/munge.socket" \
         --pid-file="$DIR/run/munged.pid" --log-file="$DIR/log/munged.log" --seed-file="$DIR/munge/munged.seed" \
-        || { cat "$DIR/log/munged.log" >&2 2>/dev/null; die "munged did not start"; }
+        </dev/null >>"$DIR/log/munged.out" 2>&1 || { cat "$DIR/log/munged.log" >&2 2>/dev/null; die "munged did not start"; }
     write_conf
-    export SLURM_CONF=$DIR/etc/slurm.conf
-    slurmctld -f "$SLURM_CONF" -i || { tail -20 "$DIR/log/slurmctld.log" >&2; stop; die "slurmctld did not start"; }
-    slurmd -f "$SLURM_CONF" || { tail -20 "$DIR/log/slurmd.log" >&2; stop; die "slurmd did not start"; }
+    mkdir -p "$(dirname "$CONF")"
+    ln -s "$DIR/etc/slurm.conf" "$CONF"
+    # the daemons fork into the background: none of them may hold the caller's stdout/stderr (a pipe of a
+    # test's subprocess.run would never close)
+    slurmctld -f "$CONF" -i </dev/null >>"$DIR/log/slurmctld.out" 2>&1 \
+        || { tail -20 "$DIR/log/slurmctld.log" "$DIR/log/slurmctld.out" >&2; stop; die "slurmctld did not start"; }
+    slurmd -f "$CONF" </dev/null >>"$DIR/log/slurmd.out" 2>&1 \
+        || { tail -20 "$DIR/log/slurmd.log" "$DIR/log/slurmd.out" >&2; stop; die "slurmd did not start"; }
     local t0=$SECONDS state=""
     while [ $((SECONDS - t0)) -lt "$TIMEOUT" ]; do
         state=$(sinfo -h -N -o %T 2>/dev/null | head -1 || true)
@@ -149,7 +162,7 @@ start() {
         stop
         die "the node did not become idle within ${TIMEOUT}s (last state: ${state:-none})"
     fi
-    say "up in $((SECONDS - t0))s: $(sinfo -h -o '%P %D nodes, %c CPUs, %m MB, %T'); . $DIR/env.sh"
+    say "up: $(sinfo -h -o '%P %D node(s), %c CPUs, %m MB, %T') (config $CONF -> $DIR/etc/slurm.conf)"
 }
 
 stop() {
@@ -157,7 +170,6 @@ stop() {
     # authenticate through it)
     local i
     if pid_of slurmctld >/dev/null; then
-        export SLURM_CONF=$DIR/etc/slurm.conf
         if [ -n "$(squeue -h -o %i 2>/dev/null)" ]; then
             squeue -h -o %i | xargs -r scancel 2>/dev/null || true
             for i in $(seq 30); do [ -z "$(squeue -h -t all -o %i -t PD,R,CG 2>/dev/null)" ] && break; sleep 1; done
@@ -166,7 +178,8 @@ stop() {
     stop_one slurmd
     stop_one slurmctld
     stop_one munged
-    [ -d "$DIR" ] && rm -rf "$DIR"
+    if [ -L "$CONF" ] && [ "$(readlink "$CONF")" = "$DIR/etc/slurm.conf" ]; then rm -f "$CONF"; fi
+    if [ -d "$DIR" ]; then rm -rf "$DIR"; fi
     say "stopped; $DIR removed"
 }
 
@@ -175,13 +188,12 @@ status() {
     for n in munged slurmctld slurmd; do
         if p=$(pid_of $n); then echo "$n: running ($p)"; else echo "$n: not running"; fi
     done
-    if pid_of slurmctld >/dev/null; then SLURM_CONF=$DIR/etc/slurm.conf sinfo -N -l; fi
+    if pid_of slurmctld >/dev/null; then sinfo -N -l; squeue -t all; fi
 }
 
 case "${1:-}" in
     start) start ;;
     stop) stop ;;
     status) status ;;
-    env) cat "$DIR/env.sh" ;;
-    *) echo "usage: $0 start|stop|status|env   (DIR=\${ROCKDYN_SLURM_DIR:-/tmp/rockdyn-slurm})" >&2; exit 2 ;;
+    *) echo "usage: $0 start|stop|status   (DIR=\${ROCKDYN_SLURM_DIR:-/tmp/rockdyn-slurm})" >&2; exit 2 ;;
 esac
