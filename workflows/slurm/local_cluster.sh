@@ -138,7 +138,9 @@ start() {
     # munge: its own key, socket, pid and seed files in $DIR (the system's /etc/munge is left alone)
     dd if=/dev/urandom of="$DIR/munge/munge.key" bs=1024 count=1 status=none
     chmod 400 "$DIR/munge/munge.key"
-    munged --key-file="$DIR/munge/munge.key" --socket="$DIR/munge/munge.socket" \
+    # --force: munged wants every dir above its socket searchable by all, and pytest's tmp dirs are 0700; the
+    # clients all run as root here, so a warning (in munged.log) is enough
+    munged --force --key-file="$DIR/munge/munge.key" --socket="$DIR/munge/munge.socket" \
         --pid-file="$DIR/run/munged.pid" --log-file="$DIR/log/munged.log" --seed-file="$DIR/munge/munged.seed" \
         </dev/null >>"$DIR/log/munged.out" 2>&1 || { cat "$DIR/log/munged.log" >&2 2>/dev/null; die "munged did not start"; }
     write_conf

@@ -1,0 +1,103 @@
+"""The Slurm profile for real: a single-node Slurm on this machine (workflows/slurm/local_cluster.sh) runs
+table5's YADE and checker runs as Slurm jobs through `--workflow-profile workflows/profiles/slurm`, and
+Snakemake sees them finish.
+
+Opt-in, never in the default suite (`slow`): ROCKDYN_SLURM_TEST=1, as root (the test cluster's daemons run as
+root; slurm-wlm and munge are installed by apt-get if missing), on a machine without a Slurm of its own.
+About a minute (README, "Running on Slurm"):
+
+    ROCKDYN_SLURM_TEST=1 .venv/bin/pytest -m slow tests/test_slurm.py
+"""
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPT = ROOT / "workflows" / "slurm" / "local_cluster.sh"
+SYSTEM_CONF = Path("/etc/slurm/slurm.conf")
+TIMEOUT = 600    # s for the whole workflow; it takes about 30 s
+
+pytestmark = [pytest.mark.slow, pytest.mark.yade]
+
+
+def skip_reason():
+    if os.environ.get("ROCKDYN_SLURM_TEST") != "1":
+        return "starts Slurm daemons on this machine: opt in with ROCKDYN_SLURM_TEST=1 (as root)"
+    if os.geteuid() != 0:
+        return "the test cluster's daemons (munged, slurmctld, slurmd) run as root: run as root"
+    tools = ("munged", "slurmctld", "slurmd", "sbatch", "squeue")
+    if not all(shutil.which(t) for t in tools) and not shutil.which("apt-get"):
+        return "slurm-wlm and munge are not installed and there is no apt-get to install them"
+    if SYSTEM_CONF.exists() and not SYSTEM_CONF.is_symlink():
+        return f"{SYSTEM_CONF} exists: this machine has a Slurm of its own"
+    if shutil.which("yade") is None:
+        return "yade is not installed (make setup)"
+    return None
+
+
+def cluster_cmd(action, cluster_dir):
+    env = dict(os.environ, ROCKDYN_SLURM_DIR=str(cluster_dir))
+    return subprocess.run(["bash", str(SCRIPT), action], env=env, capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """A running single-node cluster; stopped (daemons gone, its dir removed) whatever the test did."""
+    reason = skip_reason()
+    if reason:
+        pytest.skip(reason)
+    cluster_dir = tmp_path_factory.mktemp("slurm") / "cluster"
+    try:
+        started = cluster_cmd("start", cluster_dir)
+        assert started.returncode == 0, started.stderr[-3000:]
+        yield cluster_dir
+    finally:
+        stopped = cluster_cmd("stop", cluster_dir)
+        assert stopped.returncode == 0, stopped.stderr[-3000:]
+        assert not cluster_dir.exists()
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    """This checkout's workflow and code, without its runs, results or Snakemake state."""
+    dest = tmp_path_factory.mktemp("slurm-run") / "rockdyn"
+    shutil.copytree(ROOT, dest, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "runs", "results", ".snakemake", ".pytest_cache", ".hypothesis", "__pycache__", "*.egg-info"))
+    return dest
+
+
+def test_slurm_profile_runs_table5(cluster, workdir):
+    targets = ["runs/yade/table5/metrics.json", "runs/checker/table5/metrics.json", "results/table5.md"]
+    cmd = [sys.executable, "-m", "snakemake", "-s", "workflows/Snakefile", *targets,
+           "--workflow-profile", "workflows/profiles/slurm",
+           "--slurm-status-command", "squeue",               # the test cluster has no accounting (no slurmdbd)
+           "--slurm-init-seconds-before-status-checks", "5",   # its default, 40 s, only slows the test
+           "--set-threads", "yade_case=2"]                     # a 2-CPU job: threads must become --cpus-per-task
+    # the jobs (sbatch --export=ALL) run this checkout's code with the venv's python (the Snakefile's PY)
+    env = dict(os.environ, PYTHONPATH=str(workdir / "src"))
+    t0 = time.monotonic()
+    res = subprocess.run(cmd, cwd=workdir, env=env, capture_output=True, text=True, timeout=TIMEOUT)
+    elapsed = time.monotonic() - t0
+    log = res.stdout + res.stderr
+    assert res.returncode == 0, log[-4000:]
+    print(f"snakemake on the test cluster: {elapsed:.1f} s")
+
+    for engine in ("yade", "checker"):
+        assert (workdir / "runs" / engine / "table5" / "metrics.json").stat().st_size > 0
+    assert (workdir / "results" / "table5.md").is_file()
+    # both runs were Slurm jobs (the table a localrule), and Snakemake saw each finish
+    assert log.count("has been submitted with SLURM jobid") == 2, log[-4000:]
+    assert "Finished jobid" in log and "(Rule: yade_case)" in log and "(Rule: checker_wave1d)" in log
+    # Slurm's view (finished jobs stay in squeue for MinJobAge = 600 s): both COMPLETED, the YADE job on 2 CPUs
+    jobs = subprocess.run(["squeue", "-h", "-t", "all", "-o", "%i|%T|%C|%k"], capture_output=True, text=True,
+                          timeout=60)
+    assert jobs.returncode == 0, jobs.stderr
+    rows = [line.split("|") for line in jobs.stdout.split()]
+    assert sorted(state for _, state, _, _ in rows) == ["COMPLETED", "COMPLETED"], jobs.stdout
+    assert {comment: int(cpus) for _, _, cpus, comment in rows} == {
+        "rule_yade_case_wildcards_table5": 2, "rule_checker_wave1d_wildcards_table5": 1}, jobs.stdout
