@@ -1,10 +1,11 @@
 """The Slurm profile for real: a single-node Slurm on this machine (workflows/slurm/local_cluster.sh) runs
 table5's YADE and checker runs as Slurm jobs through `--workflow-profile workflows/profiles/slurm`, and
-Snakemake sees them finish.
+Snakemake sees them finish; twice: on a cluster with accounting (slurmdbd and MariaDB, as at most sites) with
+the profile's status command, sacct, and on one without, with --slurm-status-command squeue.
 
 Opt-in, never in the default suite (`slow`): ROCKDYN_SLURM_TEST=1, as root (the test cluster's daemons run as
-root; slurm-wlm and munge are installed by apt-get if missing), on a machine without a Slurm of its own.
-About a minute (README, "Running on Slurm"):
+root; slurm-wlm, munge, slurmdbd and MariaDB's server and client cores are installed by apt-get if missing), on
+a machine without a Slurm of its own. About 90 s (README, "Running on Slurm"):
 
     ROCKDYN_SLURM_TEST=1 .venv/bin/pytest -m slow tests/test_slurm.py
 """
@@ -40,29 +41,31 @@ def skip_reason():
     return None
 
 
-def cluster_cmd(action, cluster_dir):
+def cluster_cmd(cluster_dir, *args):
     env = dict(os.environ, ROCKDYN_SLURM_DIR=str(cluster_dir))
-    return subprocess.run(["bash", str(SCRIPT), action], env=env, capture_output=True, text=True, timeout=600)
+    return subprocess.run(["bash", str(SCRIPT), *args], env=env, capture_output=True, text=True, timeout=900)
 
 
-@pytest.fixture(scope="module")
-def cluster(tmp_path_factory):
-    """A running single-node cluster; stopped (daemons gone, its dir removed) whatever the test did."""
+@pytest.fixture(params=["sacct", "squeue"])
+def cluster(request, tmp_path_factory):
+    """A running single-node cluster, with accounting (its jobs' status from sacct) or without (from squeue);
+    stopped (daemons gone, its dir removed) whatever the test did."""
     reason = skip_reason()
     if reason:
         pytest.skip(reason)
+    status = request.param
     cluster_dir = tmp_path_factory.mktemp("slurm") / "cluster"
     try:
-        started = cluster_cmd("start", cluster_dir)
+        started = cluster_cmd(cluster_dir, "start", *(["--accounting"] if status == "sacct" else []))
         assert started.returncode == 0, started.stderr[-3000:]
-        yield cluster_dir
+        yield status
     finally:
-        stopped = cluster_cmd("stop", cluster_dir)
+        stopped = cluster_cmd(cluster_dir, "stop")
         assert stopped.returncode == 0, stopped.stderr[-3000:]
         assert not cluster_dir.exists()
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def workdir(tmp_path_factory):
     """This checkout's workflow and code, without its runs, results or Snakemake state."""
     dest = tmp_path_factory.mktemp("slurm-run") / "rockdyn"
@@ -72,12 +75,15 @@ def workdir(tmp_path_factory):
 
 
 def test_slurm_profile_runs_table5(cluster, workdir):
+    status = cluster
     targets = ["runs/yade/table5/metrics.json", "runs/checker/table5/metrics.json", "results/table5.md"]
     cmd = [sys.executable, "-m", "snakemake", "-s", "workflows/Snakefile", *targets,
            "--workflow-profile", "workflows/profiles/slurm",
-           "--slurm-status-command", "squeue",               # the test cluster has no accounting (no slurmdbd)
            "--slurm-init-seconds-before-status-checks", "5",   # its default, 40 s, only slows the test
-           "--set-threads", "yade_case=2"]                     # a 2-CPU job: threads must become --cpus-per-task
+           "--set-threads", "yade_case=2",                     # a 2-CPU job: threads must become --cpus-per-task
+           "--verbose"]                                        # to see which status command the plugin used
+    if status == "squeue":
+        cmd += ["--slurm-status-command", "squeue"]           # no accounting on this cluster: sacct cannot answer
     # the jobs (sbatch --export=ALL) run this checkout's code with the venv's python (the Snakefile's PY)
     env = dict(os.environ, PYTHONPATH=str(workdir / "src"))
     t0 = time.monotonic()
@@ -85,7 +91,7 @@ def test_slurm_profile_runs_table5(cluster, workdir):
     elapsed = time.monotonic() - t0
     log = res.stdout + res.stderr
     assert res.returncode == 0, log[-4000:]
-    print(f"snakemake on the test cluster: {elapsed:.1f} s")
+    print(f"snakemake on the test cluster ({status}): {elapsed:.1f} s")
 
     for engine in ("yade", "checker"):
         assert (workdir / "runs" / engine / "table5" / "metrics.json").stat().st_size > 0
@@ -93,6 +99,7 @@ def test_slurm_profile_runs_table5(cluster, workdir):
     # both runs were Slurm jobs (the table a localrule), and Snakemake saw each finish
     assert log.count("has been submitted with SLURM jobid") == 2, log[-4000:]
     assert "Finished jobid" in log and "(Rule: yade_case)" in log and "(Rule: checker_wave1d)" in log
+    assert f"command={status}," in log and "could not check status" not in log, log[-4000:]
     # Slurm's view (finished jobs stay in squeue for MinJobAge = 600 s): both COMPLETED, the YADE job on 2 CPUs
     jobs = subprocess.run(["squeue", "-h", "-t", "all", "-o", "%i|%T|%C|%k"], capture_output=True, text=True,
                           timeout=60)
@@ -101,3 +108,8 @@ def test_slurm_profile_runs_table5(cluster, workdir):
     assert sorted(state for _, state, _, _ in rows) == ["COMPLETED", "COMPLETED"], jobs.stdout
     assert {comment: int(cpus) for _, _, cpus, comment in rows} == {
         "rule_yade_case_wildcards_table5": 2, "rule_checker_wave1d_wildcards_table5": 1}, jobs.stdout
+    if status == "sacct":   # and slurmdbd's: both jobs, COMPLETED
+        acct = subprocess.run(["sacct", "-X", "-n", "-P", "-o", "JobID,State,AllocCPUS"], capture_output=True,
+                              text=True, timeout=60)
+        assert acct.returncode == 0, acct.stderr
+        assert sorted(line.split("|")[1:] for line in acct.stdout.split()) == [["COMPLETED", "1"], ["COMPLETED", "2"]]

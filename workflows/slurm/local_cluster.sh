@@ -3,6 +3,7 @@
 # (tests/test_slurm.py; README "Running on Slurm").  As root:
 #
 #   workflows/slurm/local_cluster.sh start   # munged + slurmctld + slurmd in $DIR, waits for the node to be idle
+#   workflows/slurm/local_cluster.sh start --accounting   # also a MariaDB and slurmdbd: sacct works, as at a site
 #   workflows/slurm/local_cluster.sh status
 #   workflows/slurm/local_cluster.sh stop    # cancels its jobs, stops the daemons (by their pid files), removes $DIR
 #
@@ -22,39 +23,113 @@
 # a container or VM without systemd or cgroups: proctrack/linuxproc, task/none, jobacct_gather/none, no cgroup.conf.
 # Daemons run as root (SlurmUser=root), on ports ROCKDYN_SLURM_PORT (default 6817) and +1.
 #
-# No accounting: AccountingStorageType=accounting_storage/none (a real site has slurmdbd and a MariaDB behind
-# it; this one has neither), so `sacct` cannot answer here, while `squeue` sees a finished job for MinJobAge
-# (600 s here) after it ends.  Run Snakemake against it with `--slurm-status-command squeue` (see README).
+# Accounting.  By default none: AccountingStorageType=accounting_storage/none, so `sacct` answers "Slurm
+# accounting storage is disabled", while `squeue` sees a finished job for MinJobAge (600 s here) after it ends:
+# run Snakemake against it with `--slurm-status-command squeue`.  With --accounting, as at a real site: a
+# MariaDB (mariadbd on 127.0.0.1, port +3, data in $DIR/mysql) behind slurmdbd (port +2), the cluster
+# registered with sacctmgr, AccountingStorageType=accounting_storage/slurmdbd; `sacct` then reports every job,
+# and the Slurm executor's default status command (sacct) works.  slurmdbd reads /etc/slurm/slurmdbd.conf
+# only, so that is a symlink too while the cluster runs.
 #
-# Installs: only if slurmctld/slurmd/munged are missing, `apt-get install slurm-wlm munge` (Debian 12: 22.05);
-# ROCKDYN_SLURM_NO_INSTALL=1 makes a missing Slurm an error instead.
+# Installs: only what is missing, by apt-get (Debian 12: Slurm 22.05, MariaDB 10.11): slurm-wlm and munge;
+# with --accounting also slurmdbd, mariadb-server-core and mariadb-client-core (the daemon and client, not the
+# mariadb-server package, whose service scripts this does not want).  ROCKDYN_SLURM_NO_INSTALL=1 makes
+# anything missing an error instead.
 set -euo pipefail
 
 DIR=${ROCKDYN_SLURM_DIR:-/tmp/rockdyn-slurm}
 PORT=${ROCKDYN_SLURM_PORT:-6817}
 TIMEOUT=${ROCKDYN_SLURM_TIMEOUT:-60}   # seconds to wait for the node to be idle
 CONF=/etc/slurm/slurm.conf             # where the clients look (see above)
+DBDCONF=/etc/slurm/slurmdbd.conf       # where slurmdbd looks (--accounting)
+ACCOUNTING=0
 
 die() { echo "local_cluster: $*" >&2; exit 1; }
 say() { echo "local_cluster: $*" >&2; }
 
 ensure_installed() {
-    if command -v slurmctld >/dev/null && command -v slurmd >/dev/null && command -v munged >/dev/null \
-        && command -v sbatch >/dev/null && command -v squeue >/dev/null; then
-        return
+    local missing=() t
+    for t in slurmctld slurmd munged sbatch squeue; do command -v $t >/dev/null || missing=(slurm-wlm munge); done
+    if [ "$ACCOUNTING" = 1 ]; then
+        command -v slurmdbd >/dev/null || missing+=(slurmdbd)
+        { command -v mariadbd >/dev/null && command -v mariadb-install-db >/dev/null; } || missing+=(mariadb-server-core)
+        command -v mariadb >/dev/null || missing+=(mariadb-client-core)
     fi
-    [ "${ROCKDYN_SLURM_NO_INSTALL:-0}" = 1 ] && die "slurm-wlm/munge missing and ROCKDYN_SLURM_NO_INSTALL=1"
-    command -v apt-get >/dev/null || die "slurm-wlm/munge missing and no apt-get to install them"
-    say "installing slurm-wlm and munge (apt-get)"
+    [ ${#missing[@]} = 0 ] && return
+    [ "${ROCKDYN_SLURM_NO_INSTALL:-0}" = 1 ] && die "missing: ${missing[*]} (and ROCKDYN_SLURM_NO_INSTALL=1)"
+    command -v apt-get >/dev/null || die "missing: ${missing[*]}, and no apt-get to install them"
+    say "installing ${missing[*]} (apt-get)"
     apt-get update -q >&2
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends slurm-wlm munge >&2
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}" >&2
+}
+
+own_link() {   # is $1 absent, or a symlink into $DIR (this script's)?  Remove it then; else fail
+    local link=$1 target=$2
+    if [ -e "$link" ] || [ -L "$link" ]; then
+        [ "$(readlink "$link" || true)" = "$target" ] \
+            || die "$link exists and is not this script's: this machine has a Slurm of its own, not starting a test cluster"
+        rm -f "$link"
+    fi
+}
+
+start_accounting() {   # mariadbd, its database user, slurmdbd, the cluster registered
+    local pw i
+    mkdir -p "$DIR/mysql"
+    mariadb-install-db --no-defaults --datadir="$DIR/mysql/data" --user=root --auth-root-authentication-method=socket \
+        --skip-test-db </dev/null >"$DIR/log/mariadb-install.log" 2>&1 \
+        || { tail -20 "$DIR/log/mariadb-install.log" >&2; return 1; }
+    # mariadbd stays in the foreground: setsid, in the background, its own pid file
+    setsid mariadbd --no-defaults --datadir="$DIR/mysql/data" --user=root --socket="$DIR/mysql/mysqld.sock" \
+        --bind-address=127.0.0.1 --port=$((PORT + 3)) --skip-name-resolve --pid-file="$DIR/run/mariadbd.pid" \
+        --log-error="$DIR/log/mariadbd.log" --innodb-buffer-pool-size=64M </dev/null >/dev/null 2>&1 &
+    for i in $(seq 120); do
+        mariadb --no-defaults --socket="$DIR/mysql/mysqld.sock" -u root -e "select 1" >/dev/null 2>&1 && break
+        sleep 0.5
+    done
+    pw=$(head -c 12 /dev/urandom | od -An -tx1 | tr -d ' \n')
+    mariadb --no-defaults --socket="$DIR/mysql/mysqld.sock" -u root -e "
+        CREATE DATABASE slurm_acct_db;
+        CREATE USER 'slurm'@'127.0.0.1' IDENTIFIED BY '$pw';
+        GRANT ALL ON slurm_acct_db.* TO 'slurm'@'127.0.0.1';" \
+        || { tail -20 "$DIR/log/mariadbd.log" >&2; return 1; }
+    cat >"$DIR/etc/slurmdbd.conf" <<EOF
+# written by workflows/slurm/local_cluster.sh --accounting
+AuthType=auth/munge
+AuthInfo=socket=$DIR/munge/munge.socket
+DbdHost=localhost
+DbdAddr=127.0.0.1
+DbdPort=$((PORT + 2))
+SlurmUser=root
+PidFile=$DIR/run/slurmdbd.pid
+LogFile=$DIR/log/slurmdbd.log
+DebugLevel=info
+StorageType=accounting_storage/mysql
+StorageHost=127.0.0.1
+StoragePort=$((PORT + 3))
+StorageUser=slurm
+StoragePass=$pw
+StorageLoc=slurm_acct_db
+EOF
+    chmod 600 "$DIR/etc/slurmdbd.conf"
+    ln -s "$DIR/etc/slurmdbd.conf" "$DBDCONF"
+    slurmdbd </dev/null >>"$DIR/log/slurmdbd.out" 2>&1 || { tail -20 "$DIR/log/slurmdbd.log" >&2; return 1; }
+    local t0=$SECONDS
+    until sacctmgr -n list cluster >/dev/null 2>&1; do
+        [ $((SECONDS - t0)) -lt 30 ] || { tail -20 "$DIR/log/slurmdbd.log" >&2; return 1; }
+        sleep 0.5
+    done
+    sacctmgr -i add cluster rockdyn-local >/dev/null || { tail -20 "$DIR/log/slurmdbd.log" >&2; return 1; }
+}
+
+alive() {   # a process that exists and is not a zombie (an exited daemon not yet reaped by init)
+    kill -0 "$1" 2>/dev/null && [ "$(awk '/^State:/ {print $2}' "/proc/$1/status" 2>/dev/null)" != Z ]
 }
 
 pid_of() {   # pid of a daemon from its pid file, if that process is alive
     local f="$DIR/run/$1.pid" p
     [ -s "$f" ] || return 1
     p=$(cat "$f")
-    kill -0 "$p" 2>/dev/null || return 1
+    alive "$p" || return 1
     echo "$p"
 }
 
@@ -62,7 +137,7 @@ stop_one() {   # TERM a daemon by its pid file, wait up to 15 s, then KILL
     local name=$1 p i
     p=$(pid_of "$name") || return 0
     kill -TERM "$p" 2>/dev/null || true
-    for i in $(seq 150); do kill -0 "$p" 2>/dev/null || return 0; sleep 0.1; done
+    for i in $(seq 150); do alive "$p" || return 0; sleep 0.1; done
     say "$name ($p) ignored SIGTERM, killing it"
     kill -KILL "$p" 2>/dev/null || true
 }
@@ -107,8 +182,16 @@ MpiDefault=none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU_Memory
 SchedulerType=sched/backfill
-# no slurmdbd: sacct has nothing to read; squeue keeps a finished job for MinJobAge seconds
-AccountingStorageType=accounting_storage/none
+# accounting: none (sacct has nothing to read), or slurmdbd (--accounting); squeue keeps a finished job for
+# MinJobAge seconds either way
+$(if [ "$ACCOUNTING" = 1 ]; then
+    echo "AccountingStorageType=accounting_storage/slurmdbd"
+    echo "AccountingStorageHost=localhost"
+    echo "AccountingStoragePort=$((PORT + 2))"
+    echo "AccountingStoragePass=$DIR/munge/munge.socket"   # the munge socket for slurmdbd traffic (not AuthInfo's)
+else
+    echo "AccountingStorageType=accounting_storage/none"
+fi)
 JobCompType=jobcomp/none
 MinJobAge=600
 ReturnToService=2
@@ -124,14 +207,12 @@ EOF
 start() {
     [ "$(id -u)" = 0 ] || die "run as root (the daemons run as root in the test cluster)"
     ensure_installed
-    if pid_of slurmctld >/dev/null || pid_of slurmd >/dev/null || pid_of munged >/dev/null; then
-        die "a cluster is already running in $DIR; '$0 stop' first"
-    fi
-    if [ -e "$CONF" ] || [ -L "$CONF" ]; then
-        [ "$(readlink "$CONF" || true)" = "$DIR/etc/slurm.conf" ] \
-            || die "$CONF exists and is not this script's: this machine has a Slurm of its own, not starting a test cluster"
-        rm -f "$CONF"
-    fi
+    local d
+    for d in slurmd slurmctld slurmdbd mariadbd munged; do
+        pid_of $d >/dev/null && die "a cluster is already running in $DIR; '$0 stop' first"
+    done
+    own_link "$CONF" "$DIR/etc/slurm.conf"
+    own_link "$DBDCONF" "$DIR/etc/slurmdbd.conf"
     rm -rf "$DIR"
     mkdir -p "$DIR"/{etc,state,spool,run,log,munge}
     chmod 755 "$DIR/munge"   # munged: the socket dir must be searchable by all, writable by root only
@@ -146,6 +227,9 @@ start() {
     write_conf
     mkdir -p "$(dirname "$CONF")"
     ln -s "$DIR/etc/slurm.conf" "$CONF"
+    if [ "$ACCOUNTING" = 1 ]; then
+        start_accounting || { stop; die "accounting (mariadbd, slurmdbd) did not start"; }
+    fi
     # the daemons fork into the background: none of them may hold the caller's stdout/stderr (a pipe of a
     # test's subprocess.run would never close)
     slurmctld -f "$CONF" -i </dev/null >>"$DIR/log/slurmctld.out" 2>&1 \
@@ -179,23 +263,27 @@ stop() {
     fi
     stop_one slurmd
     stop_one slurmctld
+    stop_one slurmdbd
+    stop_one mariadbd
     stop_one munged
     if [ -L "$CONF" ] && [ "$(readlink "$CONF")" = "$DIR/etc/slurm.conf" ]; then rm -f "$CONF"; fi
+    if [ -L "$DBDCONF" ] && [ "$(readlink "$DBDCONF")" = "$DIR/etc/slurmdbd.conf" ]; then rm -f "$DBDCONF"; fi
     if [ -d "$DIR" ]; then rm -rf "$DIR"; fi
     say "stopped; $DIR removed"
 }
 
 status() {
     local n
-    for n in munged slurmctld slurmd; do
+    for n in munged mariadbd slurmdbd slurmctld slurmd; do
         if p=$(pid_of $n); then echo "$n: running ($p)"; else echo "$n: not running"; fi
     done
     if pid_of slurmctld >/dev/null; then sinfo -N -l; squeue -t all; fi
 }
 
+[ "${2:-}" = --accounting ] && ACCOUNTING=1
 case "${1:-}" in
     start) start ;;
     stop) stop ;;
     status) status ;;
-    *) echo "usage: $0 start|stop|status   (DIR=\${ROCKDYN_SLURM_DIR:-/tmp/rockdyn-slurm})" >&2; exit 2 ;;
+    *) echo "usage: $0 start [--accounting]|stop|status   (DIR=\${ROCKDYN_SLURM_DIR:-/tmp/rockdyn-slurm})" >&2; exit 2 ;;
 esac
