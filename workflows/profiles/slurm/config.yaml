@@ -6,7 +6,7 @@
 # ROCKDYN_SLURM_PARTITION names another; ROCKDYN_SLURM_ACCOUNT sets the account (else Slurm's default for you).
 # Job status comes from sacct (slurmdbd accounting, as at most sites). A cluster without accounting (sacct says
 # "Slurm accounting storage is disabled", e.g. workflows/slurm/local_cluster.sh) needs
-# --slurm-status-command squeue, with MinJobAge >= 120 s (its default is 300 s).
+# --slurm-status-command squeue, with MinJobAge at least its default, 300 s (the plugin checks up to 180 s apart).
 __use_yte__: true
 __definitions__:
   - import os
@@ -17,7 +17,9 @@ rerun-incomplete: true
 printshellcmds: true
 latency-wait: 60
 default-resources:
-  runtime: 60          # minutes per job (-t)
+  # minutes per job (-t): default-fidelity runs take at most ~5 min, paper fidelity's drift 58 min on 2 threads
+  # (README), which a 60 min limit would kill; ROCKDYN_SLURM_RUNTIME for a partition with a shorter MaxTime
+  runtime: ?int(os.environ.get("ROCKDYN_SLURM_RUNTIME", 180))
   mem_mb: 4000         # per job (--mem)
   ?if os.environ.get("ROCKDYN_SLURM_PARTITION"):
     slurm_partition: ?os.environ["ROCKDYN_SLURM_PARTITION"]
