@@ -5,7 +5,7 @@ the profile's status command, sacct, and on one without, with --slurm-status-com
 
 Opt-in, never in the default suite (`slow`): ROCKDYN_SLURM_TEST=1, as root (the test cluster's daemons run as
 root; slurm-wlm, munge, slurmdbd and MariaDB's server and client cores are installed by apt-get if missing), on
-a machine without a Slurm of its own. 61-74 s on 2 cores (README, "Running on Slurm"):
+a machine without a Slurm of its own. 61-74 s on an idle 2-core machine (README, "Running on Slurm"):
 
     ROCKDYN_SLURM_TEST=1 .venv/bin/pytest -m slow tests/test_slurm.py
 """

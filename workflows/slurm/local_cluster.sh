@@ -213,8 +213,13 @@ start() {
     done
     own_link "$CONF" "$DIR/etc/slurm.conf"
     own_link "$DBDCONF" "$DIR/etc/slurmdbd.conf"
+    # $DIR is removed (start, stop) only if this script made it: a marker file in it
+    if [ -e "$DIR" ] && [ ! -e "$DIR/.rockdyn-local-cluster" ]; then
+        die "$DIR exists and is not a local_cluster.sh dir; set ROCKDYN_SLURM_DIR to a new path"
+    fi
     rm -rf "$DIR"
     mkdir -p "$DIR"/{etc,state,spool,run,log,munge}
+    touch "$DIR/.rockdyn-local-cluster"
     chmod 755 "$DIR/munge"   # munged: the socket dir must be searchable by all, writable by root only
     # munge: its own key, socket, pid and seed files in $DIR (the system's /etc/munge is left alone)
     dd if=/dev/urandom of="$DIR/munge/munge.key" bs=1024 count=1 status=none
@@ -252,13 +257,13 @@ start() {
 }
 
 stop() {
-    # jobs first (so that no slurmstepd outlives slurmd), then slurmd, slurmctld, and munged last (the others
-    # authenticate through it)
+    # jobs first (so that no slurmstepd outlives slurmd), then slurmd, slurmctld, slurmdbd, its MariaDB, and
+    # munged last (the others authenticate through it)
     local i
     if pid_of slurmctld >/dev/null; then
         if [ -n "$(squeue -h -o %i 2>/dev/null)" ]; then
             squeue -h -o %i | xargs -r scancel 2>/dev/null || true
-            for i in $(seq 30); do [ -z "$(squeue -h -t all -o %i -t PD,R,CG 2>/dev/null)" ] && break; sleep 1; done
+            for i in $(seq 30); do [ -z "$(squeue -h -o %i -t PD,R,CG 2>/dev/null)" ] && break; sleep 1; done
         fi
     fi
     stop_one slurmd
@@ -268,7 +273,7 @@ stop() {
     stop_one munged
     if [ -L "$CONF" ] && [ "$(readlink "$CONF")" = "$DIR/etc/slurm.conf" ]; then rm -f "$CONF"; fi
     if [ -L "$DBDCONF" ] && [ "$(readlink "$DBDCONF")" = "$DIR/etc/slurmdbd.conf" ]; then rm -f "$DBDCONF"; fi
-    if [ -d "$DIR" ]; then rm -rf "$DIR"; fi
+    if [ -e "$DIR/.rockdyn-local-cluster" ]; then rm -rf "$DIR"; fi
     say "stopped; $DIR removed"
 }
 
