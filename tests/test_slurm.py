@@ -9,6 +9,7 @@ a machine without a Slurm of its own. 61-74 s on an idle 2-core machine (README,
 
     ROCKDYN_SLURM_TEST=1 .venv/bin/pytest -m slow tests/test_slurm.py
 """
+import json
 import os
 import shutil
 import subprocess
@@ -113,3 +114,20 @@ def test_slurm_profile_runs_table5(cluster, workdir):
                               text=True, timeout=60)
         assert acct.returncode == 0, acct.stderr
         assert sorted(line.split("|")[1:] for line in acct.stdout.split()) == [["COMPLETED", "1"], ["COMPLETED", "2"]]
+
+
+def test_slurm_profile_runs_lammps_on_two_ranks(cluster, workdir):
+    # a multi-rank LAMMPS job: the rule's threads (= --config lammps_ranks) become --cpus-per-task, and rockdyn
+    # starts the ranks inside the job (mpich's forking launcher: one node)
+    if cluster == "sacct":
+        pytest.skip("the status command does not matter here: run once, on the cluster without accounting")
+    cmd = [sys.executable, "-m", "snakemake", "-s", "workflows/Snakefile", "runs/lammps/joint-soft/metrics.json",
+           "--workflow-profile", "workflows/profiles/slurm", "--config", "lammps_ranks=2",
+           "--slurm-init-seconds-before-status-checks", "5", "--slurm-status-command", "squeue"]
+    env = dict(os.environ, PYTHONPATH=str(workdir / "src"))
+    res = subprocess.run(cmd, cwd=workdir, env=env, capture_output=True, text=True, timeout=TIMEOUT)
+    assert res.returncode == 0, (res.stdout + res.stderr)[-4000:]
+    metrics = json.loads((workdir / "runs" / "lammps" / "joint-soft" / "metrics.json").read_text())
+    assert metrics["engine"] == "lammps" and metrics["ranks"] == 2
+    jobs = subprocess.run(["squeue", "-h", "-t", "all", "-o", "%T|%C|%k"], capture_output=True, text=True, timeout=60)
+    assert ["COMPLETED", "2", "rule_lammps_case_wildcards_joint-soft"] in [line.split("|") for line in jobs.stdout.split()]
