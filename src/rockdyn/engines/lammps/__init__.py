@@ -69,7 +69,8 @@ def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: b
         template.write(model, params, out)
         wall = execute(out, ranks=ranks, timeout=case.params["run"]["timeout"], echo=echo)
         done = template.read(model, params, out)
-        done.update(lammps_version=lmp_version(), wall_time=wall, ranks=ranks, loop_wall_time=_loop_time(out))
+        done.update(lammps_version=lmp_version(), wall_time=wall, ranks=ranks)
+        done.setdefault("loop_wall_time", _loop_time(out))      # a kind with several stages sums its own
         rundir.write_json(out / "done.json", done)
         metrics = kind.metrics(out, params)
     except BaseException as exc:           # also Ctrl-C: the folder says why it has no metrics.json
