@@ -5,7 +5,8 @@ metric within 0.1 % of the incident amplitude of the same quantity and a joint's
 0.1 %; the elastic slope of a static test within 1 % and the direct-tension strength within 5 %; Table 6's
 wave speeds within 2 %. Rows without a tolerance are shown, not checked, for the reason in their note.
 
-Usage: python postprocess/engines.py --runs runs --out results   -> results/engines.{csv,md}, engines_checks.csv
+Usage: python postprocess/engines.py --runs runs --out results   -> results/engines.{csv,md}, engines_drift.csv,
+       engines_checks.csv
 """
 import argparse
 from pathlib import Path
@@ -25,6 +26,21 @@ STATIC = [("direct-tension", "modulus_2d", "slope E' (Pa)", 0.01), ("direct-tens
           ("ucs", "modulus_2d", "slope E' (Pa)", 0.01), ("ucs", "poisson_2d", "Poisson ratio", 0.02),
           ("ucs", "peak_stress", "UCS (Pa)", None)]
 BARS = [("wavespeed-p", "wave_speed", "Cp (m/s)"), ("wavespeed-s", "wave_speed", "Cs (m/s)")]
+# the drift on both engines and two samples (seeds): (law, run of seed 1, run of seed 2); checked against the
+# YADE seed-to-seed scatter: |LAMMPS - YADE| on each sample within |YADE seed 1 - YADE seed 2|
+DRIFT_LAWS = [("calibrated (Table 2-3)", "drift", "drift-seed2"), ("tension only (no cohesion)", "drift-tension", "drift-tension-seed2")]
+DRIFT = [("static_broken_bonds", "static broken bonds", ""), ("convergence_horizontal", "convergence, horizontal", ""),
+         ("dynamic_broken_bonds", "dynamic broken bonds", ""), ("ejected_mass", "ejected mass (kg/m)", "kg/m"),
+         ("ejection_velocity_mean", "ejection velocity, mass-weighted mean (m/s)", "m/s"),
+         ("energy_demand_max", "energy demand, max (kJ/m2)", "kJ/m2")]
+# where BPM's criterion is not YADE's: the calibrated law's dynamic failure is compression and shear around the
+# opening, where BPM's joints are about 48/0.62 times stronger (NOTES["ucs"])
+DRIFT_UNCHECKED = {("calibrated (Table 2-3)", k) for k in ("dynamic_broken_bonds", "ejected_mass")}
+# shown, not checked: how fast a fragment leaves depends on the contacts after the bonds break, which the codes
+# model differently (YADE keeps each broken bond's kn and ks with friction; LAMMPS one Hookean contact, the
+# breakable bonds' median kn and ks: engines/lammps/template.py)
+DRIFT_SHOWN = {"ejection_velocity_mean": "shown: the fragments' speed depends on the post-break contacts (README)",
+               "energy_demand_max": "shown: the fragments' speed depends on the post-break contacts (README)"}
 NOTES = {
     "joint-p45": "BPM's shear from acos of the bond angle: round-off ~1e-8 rad against ~1e-6 rad at 0.1 m/s "
                  "(tests/test_lammps.py compares at 10 m/s: within 0.1 %)",
@@ -51,7 +67,7 @@ def main():
             scale = abs(y[f"incident_{quantity}"])
             diff = abs(lm[key] - y[key]) / scale if scale else float("nan")
             checked = case in EXACT
-            note = NOTES[case] if which == "incident" and quantity == "strain" else "not checked (above)"
+            note = NOTES.get(case, "") if which == "incident" and quantity == "strain" else "not checked (above)"
             rows.append([case, f"{key} ({unit})" if unit != "-" else key, y[key], lm[key], diff,
                          "0.1 % of incident" if checked else "-", mark(diff <= 1e-3) if checked else note])
             if checked:
@@ -75,15 +91,38 @@ def main():
         rows.append([case, label, y[key], lm[key], abs(d), within(0.02), mark(abs(d) <= 0.02)])
         checks.append(Check("YADE and LAMMPS", f"{case}: {label}", lm[key], y[key], "m/s", within(0.02), abs(d) <= 0.02))
 
+    drift_rows = []
+    for law, first, second in DRIFT_LAWS:
+        (y1, l1), (y2, l2) = both(first), both(second)
+        for key, label, unit in DRIFT:
+            scatter = abs(y1[key] - y2[key])
+            diff = max(abs(l1[key] - y1[key]), abs(l2[key] - y2[key]))
+            checked = (law, key) not in DRIFT_UNCHECKED and key not in DRIFT_SHOWN
+            verdict = (mark(diff <= scatter) if checked else DRIFT_SHOWN.get(key)
+                       or "not checked: " + NOTES["ucs"].split(":")[0])
+            drift_rows.append([law, label, y1[key], y2[key], l1[key], l2[key], scatter, diff, verdict])
+            if checked:
+                checks.append(Check("YADE and LAMMPS", f"drift, {law}: {label.split(' (')[0]}", l1[key], y1[key], unit,
+                                    f"the seed scatter, {scatter:.4g}", diff <= scatter))
+
     cols = ["case", "quantity", "YADE", "LAMMPS", "difference", "tolerance", "verdict / note"]
     out = Path(args.out)
     pd.DataFrame(rows, columns=cols).to_csv(out / "engines.csv", index=False)
+    drift_cols = ["law", "quantity", "YADE seed 1", "YADE seed 2", "LAMMPS seed 1", "LAMMPS seed 2",
+                  "YADE seed scatter", "LAMMPS - YADE (worse seed)", "verdict / note"]
+    pd.DataFrame(drift_rows, columns=drift_cols).to_csv(out / "engines_drift.csv", index=False)
     shown = [r[:4] + [f"{100 * r[4]:.3g} %"] + r[5:] for r in rows]
     text = ("## YADE and LAMMPS side by side (beyond the paper)\n\n"
             "The same case files on YADE 2023.02a and on LAMMPS's BPM package (bond_style bpm/rotational, "
             "src/rockdyn/engines/lammps): same particles, bonds, time step and input. Differences of wave metrics "
             "are relative to the incident amplitude of the same quantity; others are relative to YADE.\n\n"
-            + markdown(cols, shown))
+            + markdown(cols, shown)
+            + "\n### The drift on both engines\n\n"
+              "drift.toml (3.5 m horseshoe, 10/10 MPa, P wave 2 m/s at 40 Hz) on two samples (seed 2: packing seed 2, "
+              "Voronoi seed 3), with the calibrated bond law and with the tension-only law (cohesion infinite: "
+              "bonds fail in tension alone, where BPM's criterion is YADE's). LAMMPS is checked against YADE "
+              "within YADE's own seed-to-seed scatter.\n\n"
+            + markdown(drift_cols, drift_rows))
     (out / "engines.md").write_text(text)
     write_checks(out / "engines_checks.csv", checks)
 
