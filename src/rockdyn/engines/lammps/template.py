@@ -131,7 +131,10 @@ def header(model, coeffs: str, properties: tuple[str, ...] = ()) -> str:
     values (fix property/atom d_<name>) read from the data file's section "Properties" (write_data's `extra`)."""
     radius = model.particles.radius
     rmean = float(np.mean(radius))
-    lengths = np.linalg.norm(np.diff(model.particles.positions[model.bonds.pairs], axis=1)[:, 0, :], axis=1)
+    delta = np.diff(model.particles.positions[model.bonds.pairs], axis=1)[:, 0, :]
+    for axis, length in _periods(model).items():       # a bond across a periodic side: its nearest image
+        delta[:, axis] -= length * np.round(delta[:, axis] / length)
+    lengths = np.linalg.norm(delta, axis=1)
     kn, ks, mu = contact_stiffness(model)
     skin = 0.3 * rmean
     # ghosts must reach across the longest bond (a remote S-joint bond is metres long)
