@@ -22,7 +22,7 @@ def run_case(case: Case, out: str | Path, threads: int | None = None, echo: bool
     if ranks is not None and engine != "lammps" and str(ranks) != "1":
         raise ConfigError("--ranks", f"MPI ranks are for --engine lammps; the {engine} engine runs on one machine "
                                      "(YADE: --threads)")
-    options = {} if ranks is None else {"ranks": ranks}
+    options = {"ranks": ranks} if engine == "lammps" and ranks is not None else {}
     return runner.run(case, rundir.check_out(out), threads=threads, echo=echo, replace=replace, **options)
 
 
