@@ -209,3 +209,30 @@ def test_drift_on_lammps_agrees_with_yade(drift_pair, key, tol):
     # unbalanced-force measure, a continuous ramp, no relaxation of the wall torques): within a few percent
     y, lm = drift_pair["yade"][key], drift_pair["lammps"][key]
     assert lm == pytest.approx(y, rel=tol)
+
+
+@pytest.mark.parametrize("args, field", [(["--engine", "lammps", "--ranks", "0"], "--ranks"),
+                                         (["--engine", "lammps", "--ranks", "two"], "--ranks"),
+                                         (["--ranks", "2"], "--ranks")])       # YADE runs on threads
+def test_bad_ranks_are_refused_before_anything_is_written(tmp_path, args, field):
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    res = subprocess.run([sys.executable, "-m", "rockdyn.cli", "run", "joint-p", "--out", str(out), *args],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and f"rockdyn: error: {field}:" in res.stderr, res.stderr
+    assert not out.exists()
+
+
+def test_missing_lammps_is_named_with_the_install_line(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    env = dict(os.environ, ROCKDYN_LMP=str(tmp_path / "no-lmp"))
+    res = subprocess.run([sys.executable, "-m", "rockdyn.cli", "run", "joint-p", "--engine", "lammps", "--out", str(out)],
+                         capture_output=True, text=True, timeout=120, env=env)
+    assert res.returncode == 2 and "LAMMPS (lmp) not found" in res.stderr and "pip install" in res.stderr, res.stderr
+    assert not out.exists()
