@@ -65,18 +65,24 @@ def _listening(pids) -> list[str]:
     return found
 
 
-def _start(tmp_path, out):
-    proc = subprocess.Popen([sys.executable, "-m", "rockdyn.cli", "run", *LONG_RUN, "--out", str(out)],
+# a LAMMPS run long enough to watch: the 1D chain of joint-p for 2 s of simulated time (about a minute)
+LAMMPS_RUN = ["joint-p", "--engine", "lammps", "--set", "run.duration=2.0"]
+
+
+def _start(tmp_path, out, run=LONG_RUN, log="yade.log"):
+    """rockdyn running `run` into `out`, once its engine steps (a progress line in its log); and the engine's
+    processes under it."""
+    proc = subprocess.Popen([sys.executable, "-m", "rockdyn.cli", "run", *run, "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
-    log = out / "yade.log"
+    log = out / log
     deadline = time.time() + 120
     while not (log.exists() and "rockdyn-progress" in log.read_text()):
         assert proc.poll() is None, proc.stderr.read()[-2000:]
-        assert time.time() < deadline, "YADE did not start stepping within 120 s"
+        assert time.time() < deadline, "the engine did not start stepping within 120 s"
         time.sleep(0.2)
-    yade = [p for p in _tree(proc.pid) if p != proc.pid]
-    assert yade, "no YADE process under rockdyn"
-    return proc, yade
+    engine = [p for p in _tree(proc.pid) if p != proc.pid]
+    assert engine, "no engine process under rockdyn"
+    return proc, engine
 
 
 def _alive(pid: int) -> bool:
@@ -145,4 +151,25 @@ def test_sigkill_of_rockdyn_kills_yade(tmp_path):
     # at once: not only at its next progress line (every 5 s), when the closed pipe would stop it too
     assert _wait_gone(yade, seconds=2.0) == [], "YADE outlived a SIGKILL of rockdyn"
     time.sleep(1.0)
+    assert not (out / "done.json").exists() and not (out / "metrics.json").exists()
+
+
+@pytest.mark.lammps
+@pytest.mark.parametrize("ranks", ["1", "2"])
+def test_live_lammps_run_listens_nowhere_and_dies_with_rockdyn(tmp_path, ranks):
+    # serial: lmp alone (its MPI transport held to shared memory); 2 ranks: mpich's forking launcher and its ranks
+    out = tmp_path / "run"
+    proc, lammps = _start(tmp_path, out, LAMMPS_RUN + ["--ranks", ranks], "log.lammps")
+    try:
+        time.sleep(1.0)
+        tree = _tree(proc.pid)
+        assert len(tree) >= (2 if ranks == "1" else 4)     # rockdyn, lmp (and mpiexec.gforker, a second rank)
+        assert _listening(tree) == []
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert _wait_gone(lammps, seconds=5.0) == [], "LAMMPS outlived rockdyn"
+    failed = json.loads((out / "failed.json").read_text())
+    assert failed["error"] == "Interrupted" and failed["log"] == "log.lammps"
     assert not (out / "done.json").exists() and not (out / "metrics.json").exists()
