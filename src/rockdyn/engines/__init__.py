@@ -40,6 +40,19 @@ def register(name: str, models: Callable, run: Callable, sources: Callable) -> N
     _REGISTRY[name] = Engine(name, models, run, sources)
 
 
+def check_run_time(model, timeout: float, throughput: float, engine: str) -> None:
+    """Refuse a run whose steps x particles could not be stepped within three times run.timeout (s) at the
+    engine's `throughput` (particle-steps/s): an absurd duration (1e300 s) would otherwise run until it
+    times out."""
+    work = float(model.run.steps) * len(model.particles.radius)
+    estimate = work / throughput
+    if estimate > 3 * timeout:
+        raise ConfigError("run.timeout", f"{timeout:g} s is far too short for this run: {model.run.steps:.3g} steps of "
+                                         f"{model.run.dt:.3g} s for {len(model.particles.radius)} particles need about "
+                                         f"{estimate:.3g} s of {engine} at {throughput:.2g} particle-steps/s; shorten the "
+                                         "run (run.duration, or test.max_strain / test.strain_rate) or raise run.timeout")
+
+
 def get(name: str, kind: str | None = None) -> Engine:
     """The engine called `name`; with `kind`, refuse a case kind it does not model."""
     if name not in MODULES:

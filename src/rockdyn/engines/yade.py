@@ -23,9 +23,9 @@ from pathlib import Path
 
 from .. import rundir
 from .._paths import data_dir
-from ..errors import ConfigError, RunFailed, YadeNotFound
+from ..errors import RunFailed, YadeNotFound
 from ..model import Model
-from . import _process, register
+from . import _process, check_run_time, register
 
 NAME = "yade"
 
@@ -64,7 +64,7 @@ def run_spec(case, params: dict, out: Path, threads: int | str | None = None, ec
     threads = resolve_threads(threads or case.params["run"]["threads"],
                               case_particles(case) if model is None else len(model.particles.radius))
     if model is not None:
-        _check_run_time(model, case.params["run"]["timeout"])
+        check_run_time(model, case.params["run"]["timeout"], THROUGHPUT, "YADE")
     out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
     write_inputs(out, kind.SCRIPT, params)
     if "_sample" in params:               # the Voronoi-clustered sample, for plots and frames
@@ -105,18 +105,6 @@ def case_threads(case) -> int:
     """The threads "auto" gives a case from its estimated particle count (case_particles): the workflow's cores
     per job, chosen before any sample is built."""
     return auto_threads(case_particles(case))
-
-
-def _check_run_time(model, timeout: float) -> None:
-    """Refuse a run whose steps x particles could not be stepped within three times run.timeout (s) at THROUGHPUT:
-    an absurd duration (1e300 s) would otherwise run until it times out."""
-    work = float(model.run.steps) * len(model.particles.radius)
-    estimate = work / THROUGHPUT
-    if estimate > 3 * timeout:
-        raise ConfigError("run.timeout", f"{timeout:g} s is far too short for this run: {model.run.steps:.3g} steps of "
-                                         f"{model.run.dt:.3g} s for {len(model.particles.radius)} particles need about "
-                                         f"{estimate:.3g} s of YADE at {THROUGHPUT:.2g} particle-steps/s; shorten the run "
-                                         "(run.duration, or test.max_strain / test.strain_rate) or raise run.timeout")
 
 
 # ------------------------------------------------------------------ template

@@ -30,10 +30,13 @@ from pathlib import Path
 from ... import rundir
 from ...errors import ConfigError, LammpsNotFound, RunFailed
 from ...model import Model
-from .. import _process, register
+from .. import _process, check_run_time, register
 
 NAME = "lammps"
 KINDS = ("wave1d", "static", "bar2d", "drift")          # case kinds with a template module here
+# particle-steps per second of a bonded 2D model on one rank of this kind of machine (DESIGN.md: 1.44 M at 20k);
+# used only to refuse, before anything is written, a run that could not finish within three times its timeout
+THROUGHPUT = 1.4e6
 INSTALL_HINT = "install it with: pip install 'rockdyn[lammps]'  (PyPI's lammps and mpich wheels), or set ROCKDYN_LMP"
 
 
@@ -59,6 +62,7 @@ def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: b
     model = params["model"]
     template = _template(case.kind)
     template.check(model, params)          # a law BPM cannot carry is refused here, naming the field
+    check_run_time(model, case.params["run"]["timeout"], THROUGHPUT * ranks, "LAMMPS")
     lmp_version()                          # may raise LammpsNotFound: nothing written yet
     out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
     plain = {k: v.to_json() if isinstance(v, Model) else v for k, v in params.items() if not k.startswith("_")}
