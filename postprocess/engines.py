@@ -14,7 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 from rockdyn import rundir
-from rockdyn.tables import Check, deviation, load_metrics, mark, markdown, within, write_checks
+from rockdyn.tables import Check, deviation, load_metrics, mark, markdown, split_unit, within, write_checks
 
 EXACT = ["table5", "joint-p", "joint-soft", "joint-tension", "joint-tension-reflection"]
 SMALL_ANGLE = ["joint-p45", "joint-s"]
@@ -62,6 +62,7 @@ def main():
 
     for case in EXACT + SMALL_ANGLE:
         y, lm = both(case)
+        worst = None                       # the case's check: its wave metric furthest from YADE's
         for which, quantity, unit in WAVE:
             key = f"{which}_{quantity}"
             scale = abs(y[f"incident_{quantity}"])
@@ -70,9 +71,12 @@ def main():
             note = NOTES.get(case, "") if which == "incident" and quantity == "strain" else "not checked (above)"
             rows.append([case, f"{key} ({unit})" if unit != "-" else key, y[key], lm[key], diff,
                          "0.1 % of incident" if checked else "-", mark(diff <= 1e-3) if checked else note])
-            if checked:
-                checks.append(Check("YADE and LAMMPS", f"{case}: {key}", lm[key], y[key], unit if unit != "-" else "",
-                                    "0.1 % of the incident", diff <= 1e-3))
+            if checked and (worst is None or diff > worst[0]):
+                worst = (diff, key, unit)
+        if worst is not None:
+            diff, key, unit = worst
+            checks.append(Check("YADE and LAMMPS", f"{case}: {key} (the wave metric furthest from YADE's)", lm[key], y[key],
+                                unit if unit != "-" else "", "0.1 % of the incident", diff <= 1e-3))
         if "failure_stress_normal" in y:
             d = deviation(lm["failure_stress_normal"], y["failure_stress_normal"])
             rows.append([case, "failure_stress_normal (Pa)", y["failure_stress_normal"], lm["failure_stress_normal"], abs(d),
@@ -84,12 +88,14 @@ def main():
         d = deviation(lm[key], y[key])
         rows.append([case, label, y[key], lm[key], abs(d), within(tol) if tol else "-", mark(abs(d) <= tol) if tol else NOTES[case]])
         if tol:
-            checks.append(Check("YADE and LAMMPS", f"{case}: {label}", lm[key], y[key], "", within(tol), abs(d) <= tol))
+            name, unit = split_unit(label)
+            checks.append(Check("YADE and LAMMPS", f"{case}: {name}", lm[key], y[key], unit, within(tol), abs(d) <= tol))
     for case, key, label in BARS:
         y, lm = both(case)
         d = deviation(lm[key], y[key])
         rows.append([case, label, y[key], lm[key], abs(d), within(0.02), mark(abs(d) <= 0.02)])
-        checks.append(Check("YADE and LAMMPS", f"{case}: {label}", lm[key], y[key], "m/s", within(0.02), abs(d) <= 0.02))
+        checks.append(Check("YADE and LAMMPS", f"{case}: {split_unit(label)[0]}", lm[key], y[key], "m/s", within(0.02),
+                            abs(d) <= 0.02))
 
     drift_rows = []
     for law, first, second in DRIFT_LAWS:
