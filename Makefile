@@ -8,7 +8,7 @@ BIN    := $(VENV)/bin
 CORES  ?= all
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup yade paper paper-dry test test-all bench clean
+.PHONY: setup yade paper paper-dry test test-all bench bench-engines clean
 
 setup: yade $(VENV)/.installed
 
@@ -48,6 +48,13 @@ BENCH ?=
 
 bench: setup
 	$(BIN)/python benchmarks/run.py $(BENCH)
+
+# results/bench_engines.csv and results/bench_engines.png: the same direct-tension model on YADE (1, 2 threads) and
+# LAMMPS (1, 2 MPI ranks), N = 10k, 50k, 200k; BENCH_ENGINES="--sizes 10000,50000 --repeat 3" (see benchmarks/engines.py)
+BENCH_ENGINES ?=
+
+bench-engines: setup
+	$(BIN)/python benchmarks/engines.py $(BENCH_ENGINES)
 
 clean:
 	rm -rf runs results .snakemake
