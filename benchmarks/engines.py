@@ -11,8 +11,10 @@ one after the other, the order reversed between repeats; the best of the repeats
   psps_E              particle-steps per second (N x steps / loop wall),
   psps_per_core_E     psps_E / cores (threads or ranks),
   ratio_lammps_yade_1core, ratio_lammps_yade_2cores   LAMMPS / YADE particle-steps per second at equal cores,
-  stress_end_E        the axial stress (Pa) at the end of the shortened run (the last recorded row),
-  stress_diff_1core, stress_diff_2cores   |LAMMPS - YADE| / |YADE| of that stress: both engines model the same thing.
+  stress_end_E        the axial stress (Pa) at the end of the shortened run (t_end: the last time recorded by all four),
+  stress_diff_1core, stress_diff_2cores   |LAMMPS - YADE| / |YADE| of that stress: both engines model the same thing,
+  cpu_share_E         CPU time of the best run's processes / (their wall time x cores): well below 1, the run
+                      waited for the CPU (a busy machine; the whole process, setup included, so a little below 1 idle).
 The issue's goal is 2 M particle-steps/s per core (the dashed line of the plot). The machine's core count and
 load average (at the start, and at the start of each N) are written beside the numbers: take them from an idle
 machine.
@@ -22,9 +24,11 @@ import importlib.util
 import math
 import os
 import platform
+import resource
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from rockdyn.engines import lammps, yade
@@ -41,14 +45,20 @@ bench = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(bench)          # build, shorten, steps_for of `make bench`
 
 
+def _children_cpu():
+    """CPU seconds (user + system) of the finished child processes (YADE, lmp, mpiexec and its ranks)."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def run_one(engine, cores, case, spec, out):
-    """One run of the built model: (loop wall s, steps run, axial stress at the end (Pa), metrics)."""
+    """One run of the built model: (loop wall s, steps run, its axial stress history (t, Pa), metrics)."""
     if engine == "yade":
         m = yade.run_spec(case, spec, out, threads=cores, echo=False, replace=True)
     else:
         m = lammps.run_spec(case, spec, out, echo=False, replace=True, ranks=cores)
     hist = pd.read_csv(out / "histories.csv")
-    return m["loop_wall_time"], m["steps"], float(hist.axial_stress.iloc[-1]), float(hist.t.iloc[-1]), m
+    return m["loop_wall_time"], m["steps"], (hist.t.to_numpy(), hist.axial_stress.to_numpy()), m
 
 
 def engines_row(n, repeat, steps=None):
@@ -63,19 +73,28 @@ def engines_row(n, repeat, steps=None):
           f"load average {load:.2f}", flush=True)
     row = dict(particles=particles, bonds=len(spec["model"].bonds.pairs), steps=steps, repeats=repeat, dt=spec["model"].run.dt,
                build_s=build_s, **phases, load_average_at_n=load)
-    best = {}
+    best, history = {}, {}
     for r in range(repeat):
         for key, engine, cores in (ENGINES if r % 2 == 0 else ENGINES[::-1]):
             out = WORK / f"n{n}-{key}"
-            t1 = time.perf_counter()
-            loop, ran, stress, t_end, m = run_one(engine, cores, case, spec, out)
+            t1, c1 = time.perf_counter(), _children_cpu()
+            loop, ran, history[key], m = run_one(engine, cores, case, spec, out)
+            wall, cpu = time.perf_counter() - t1, _children_cpu() - c1
             if ran < steps:
                 raise RuntimeError(f"the {key} run of {particles} particles stopped after {ran} of {steps} steps ({out})")
-            best[key] = min(best.get(key, math.inf), loop)
-            row[f"stress_end_{key}"], row[f"t_end_{key}"] = stress, t_end
-            print(f"  N={particles} {key} repeat {r + 1}: loop {loop:.2f} s (process {time.perf_counter() - t1:.1f} s), "
-                  f"{particles * steps / loop / 1e6:.3f} M particle-steps/s, axial stress at t={t_end:.4g} s: {stress:.5g} Pa, "
+            if loop < best.get(key, math.inf):
+                best[key] = loop
+                row[f"cpu_share_{key}"] = cpu / (wall * cores)   # of the best run: below ~0.9, the machine was busy
+            print(f"  N={particles} {key} repeat {r + 1}: loop {loop:.2f} s (process {wall:.1f} s, CPU share {cpu / (wall * cores):.2f}), "
+                  f"{particles * steps / loop / 1e6:.3f} M particle-steps/s, "
+                  f"axial stress at t={history[key][0][-1]:.5g} s: {history[key][1][-1]:.5g} Pa, "
                   f"load {os.getloadavg()[0]:.2f}", flush=True)
+    # the end of the run: the last time all four histories hold (YADE records every 100 steps from its bonding
+    # step and once more at the end; LAMMPS every 100 steps of its clock, which starts at 1: its last row is a step
+    # before YADE's last), each history interpolated there (it falls on a recorded row of each)
+    row["t_end"] = min(t[-1] for t, _ in history.values())
+    for key, (t, stress) in history.items():
+        row[f"stress_end_{key}"] = float(np.interp(row["t_end"], t, stress))
     for key, engine, cores in ENGINES:
         row[f"loop_s_{key}"] = best[key]
         row[f"psps_{key}"] = particles * steps / best[key]
@@ -85,7 +104,7 @@ def engines_row(n, repeat, steps=None):
         row[f"ratio_lammps_yade_{name}"] = row[f"psps_{l}"] / row[f"psps_{y}"]
         row[f"stress_diff_{name}"] = abs(row[f"stress_end_{l}"] - row[f"stress_end_{y}"]) / abs(row[f"stress_end_{y}"])
         print(f"  N={particles} {cores} core{'s' * (cores > 1)}: LAMMPS/YADE x{row[f'ratio_lammps_yade_{name}']:.2f}; "
-              f"axial stress at the end YADE {row[f'stress_end_{y}']:.5g} Pa, LAMMPS {row[f'stress_end_{l}']:.5g} Pa "
+              f"axial stress at t={row['t_end']:.5g} s YADE {row[f'stress_end_{y}']:.5g} Pa, LAMMPS {row[f'stress_end_{l}']:.5g} Pa "
               f"(differ by {100 * row[f'stress_diff_{name}']:.2f} %)", flush=True)
     row["load_average_after_n"] = os.getloadavg()[0]
     return row
