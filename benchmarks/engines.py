@@ -13,6 +13,7 @@ one after the other, the order reversed between repeats; the best of the repeats
   ratio_lammps_yade_1core, ratio_lammps_yade_2cores   LAMMPS / YADE particle-steps per second at equal cores,
   stress_end_E        the axial stress (Pa) at the end of the shortened run (t_end: the last time recorded by all four),
   stress_diff_1core, stress_diff_2cores   |LAMMPS - YADE| / |YADE| of that stress: both engines model the same thing,
+  failed_attempts_E   runs that failed and were run once more (a second failure stops the benchmark),
   cpu_share_E         CPU time of the best run's processes / (their wall time x cores): well below 1, the run
                       waited for the CPU (a busy machine; the whole process, setup included, so a little below 1 idle).
 The issue's goal is 2 M particle-steps/s per core (the dashed line of the plot). The machine's core count and
@@ -32,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from rockdyn.engines import lammps, yade
+from rockdyn.errors import RunFailed
 
 ROOT = Path(__file__).resolve().parents[1]
 WORK = ROOT / "runs" / "bench-engines"
@@ -77,8 +79,16 @@ def engines_row(n, repeat, steps=None):
     for r in range(repeat):
         for key, engine, cores in (ENGINES if r % 2 == 0 else ENGINES[::-1]):
             out = WORK / f"n{n}-{key}"
-            t1, c1 = time.perf_counter(), _children_cpu()
-            loop, ran, history[key], m = run_one(engine, cores, case, spec, out)
+            for attempt in (1, 2):         # a run killed from outside (a shared machine) is run once more
+                t1, c1 = time.perf_counter(), _children_cpu()
+                try:
+                    loop, ran, history[key], m = run_one(engine, cores, case, spec, out)
+                    break
+                except RunFailed as exc:
+                    if attempt == 2:
+                        raise
+                    row[f"failed_attempts_{key}"] = row.get(f"failed_attempts_{key}", 0) + 1
+                    print(f"  N={particles} {key} repeat {r + 1} FAILED, run once more: {str(exc).splitlines()[0]}", flush=True)
             wall, cpu = time.perf_counter() - t1, _children_cpu() - c1
             if ran < steps:
                 raise RuntimeError(f"the {key} run of {particles} particles stopped after {ran} of {steps} steps ({out})")
