@@ -13,6 +13,7 @@ one after the other, the order reversed between repeats; the best of the repeats
   ratio_lammps_yade_1core, ratio_lammps_yade_2cores   LAMMPS / YADE particle-steps per second at equal cores,
   stress_end_E        the axial stress (Pa) at the end of the shortened run (t_end: the last time recorded by all four),
   stress_diff_1core, stress_diff_2cores   |LAMMPS - YADE| / |YADE| of that stress: both engines model the same thing,
+  load_average_at_start, started   of the invocation that measured the row (--update keeps rows of earlier ones),
   failed_attempts_E   runs that failed and were run once more (a second failure stops the benchmark),
   cpu_share_E         CPU time of the best run's processes / (their wall time x cores): well below 1, the run
                       waited for the CPU (a busy machine; the whole process, setup included, so a little below 1 idle).
@@ -73,7 +74,7 @@ def engines_row(n, repeat, steps=None):
     bench.shorten(case, spec, steps)
     print(f"  built N={particles} ({len(spec['model'].bonds.pairs)} bonds) in {build_s:.1f} s; {steps} steps per run, "
           f"load average {load:.2f}", flush=True)
-    row = dict(particles=particles, bonds=len(spec["model"].bonds.pairs), steps=steps, repeats=repeat, dt=spec["model"].run.dt,
+    row = dict(n=n, particles=particles, bonds=len(spec["model"].bonds.pairs), steps=steps, repeats=repeat, dt=spec["model"].run.dt,
                build_s=build_s, **phases, load_average_at_n=load)
     best, history = {}, {}
     for r in range(repeat):
@@ -162,13 +163,21 @@ def main():
     ap.add_argument("--sizes", default=",".join(map(str, SIZES)), help="particle counts, comma separated (default %(default)s)")
     ap.add_argument("--repeat", type=int, default=1, help="runs of each (N, engine, cores), the best kept (default 1)")
     ap.add_argument("--steps", type=int, help="steps of every timed run (default benchmarks/run.py's steps_for)")
+    ap.add_argument("--update", action="store_true",
+                    help="keep the rows of --out of the other sizes (a long benchmark measured a size at a time)")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench_engines.csv"), help="CSV (default results/bench_engines.csv)")
     ap.add_argument("--plot", default=str(ROOT / "results" / "bench_engines.png"), help="figure (default results/bench_engines.png)")
     args = ap.parse_args()
     sizes = [int(n) for n in args.sizes.split(",")]
     load = os.getloadavg()[0]
+    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     machine = machine_text(load)
     print(machine, flush=True)
+    kept = pd.DataFrame()
+    if args.update and Path(args.out).exists():
+        kept = pd.read_csv(args.out)
+        kept = kept[~kept.n.isin(sizes)]
+        print(f"kept from {args.out}: N ~ {', '.join(map(str, kept.n))}", flush=True)
     rows = []
     for n in sizes:
         print(f"N ~ {n}", flush=True)
@@ -176,11 +185,15 @@ def main():
         df = pd.DataFrame(rows)            # written after every N: a long run leaves what it measured
         df["nproc"] = os.cpu_count()
         df["load_average_at_start"] = load
+        df["started"] = started
         df["yade_version"] = yade.yade_version()
         df["lammps_version"] = lammps.lmp_version()
+        df = pd.concat([kept, df], ignore_index=True).sort_values("n")
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
         df.to_csv(args.out, index=False, float_format="%.6g")
-        plot(df, args.plot, machine)
+        loads = sorted(set(df.load_average_at_start))
+        plot(df, args.plot, machine if len(loads) == 1 else
+             machine.replace(f"load average at start {load:.2f}", "load averages at start " + ", ".join(f"{x:.2f}" for x in loads)))
     cols = ["particles", "steps"] + [f"psps_{k}" for k, _, _ in ENGINES] + [f"psps_per_core_{k}" for k, _, _ in ENGINES] \
         + ["ratio_lammps_yade_1core", "ratio_lammps_yade_2cores", "stress_diff_1core", "stress_diff_2cores", "load_average_at_n"]
     with pd.option_context("display.width", 250, "display.max_columns", 40, "display.float_format", "{:.4g}".format):
