@@ -49,10 +49,15 @@ def check_law(model, field: str, local_damping: bool = False) -> None:
 
 def bond_types(law: dict) -> tuple[np.ndarray, list[tuple]]:
     """One LAMMPS bond type per distinct (kn, ks, tensile, cohesion): each bond's type (1-based) and the
-    types' parameters in order."""
+    types' parameters in order. Types are numbered in the order of the bonds that first use them, so that
+    LAMMPS reads its per-type coefficient arrays in the order it walks the bonds (numbered by sorted value, a
+    sample whose every bond is its own type reads them at random: the bond force took 1.9x as long at 50k)."""
     keys = np.column_stack([np.asarray(law[k], float) for k in ("kn", "ks", "tensile", "cohesion")])
-    unique, index = np.unique(keys, axis=0, return_inverse=True)
-    return index.reshape(-1) + 1, [tuple(row) for row in unique]
+    unique, first, index = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")          # sorted-value types in the order of first use
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return rank[index.reshape(-1)] + 1, [tuple(row) for row in unique[order]]
 
 
 def _strength(value: float) -> float:
