@@ -33,7 +33,7 @@ def write(model, params, run_dir) -> None:
     dof = E["dof"]
     axis = "xy"[dof]
     template.write_data(model, run_dir / "data.lmp", params.get("name", "wave1d"))
-    types, coeffs = template.bond_types(model.bonds.law)
+    _, coeffs = template.bond_types(model.bonds.law)
     (source,) = model.loads
     gauges, every = _gauges(model)
     n = len(model.particles.radius)
