@@ -124,7 +124,19 @@ def mark_failed(folder: Path, case: str, exc: BaseException, log: str = "yade.lo
 
 def write_metrics(folder: Path, metrics: dict) -> None:
     """metrics.json, written whole or not at all."""
-    _write_whole(Path(folder) / "metrics.json", json.dumps(metrics, indent=2, allow_nan=True))
+    write_json(Path(folder) / "metrics.json", metrics)
+
+
+def write_spec(folder: Path, params: dict) -> None:
+    """A run spec into its run folder: params.json (its code-neutral Model as plain lists under "model"; keys
+    starting with "_" left out) and, when the spec holds the Voronoi-clustered sample ("_sample"), sample.npz
+    (for plots and frames)."""
+    from .model import Model
+
+    plain = {k: v.to_json() if isinstance(v, Model) else v for k, v in params.items() if not k.startswith("_")}
+    (Path(folder) / "params.json").write_text(json.dumps(plain, indent=1, allow_nan=True))
+    if "_sample" in params:
+        params["_sample"].save(Path(folder) / "sample.npz")
 
 
 def write_json(path: Path, obj: dict) -> None:

@@ -17,11 +17,12 @@ import threading
 import time
 from pathlib import Path
 
-from ..errors import Interrupted
+from ..errors import Interrupted, RunFailed
 
 
-def run_logged(cmd: list[str], cwd: Path, env: dict, log_path: Path, timeout: float, echo: bool) -> int:
-    """Run `cmd` in `cwd` with environment `env`, its output into `log_path`; return its exit code."""
+def run_logged(cmd: list[str], cwd: Path, env: dict, log_path: Path, timeout: float, echo: bool, engine: str) -> int:
+    """Run `cmd` in `cwd` with environment `env`, its output into `log_path`; return its exit code. At
+    `timeout` (s) the process group is killed and RunFailed (`failure`) raised."""
     start = time.time()
     with open(log_path, "w") as log, _signals_interrupt():
         proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
@@ -29,10 +30,20 @@ def run_logged(cmd: list[str], cwd: Path, env: dict, log_path: Path, timeout: fl
                                 preexec_fn=_die_with_parent(os.getpid()))
         try:
             _pump(proc, log, echo, start + timeout)
+        except TimeoutError:
+            _kill(proc)
+            raise RunFailed(failure(engine, log_path, f"timed out after {timeout:g} s (process group killed)"))
         except BaseException:
             _kill(proc)
             raise
     return proc.returncode
+
+
+def failure(engine: str, log_path: Path, why: str) -> str:
+    """RunFailed's message: which engine's run failed where, why, and the last lines of its log."""
+    log_path = Path(log_path)
+    tail = log_path.read_text(errors="replace").splitlines()[-15:] if log_path.exists() else ["(no log)"]
+    return (f"{engine} run in {log_path.parent} failed: {why}\n--- last lines of {log_path} ---\n" + "\n".join(tail))
 
 
 @contextlib.contextmanager

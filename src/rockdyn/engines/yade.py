@@ -67,8 +67,6 @@ def run_spec(case, params: dict, out: Path, threads: int | str | None = None, ec
         check_run_time(model, case.params["run"]["timeout"], THROUGHPUT, "YADE")
     out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
     write_inputs(out, kind.SCRIPT, params)
-    if "_sample" in params:               # the Voronoi-clustered sample, for plots and frames
-        params["_sample"].save(out / "sample.npz")
     try:
         done = execute(out, threads=threads, timeout=case.params["run"]["timeout"], echo=echo)
         metrics = kind.metrics(out, params)
@@ -109,16 +107,14 @@ def case_threads(case) -> int:
 
 # ------------------------------------------------------------------ template
 def write_inputs(run_dir: Path, script: str, params: dict) -> Path:
-    """Write the YADE inputs into a run directory made by rundir.prepare: params.json (the run spec, its
-    code-neutral Model as plain lists under "model"), run.py (a copy of yade_scripts/<script>), rdyade.py
-    and launch.py."""
+    """Write the YADE inputs into a run directory made by rundir.prepare: the run spec (rundir.write_spec:
+    params.json, sample.npz), run.py (a copy of yade_scripts/<script>), rdyade.py and launch.py."""
     run_dir = Path(run_dir)
     src = data_dir("yade_scripts")
     shutil.copyfile(src / script, run_dir / "run.py")
     for helper in ("rdyade.py", "launch.py"):
         shutil.copyfile(src / helper, run_dir / helper)
-    plain = {k: v.to_json() if isinstance(v, Model) else v for k, v in params.items() if not k.startswith("_")}
-    (run_dir / "params.json").write_text(json.dumps(plain, indent=1, allow_nan=True))
+    rundir.write_spec(run_dir, params)
     return run_dir
 
 
@@ -172,20 +168,12 @@ def execute(run_dir: Path, threads: int = 1, timeout: float = 1800.0, echo: bool
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), PYTHONDONTWRITEBYTECODE="1")
     cmd = command(threads)
     (run_dir / "command.txt").write_text(f"cd {run_dir} && OMP_NUM_THREADS={int(threads)} {' '.join(cmd)}\n")
-    try:
-        code = _process.run_logged(cmd, run_dir, env, run_dir / "yade.log", timeout, echo)
-    except TimeoutError:
-        raise RunFailed(_failure(run_dir, f"timed out after {timeout:g} s (process group killed)"))
+    code = _process.run_logged(cmd, run_dir, env, run_dir / "yade.log", timeout, echo, "YADE")
     done = run_dir / "done.json"
     if code != 0 or not done.exists():
-        raise RunFailed(_failure(run_dir, f"exit code {code}" + ("" if done.exists() else ", no done.json")))
+        why = f"exit code {code}" + ("" if done.exists() else ", no done.json")
+        raise RunFailed(_process.failure("YADE", run_dir / "yade.log", why))
     return json.loads(done.read_text())
-
-
-def _failure(run_dir: Path, why: str) -> str:
-    log = run_dir / "yade.log"
-    tail = log.read_text(errors="replace").splitlines()[-15:] if log.exists() else ["(no log)"]
-    return f"YADE run in {run_dir} failed: {why}\n--- last lines of {log} ---\n" + "\n".join(tail)
 
 
 def sources(kind) -> list[str]:

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import functools
 import importlib
-import json
 import os
 import re
 import shutil
@@ -29,7 +28,6 @@ from pathlib import Path
 
 from ... import rundir
 from ...errors import ConfigError, LammpsNotFound, RunFailed
-from ...model import Model
 from .. import _process, check_run_time, register
 
 NAME = "lammps"
@@ -65,10 +63,7 @@ def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: b
     check_run_time(model, case.params["run"]["timeout"], THROUGHPUT * ranks, "LAMMPS")
     lmp_version()                          # may raise LammpsNotFound: nothing written yet
     out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
-    plain = {k: v.to_json() if isinstance(v, Model) else v for k, v in params.items() if not k.startswith("_")}
-    (out / "params.json").write_text(json.dumps(plain, indent=1, allow_nan=True))
-    if "_sample" in params:
-        params["_sample"].save(out / "sample.npz")
+    rundir.write_spec(out, params)
     try:
         template.write(model, params, out)
         wall = execute(out, ranks=ranks, timeout=case.params["run"]["timeout"], echo=echo)
@@ -180,19 +175,10 @@ def execute(run_dir: Path, ranks: int = 1, timeout: float = 1800.0, echo: bool |
     settings = " ".join(f"{k}={v}" for k, v in extra.items())
     (run_dir / "command.txt").write_text(f"cd {run_dir} && {settings} {' '.join(cmd)}\n")
     start = time.time()
-    try:
-        code = _process.run_logged(cmd, run_dir, env, run_dir / "log.lammps", timeout, echo)
-    except TimeoutError:
-        raise RunFailed(_failure(run_dir, f"timed out after {timeout:g} s (process group killed)"))
+    code = _process.run_logged(cmd, run_dir, env, run_dir / "log.lammps", timeout, echo, "LAMMPS")
     if code != 0:
-        raise RunFailed(_failure(run_dir, f"exit code {code}"))
+        raise RunFailed(_process.failure("LAMMPS", run_dir / "log.lammps", f"exit code {code}"))
     return time.time() - start
-
-
-def _failure(run_dir: Path, why: str) -> str:
-    log = run_dir / "log.lammps"
-    tail = log.read_text(errors="replace").splitlines()[-15:] if log.exists() else ["(no log)"]
-    return f"LAMMPS run in {run_dir} failed: {why}\n--- last lines of {log} ---\n" + "\n".join(tail)
 
 
 def sources(kind) -> list[str]:
