@@ -54,6 +54,7 @@ def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: b
     """`run` from a run spec already built by the case's kind (whose model a caller may have changed, as the
     benchmarks shorten a run): check, write the folder, run, read the histories and metrics."""
     from ...cases import builder
+    from .reader import loop_time
 
     kind = builder(case.kind)
     ranks = check_ranks(ranks)
@@ -69,7 +70,7 @@ def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: b
         wall = execute(out, ranks=ranks, timeout=case.params["run"]["timeout"], echo=echo)
         done = template.read(model, params, out)
         done.update(lammps_version=lmp_version(), wall_time=wall, ranks=ranks)
-        done.setdefault("loop_wall_time", _loop_time(out))      # a kind with several stages sums its own
+        done.setdefault("loop_wall_time", loop_time(out / "log.lammps"))   # a staged kind sets its own
         rundir.write_json(out / "done.json", done)
         metrics = kind.metrics(out, params)
     except BaseException as exc:           # also Ctrl-C: the folder says why it has no metrics.json
@@ -80,12 +81,6 @@ def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: b
                    loop_wall_time=done["loop_wall_time"])
     rundir.write_metrics(out, metrics)
     return metrics
-
-
-def _loop_time(run_dir: Path) -> float:
-    """The stepping's wall time (s) LAMMPS reports ("Loop time of T on N procs for S steps ...")."""
-    m = re.findall(r"Loop time of (\S+) on", (Path(run_dir) / "log.lammps").read_text(errors="replace"))
-    return float(m[-1]) if m else float("nan")
 
 
 def check_ranks(ranks) -> int:

@@ -17,8 +17,7 @@ import pandas as pd
 from ...errors import ConfigError
 from ...model import Dashpot, ForceTable
 from . import template
-from .reader import atom_dump, bond_state, frames, leapfrog_velocity, print_table
-from .template import num
+from .reader import atom_dump, bond_state, check_finite, frames, full_state, print_table, write_bonds
 
 
 def check(model, params) -> None:
@@ -35,23 +34,19 @@ def _recorders(model):
 
 
 def write(model, params, run_dir) -> None:
-    template.write_data(model, run_dir / "data.lmp", params["case"].get("name", "bar2d"))
+    coeffs = template.write_data(model, run_dir / "data.lmp", params["case"].get("name", "bar2d"))
     (run_dir / "frames_raw").mkdir(exist_ok=True)
-    _, coeffs = template.bond_types(model.bonds.law)
-    lines = [template.header(model, template.bond_coeffs(coeffs)), template.integrator(model), ""]
+    lines = [template.header(model, coeffs), template.integrator(model), ""]
     (source,) = model.of_type("loads", ForceTable)
     lines += template.force_input(source, model.dim, "Eq. 7: 2 Z A v(t), shared by the band")
-    for k, d in enumerate(model.of_type("boundaries", Dashpot)):
-        for j, c in enumerate(np.unique(d.coefficient)):
-            lines.append(template.group(f"dashpot{k}_{j}", d.ids[d.coefficient == c]))
-            lines.append(f"fix             dashpot{k}_{j} dashpot{k}_{j} viscous {num(c)}   # Lysmer: -c v (N s/m)")
+    lines += template.dashpots(model.of_type("boundaries", Dashpot))
     slabs, shots = _recorders(model)
     names = list(slabs.groups) + ["right_band"]
     values = ["$(step)", "$(time)"]
     for name in names:
         lines.append(template.group(f"g_{name}", model.groups[name]))
         for c in "xy":
-            lines.append(f"variable        {name}_v{c} equal vcm(g_{name},{c})+0.5*dt*fcm(g_{name},{c})/mass(g_{name})")
+            lines.append(template.group_velocity(f"{name}_v{c}", f"g_{name}", c))
             values.append(f"$(v_{name}_v{c})")
     (run_dir / "slabs.columns").write_text(" ".join(["step", "time"] + [f"{n}_v{c}" for n in names for c in "xy"]) + "\n")
     lines.append(f'fix             slabs all print {slabs.every} "{" ".join(values)}" file slabs.txt screen no')
@@ -68,17 +63,13 @@ def read(model, params, run_dir) -> dict:
         hist[f"{name}_vx"], hist[f"{name}_vy"] = h[f"{name}_vx"], h[f"{name}_vy"]
     hist["end_vx"] = h["right_band_vx"]
     hist = pd.DataFrame(hist)
-    if not np.all(np.isfinite(hist.to_numpy())):
-        raise RuntimeError("numerical blow-up in the LAMMPS run: a slab velocity is not finite")
+    check_finite(hist)
     hist.to_csv(run_dir / "histories.csv", index=False)
     p = model.particles
-    atoms = leapfrog_velocity(atom_dump(run_dir / "final.dump"), model.run.dt)
-    pd.DataFrame({"x": atoms["x"], "y": atoms["y"], "vx": atoms["vx"], "vy": atoms["vy"], "r": p.radius, "cell": p.cell,
-                  "mass": p.mass}).to_csv(run_dir / "final.csv", index=False)
+    final = full_state(atom_dump(run_dir / "final.dump"), model)
+    final[["x", "y", "vx", "vy"]].assign(r=p.radius, cell=p.cell, mass=p.mass).to_csv(run_dir / "final.csv", index=False)
     intact = bond_state(run_dir / "final_bonds.dump", model.bonds.pairs)
-    pairs = model.bonds.pairs
-    pd.DataFrame({"i": pairs[:, 0], "j": pairs[:, 1], "joint": model.bonds.joint.astype(int),
-                  "state": np.where(intact, 0, 1)}).to_csv(run_dir / "bonds.csv", index=False)
+    write_bonds(run_dir, model, np.where(intact, 0, 1))
     if shots:
         frames(run_dir, model, shots)
     return {"steps": model.run.steps, "simulated_time": model.run.steps * model.run.dt,

@@ -29,7 +29,8 @@ import pandas as pd
 
 from ...model import FreeFieldBoundary, PlaneWave
 from . import template
-from .reader import atom_dump, bond_state, frame, frames, full_state, print_table
+from .reader import (atom_dump, bond_state, check_finite, frame, frames, full_state, loop_time, print_table,
+                     write_bonds)
 from .template import num
 
 PROPERTIES = ("fsx", "fsy", "lnx", "lny", "cxx", "cxy", "cyy", "x0", "y0")
@@ -125,15 +126,14 @@ def write(model, params, run_dir) -> None:
     S = model.extra["stages"]
     G = model.groups
     (run_dir / "frames_raw").mkdir(exist_ok=True)
-    template.write_data(model, run_dir / "data.lmp", params["case"].get("name", "drift"), extra=_boundary_values(model))
-    _, coeffs = template.bond_types(model.bonds.law)
+    coeffs = template.write_data(model, run_dir / "data.lmp", params["case"].get("name", "drift"), extra=_boundary_values(model))
     sxx, syy = model.extra["insitu"]
     scale = max(sxx, syy)
     wave = (model.of_type("loads", PlaneWave) or [None])[0]
     gauge_rec, frame_rec = model.recorders
     springs = [g for g in gauge_rec.groups if g.startswith("spring_") and len(G.get(g, []))]
     velocity_gauges = [g for g in gauge_rec.groups if not g.startswith("spring_") and len(G.get(g, []))]
-    L = [template.header(model, template.bond_coeffs(coeffs), PROPERTIES), template.integrator(model), ""]
+    L = [template.header(model, coeffs, PROPERTIES), template.integrator(model), ""]
     L += _groups(model)
     L += ["", "# stress moments of the particles (N m): pair and bond parts of the virial, no kinetic part",
           "compute         moment all stress/atom NULL pair bond",
@@ -204,7 +204,7 @@ def write(model, params, run_dir) -> None:
         L.append("compute         wall_speed wall reduce max v_speed")
     for g in velocity_gauges:
         for c in "xy":
-            L.append(f"variable        {g}_v{c} equal vcm({g},{c})+0.5*dt*fcm({g},{c})/mass({g})")
+            L.append(template.group_velocity(f"{g}_v{c}", g, c))
             values.append(f"$(v_{g}_v{c})")
             columns.append(f"{g}_v{c}")
     for g in springs + ["monitor"]:
@@ -250,8 +250,7 @@ def read(model, params, run_dir) -> dict:
     t_end = float(h["t"].iloc[-1]) if len(h) else 0.0
     time = np.where(state > 0, np.where(stage == 2, t_end, 0.0), 0.0)
     joint = model.bonds.joint
-    pd.DataFrame({"i": pairs[:, 0], "j": pairs[:, 1], "joint": joint.astype(int), "state": state, "time": time,
-                  "stage": np.where(state > 0, stage, 0)}).to_csv(run_dir / "bonds.csv", index=False)
+    write_bonds(run_dir, model, state, time=time, stage=np.where(state > 0, stage, 0))
     info["insitu_broken"] = int((~after_insitu).sum())
     static = (state > 0) & (stage <= 1)
     info["static_broken"] = {"tension_joint": int((static & joint).sum()), "tension_intra": int((static & ~joint).sum()),
@@ -260,8 +259,7 @@ def read(model, params, run_dir) -> dict:
     # histories: the bonds broken so far, counting from the bonds of the static state
     hist = h.drop(columns=["step"])
     hist["broken"] = int(static.sum()) + (int(after_static.sum()) - hist.pop("bonds"))   # bonds lost since the static state
-    if not np.all(np.isfinite(hist[["kinetic_energy", "monitor_syy"]].to_numpy())):
-        raise RuntimeError("numerical blow-up in the LAMMPS run: kinetic energy / monitor stress not finite")
+    check_finite(hist, ["kinetic_energy", "monitor_syy"])
     hist.to_csv(run_dir / "histories.csv", index=False)
 
     # static.csv: positions at excavation and at equilibrium, stress moments (compression positive), alive
@@ -283,9 +281,7 @@ def read(model, params, run_dir) -> dict:
     end = end.assign(x=np.where(end.alive, end.x, insitu.x), y=np.where(end.alive, end.y, insitu.y))
     end[["x", "y", "vx", "vy"]].assign(r=p.radius, cell=p.cell, mass=p.mass, alive=end.alive).to_csv(
         run_dir / "final.csv", index=False)
-    log = (run_dir / "log.lammps").read_text(errors="replace")
-    dynamic_log = log[log.find("rockdyn-stage dynamic start"):]
-    info["loop_wall_time"] = float(sum(float(v) for v in re.findall(r"Loop time of (\S+) on", dynamic_log)))
+    info["loop_wall_time"] = loop_time(run_dir / "log.lammps", after="rockdyn-stage dynamic start")
     steps = sum(info.get(f"{s}_steps", 0) for s in STAGES[:2]) + model.run.steps     # all three stages, as YADE's
     info.update(steps=steps, simulated_time=steps * model.run.dt, bonds_broken=int((state > 0).sum()))
     return info

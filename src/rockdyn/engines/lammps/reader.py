@@ -1,7 +1,8 @@
-"""Reading what a rockdyn LAMMPS input writes: fix print tables, local dumps (bonds, contacts) and the final
-custom dump of the particles."""
+"""Reading what a rockdyn LAMMPS input writes: fix print tables, local dumps (bonds, contacts), custom dumps of
+the particles and the log's loop times; and the run files rockdyn's metrics read (bonds.csv), as YADE writes them."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -108,3 +109,26 @@ def frames(run_dir: Path, model, frame_times) -> None:
         frame(run_dir, model, path.stem)
     times = [sorted(frame_times)[k] if k < len(frame_times) else np.nan for k in range(len(dumps))]
     pd.DataFrame({"time": times, "frame": np.arange(len(dumps))}).to_csv(run_dir / "frames_raw" / "index.csv", index=False)
+
+
+def check_finite(table: pd.DataFrame, columns=None) -> None:
+    """Stop (no done.json) on a numerical blow-up: a recorded value of `columns` (default all) not finite."""
+    for name in columns or table.columns:
+        if not np.all(np.isfinite(table[name].to_numpy(float))):
+            raise RuntimeError(f"numerical blow-up in the LAMMPS run: {name} is not finite")
+
+
+def loop_time(log_path: Path, after: str = "") -> float:
+    """The stepping's wall time (s): the sum of LAMMPS's "Loop time of T on N procs ..." over the runs of
+    log.lammps after the first line holding `after` (the whole log by default)."""
+    text = Path(log_path).read_text(errors="replace")
+    text = text[text.find(after):] if after and after in text else text
+    found = re.findall(r"Loop time of (\S+) on", text)
+    return float(sum(float(v) for v in found)) if found else float("nan")
+
+
+def write_bonds(run_dir: Path, model, state, **columns) -> None:
+    """bonds.csv: per model bond i, j, joint, state (0 intact, 1 broken, -1 removed) and further `columns`."""
+    pairs = model.bonds.pairs
+    pd.DataFrame({"i": pairs[:, 0], "j": pairs[:, 1], "joint": model.bonds.joint.astype(int), "state": state,
+                  **columns}).to_csv(Path(run_dir) / "bonds.csv", index=False)

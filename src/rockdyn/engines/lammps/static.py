@@ -19,7 +19,7 @@ import pandas as pd
 from ...errors import ConfigError
 from ...model import ServoWalls, Velocity
 from . import template
-from .reader import atom_dump, bond_state, leapfrog_velocity, print_table
+from .reader import atom_dump, bond_state, check_finite, full_state, print_table, write_bonds
 from .template import num
 
 COLUMNS = ["step", "time", "y_top", "y_bottom", "x_left", "x_right", "f_top", "f_bottom", "ke", "bonds"]
@@ -33,17 +33,16 @@ def check(model, params) -> None:
 
 
 def write(model, params, run_dir) -> None:
-    template.write_data(model, run_dir / "data.lmp", params["case"]["name"] if "name" in params["case"] else "static")
-    _, coeffs = template.bond_types(model.bonds.law)
+    coeffs = template.write_data(model, run_dir / "data.lmp", params["case"].get("name", "static"))
     damping = model.run.damping
     G = model.groups
-    lines = [template.header(model, template.bond_coeffs(coeffs))]
+    lines = [template.header(model, coeffs)]
     for name in ("bottom_grip", "top_grip", "left_edge", "right_edge"):
         lines.append(template.group(name, G[name]))
     lines.append("group           grips union bottom_grip top_grip")
     lines.append("group           free subtract all grips")
-    lines.append(template.integrator(model).replace("integrate all", "integrate free"))
-    for k, grip in enumerate(model.of_type("loads", Velocity)):
+    lines.append(template.integrator(model, "free"))
+    for grip in model.of_type("loads", Velocity):
         name = "bottom_grip" if np.array_equal(grip.ids, G["bottom_grip"]) else "top_grip"
         v = [num(c) for c in grip.velocity] + ["0.0"] * (3 - len(grip.velocity))
         lines.append(f"fix             move_{name} {name} move linear {' '.join(v)}   # grips at their velocity (m/s)")
@@ -82,14 +81,11 @@ def read(model, params, run_dir) -> dict:
     intact = bond_state(run_dir / "final_bonds.dump", model.bonds.pairs)
     joint = model.bonds.joint
     hist.loc[hist.index[-1], ["broken_joint", "broken_intra"]] = [int((~intact & joint).sum()), int((~intact & ~joint).sum())]
-    if not np.all(np.isfinite(hist[["axial_strain", "axial_stress", "kinetic_energy"]].to_numpy())):
-        raise RuntimeError("numerical blow-up in the LAMMPS run: axial stress / strain / kinetic energy not finite")
+    check_finite(hist, ["axial_strain", "axial_stress", "kinetic_energy"])
     hist.to_csv(run_dir / "histories.csv", index=False)
-    atoms = leapfrog_velocity(atom_dump(run_dir / "final.dump"), model.run.dt)
-    pd.DataFrame({"x": atoms["x"], "y": atoms["y"], "vx": atoms["vx"], "vy": atoms["vy"], "r": model.particles.radius,
-                  "cell": model.particles.cell}).to_csv(run_dir / "final.csv", index=False)
-    pairs = model.bonds.pairs
-    pd.DataFrame({"i": pairs[:, 0], "j": pairs[:, 1], "joint": joint.astype(int), "state": np.where(intact, 0, 1),
-                  "time": np.where(intact, np.nan, float(h["time"].iloc[-1]))}).to_csv(run_dir / "bonds.csv", index=False)
+    final = full_state(atom_dump(run_dir / "final.dump"), model)
+    final[["x", "y", "vx", "vy"]].assign(r=model.particles.radius, cell=model.particles.cell).to_csv(
+        run_dir / "final.csv", index=False)
+    write_bonds(run_dir, model, np.where(intact, 0, 1), time=np.where(intact, np.nan, float(h["time"].iloc[-1])))
     return {"steps": model.run.steps, "simulated_time": model.run.steps * model.run.dt,
             "bonds_broken": int((~intact).sum())}

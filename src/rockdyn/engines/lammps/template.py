@@ -88,10 +88,11 @@ def contact_stiffness(model) -> tuple[float, float, float]:
     return max(kn, 1e-12), max(ks, 0.0), mu
 
 
-def write_data(model, path, title: str, extra: dict | None = None) -> np.ndarray:
+def write_data(model, path, title: str, extra: dict | None = None) -> str:
     """data.lmp for `atom_style bpm/sphere`: atoms (id 1.. in model order, molecule 0, type 1, diameter,
     density giving the model's mass, x y z) and bonds (types from bond_types); `extra`: {id (0-based): values}
-    of the per-particle properties `header` declares, as the section "Properties". Returns the bond types."""
+    of the per-particle properties `header` declares, as the section "Properties". Returns the bond types'
+    bond_coeff lines, for `header`."""
     p = model.particles
     n = len(p.radius)
     xyz = np.zeros((n, 3))
@@ -120,7 +121,7 @@ def write_data(model, path, title: str, extra: dict | None = None) -> np.ndarray
         out += [f"{i + 1} {' '.join(num(v) for v in extra[i]) if i in extra else zeros}" for i in range(n)]
     with open(path, "w") as fh:
         fh.write("\n".join(out) + "\n")
-    return types
+    return bond_coeffs(coeffs)
 
 
 def _periods(model) -> dict:
@@ -132,8 +133,9 @@ def _periods(model) -> dict:
 
 
 def header(model, coeffs: str, properties: tuple[str, ...] = ()) -> str:
-    """The opening of in.lmp: system, data file, bond law, contacts, neighbour lists. `properties`: per-particle
-    values (fix property/atom d_<name>) read from the data file's section "Properties" (write_data's `extra`)."""
+    """The opening of in.lmp: system, data file, bond law (`coeffs`: write_data's bond_coeff lines), contacts,
+    neighbour lists. `properties`: per-particle values (fix property/atom d_<name>) read from the data file's
+    section "Properties" (write_data's `extra`)."""
     radius = model.particles.radius
     rmean = float(np.mean(radius))
     delta = np.diff(model.particles.positions[model.bonds.pairs], axis=1)[:, 0, :]
@@ -189,8 +191,8 @@ def _boundary(model) -> str:
     return " ".join(letters)
 
 
-def integrator(model) -> str:
-    """Time integration honouring the blocked degrees of freedom (YADE's letters x y z X Y Z)."""
+def integrator(model, group: str = "all") -> str:
+    """Time integration of `group` honouring the blocked degrees of freedom (YADE's letters x y z X Y Z)."""
     blocked = model.particles.blocked
     p = model.particles
     lines = []
@@ -204,9 +206,9 @@ def integrator(model) -> str:
         else:
             raise ConfigError("particles.inertia", "LAMMPS's spheres have I = 0.4 m r^2 (sphere) or 0.5 m r^2 (disc); "
                                                    f"the model has I/(m r^2) from {ratio.min():.4g} to {ratio.max():.4g}")
-        lines.append(f"fix             integrate all {style}")
+        lines.append(f"fix             integrate {group} {style}")
     else:
-        lines.append("fix             integrate all nve           # translations only: rotations blocked")
+        lines.append(f"fix             integrate {group} nve           # translations only: rotations blocked")
     fixed = ["0.0" if c in blocked else "NULL" for c in "xyz"]
     if model.dim == 2:
         lines.append("fix             plane all enforce2d")
@@ -239,6 +241,23 @@ def force_input(source, dim: int, note: str = "") -> list[str]:
             lines.append(f"variable        pulse_{'xyz'[c]} equal {num(source.direction[c])}*v_pulse")
     lines.append(f"fix             input source addforce {' '.join(comps)}" + (f"   # {note}" if note else ""))
     return lines
+
+
+def dashpots(records) -> list[str]:
+    """Dashpot records as LAMMPS commands: Lysmer dashpots, -c v on each particle (fix viscous), one group and
+    fix per record and coefficient c (N s/m)."""
+    lines = []
+    for k, d in enumerate(records):
+        for j, c in enumerate(np.unique(d.coefficient)):
+            lines.append(group(f"dashpot{k}_{j}", d.ids[d.coefficient == c]))
+            lines.append(f"fix             dashpot{k}_{j} dashpot{k}_{j} viscous {num(c)}   # Lysmer: -c v (N s/m)")
+    return lines
+
+
+def group_velocity(var: str, name: str, axis: str) -> str:
+    """An equal-style variable: group `name`'s mass-weighted velocity along `axis` as YADE records it, its
+    leapfrog velocity half a step after the forces (vcm + dt/2 fcm / mass)."""
+    return f"variable        {var} equal vcm({name},{axis})+0.5*dt*fcm({name},{axis})/mass({name})"
 
 
 def group(name: str, ids) -> str:

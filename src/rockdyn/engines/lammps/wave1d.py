@@ -13,8 +13,7 @@ import numpy as np
 import pandas as pd
 
 from . import template
-from .template import num
-from .reader import atom_dump, bond_state, leapfrog_velocity, local_dump, print_table
+from .reader import atom_dump, bond_state, check_finite, leapfrog_velocity, local_dump, print_table
 
 
 def check(model, params) -> None:
@@ -32,21 +31,16 @@ def write(model, params, run_dir) -> None:
     E = model.extra
     dof = E["dof"]
     axis = "xy"[dof]
-    template.write_data(model, run_dir / "data.lmp", params.get("name", "wave1d"))
-    _, coeffs = template.bond_types(model.bonds.law)
+    coeffs = template.write_data(model, run_dir / "data.lmp", params["case"].get("name", "wave1d"))
     (source,) = model.loads
     gauges, every = _gauges(model)
     n = len(model.particles.radius)
-    lines = [template.header(model, template.bond_coeffs(coeffs)), template.integrator(model), ""]
+    lines = [template.header(model, coeffs), template.integrator(model), ""]
 
     # stress input across the viscous boundary: F = 2 Z A v(t) along the wave (Eq. 7), zero after the pulse
     lines += template.force_input(source, model.dim, "Eq. 7: 2 Z A v(t)")
     lines.append("")
-    for k, d in enumerate(model.boundaries):       # Lysmer dashpots on the end nodes: -c v
-        for j, (node, c) in enumerate(zip(d.ids, d.coefficient)):
-            lines.append(template.group(f"end{k}_{j}", [node]))
-            lines.append(f"fix             dashpot{k}_{j} end{k}_{j} viscous {num(float(c))}")
-    lines.append("")
+    lines += template.dashpots(model.boundaries) + [""]     # Lysmer dashpots on the end nodes: -c v
 
     # histories: positions and velocities along the wave of the gauge nodes, the joint's nodes, the block
     watched = sorted({i for _, node, k in gauges for i in (node, k, k + 1)} | {n - 1})
@@ -54,7 +48,7 @@ def write(model, params, run_dir) -> None:
     if joint:
         watched = sorted(set(watched) | {joint["bond"], joint["bond"] + 1})
         lines.append(template.group("block", model.groups["block"]))
-        lines.append(f"variable        block_v equal vcm(block,{axis})+0.5*dt*fcm(block,{axis})/mass(block)")
+        lines.append(template.group_velocity("block_v", "block", axis))
     columns = ["step", "time"] + [f"x{i}" for i in watched] + [f"y{i}" for i in watched] + [f"v{i}" for i in watched]
     # recorded as YADE's recorders see a step: its forces, the leapfrog velocity half a step later and the
     # positions one step later (v + dt/2 f/m, x + dt (v + dt/2 f/m)); LAMMPS's own v and x are at the step
@@ -137,8 +131,9 @@ def read(model, params, run_dir) -> dict:
         hist["block_v"] = g["block_v"].to_numpy()
     n = len(model.particles.radius)
     hist["end_v"] = g[f"v{n - 1}"].to_numpy()
-    _check_finite(hist)
-    pd.DataFrame(hist).to_csv(run_dir / "histories.csv", index=False)
+    hist = pd.DataFrame(hist)
+    check_finite(hist)
+    hist.to_csv(run_dir / "histories.csv", index=False)
 
     atoms = leapfrog_velocity(atom_dump(run_dir / "final.dump"), model.run.dt)
     pd.DataFrame({"x": ref[:, 0], "displacement": atoms["xyz"[dof]].to_numpy() - ref[:, dof],
@@ -149,8 +144,3 @@ def read(model, params, run_dir) -> dict:
     return {"steps": model.run.steps, "simulated_time": model.run.steps * model.run.dt,
             "recorded_until": float(last["time"]), "bonds_broken": int(len(intact) - intact.sum())}
 
-
-def _check_finite(hist):
-    for name, values in hist.items():
-        if not np.all(np.isfinite(values)):
-            raise RuntimeError(f"numerical blow-up in the LAMMPS run: {name} is not finite")
