@@ -9,6 +9,9 @@ the paper's 0.1 m/s S wave); the elastic P45 and S joints are therefore compared
 chain is as linear and the angle resolved.
 """
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -215,9 +218,6 @@ def test_drift_on_lammps_agrees_with_yade(drift_pair, key, tol):
                                          (["--engine", "lammps", "--ranks", "two"], "--ranks"),
                                          (["--ranks", "2"], "--ranks")])       # YADE runs on threads
 def test_bad_ranks_are_refused_before_anything_is_written(tmp_path, args, field):
-    import subprocess
-    import sys
-
     out = tmp_path / "run"
     res = subprocess.run([sys.executable, "-m", "rockdyn.cli", "run", "joint-p", "--out", str(out), *args],
                          capture_output=True, text=True, timeout=120)
@@ -226,10 +226,6 @@ def test_bad_ranks_are_refused_before_anything_is_written(tmp_path, args, field)
 
 
 def test_missing_lammps_is_named_with_the_install_line(tmp_path):
-    import os
-    import subprocess
-    import sys
-
     out = tmp_path / "run"
     env = dict(os.environ, ROCKDYN_LMP=str(tmp_path / "no-lmp"))
     res = subprocess.run([sys.executable, "-m", "rockdyn.cli", "run", "joint-p", "--engine", "lammps", "--out", str(out)],
