@@ -1,0 +1,98 @@
+"""rockdyn's LAMMPS plugin: YADE's CohFrictPhys bond law (`bond_style rockdyn/cohfrict`), its break counts
+(`compute rockdyn/breaks`) and every bond's final state (`rockdyn_write_bonds`), one C++ file
+(rockdyn_bond.cpp) built against the installed PyPI `lammps` wheel.
+
+Why a plugin: the wheel has no PYTHON package (no fix python) and its BPM bonds break by another rule; a
+from-source LAMMPS needs a source tree no registry serves. The wheel ships liblammps with every symbol and
+the core headers (bond.h, fix.h, atom.h, ...), so a bond style of rockdyn's own builds in seconds with
+Debian's g++ and mpich's mpi.h, and `plugin load` takes it. The build is pinned: the shared object is
+named after the wheel's version and refuses, when loaded, any LAMMPS whose version string differs from the
+one it was compiled for; `path()` refuses (before any run) a missing build or one for another wheel.
+
+    python -m rockdyn.engines.lammps.plugin      # build (make setup does it); prints the path
+"""
+from __future__ import annotations
+
+import functools
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+from importlib import metadata
+from pathlib import Path
+
+from ....errors import LammpsNotFound
+
+SOURCE = Path(__file__).with_name("rockdyn_bond.cpp")
+BUILD_HINT = "build it with: make setup  (or: python -m rockdyn.engines.lammps.plugin)"
+
+
+def wheel_version() -> str:
+    """The installed lammps wheel's version (e.g. 2025.7.22.4.0)."""
+    try:
+        return metadata.version("lammps")
+    except metadata.PackageNotFoundError:
+        raise LammpsNotFound("the lammps wheel is not installed; install it with: pip install 'rockdyn[lammps]'")
+
+
+def _lammps_dir() -> Path:
+    import importlib.util
+
+    spec = importlib.util.find_spec("lammps")
+    if spec is None or not spec.submodule_search_locations:
+        raise LammpsNotFound("the lammps wheel is not installed; install it with: pip install 'rockdyn[lammps]'")
+    return Path(list(spec.submodule_search_locations)[0])
+
+
+def target() -> Path:
+    """Where the build for the installed wheel lives: <prefix>/lib/rockdyn/rockdyn_lammps-<wheel>.so."""
+    return Path(sys.prefix) / "lib" / "rockdyn" / f"rockdyn_lammps-{wheel_version()}.so"
+
+
+def _version_string(lmp: str) -> str:
+    """LAMMPS's own version string (what `lmp->version` holds, e.g. '22 Jul 2025'), from `lmp -h`."""
+    out = subprocess.run([lmp, "-h"], capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+    for line in out.stdout.splitlines():
+        if line.startswith("LAMMPS version:"):
+            return line.split(":", 1)[1].strip()
+        if "Large-scale Atomic/Molecular Massively Parallel Simulator - " in line:
+            return line.split(" - ", 1)[1].split(" - ")[0].strip()
+    raise LammpsNotFound(f"could not read the LAMMPS version from `{lmp} -h`")
+
+
+def build(lmp: str, quiet: bool = False) -> Path:
+    """Compile rockdyn_bond.cpp for the installed wheel (`lmp`: its program) into target(). Returns the path."""
+    cxx = os.environ.get("CXX") or shutil.which("g++")
+    if not cxx:
+        raise LammpsNotFound("a C++ compiler (g++) is needed to build rockdyn's LAMMPS plugin: apt-get install g++")
+    lammps = _lammps_dir()
+    include = lammps / "include" / "lammps"
+    mpi_include = Path(sysconfig.get_paths()["data"]) / "include"
+    if not (include / "bond.h").exists() or not (mpi_include / "mpi.h").exists():
+        raise LammpsNotFound(f"the lammps wheel's headers ({include}) or mpich's mpi.h ({mpi_include}) are missing")
+    version = _version_string(lmp)
+    out = target()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".so.tmp")
+    cmd = [cxx, "-std=c++17", "-O2", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG", f'-DROCKDYN_LAMMPS_VERSION="{version}"',
+           f"-I{include}", f"-I{mpi_include}", str(SOURCE), "-o", str(tmp)]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise LammpsNotFound(f"building rockdyn's LAMMPS plugin failed:\n{' '.join(cmd)}\n{done.stderr[-3000:]}")
+    tmp.replace(out)
+    if not quiet:
+        print(f"rockdyn: LAMMPS plugin for lammps {wheel_version()} ({version}) -> {out}")
+    return out
+
+
+@functools.cache
+def path() -> Path:
+    """The plugin built for the installed wheel; refused (LammpsNotFound) when missing or older than its source."""
+    out = target()
+    if not out.exists():
+        raise LammpsNotFound(f"rockdyn's LAMMPS plugin for lammps {wheel_version()} is not built ({out}); {BUILD_HINT}")
+    if out.stat().st_mtime < SOURCE.stat().st_mtime:
+        raise LammpsNotFound(f"rockdyn's LAMMPS plugin {out} is older than its source {SOURCE}; {BUILD_HINT}")
+    return out
+

@@ -1,0 +1,519 @@
+// rockdyn's bond law for LAMMPS: YADE's CohFrictPhys bond (Law2_ScGeom6D_CohFrictPhys_CohesionMoment without
+// a moment law, Ig2_Sphere_Sphere_ScGeom6D with avoidGranularRatcheting) as a LAMMPS plugin, so that both
+// engines run the same rock.  Written for rockdyn from YADE's documented law; no LAMMPS or YADE source is
+// copied in.  Built by `python -m rockdyn.engines.lammps.plugin` (make setup) against the PyPI lammps wheel
+// named in ROCKDYN_LAMMPS_VERSION, and refused at load by any other LAMMPS.
+//
+// Styles:
+//   bond_style rockdyn/cohfrict               the bond law (needs newton_bond off, atom_style bpm/sphere,
+//                                             special_bonds lj 0 1 1 coul 1 1 1, fix ... UPDATE_SPECIAL_BONDS
+//                                             and a per-atom history array: fix ... property/atom d2_rockdyn_bond N)
+//   bond_coeff T kn ks tensile cohesion tan_friction fragile     (N/m, N/m, N, N, -, 1 brittle / 0 plastic)
+//   compute ID all rockdyn/breaks             global vector: bonds broken in tension, in shear (since the start)
+//   fix ID group rockdyn/torque tx ty tz     per-particle torques (N m) from atom-style variables or NULL
+//   rockdyn_write_bonds FILE                  every bond ever made: tag1 tag2 state time (state 0 intact,
+//                                             1 broken in tension, 2 broken in shear; time of the break, s)
+//
+// The law, per bond between particles 1 (lower id) and 2, n the unit vector from 1 to 2, d their distance:
+//   Fn = kn (d0 - d)           compression positive; d0 the distance when the bond was first computed
+//   a brittle bond breaks in tension when -Fn > tensile (it is then removed at once, carrying no force);
+//   shear force Fs (on 2): incremental, rotated with the normal, Fs -= ks dus, with
+//   dus = dt [ (v2 - v1) (r1 + r2) / d - w2 x (r2 n) - w1 x (r1 n) ]_tangential;
+//   |Fs| > max(0, cohesion + Fn tan_friction) -> a brittle bond breaks in shear: it keeps kn, ks and its
+//   friction as a cohesionless contact (Fs capped at max(0, Fn tan_friction)) until it goes into tension,
+//   when it is removed; a plastic bond slides at max(0, cohesion + Fn tan_friction) and yields in tension at
+//   `tensile` (d0 moves), never breaking.  A sliding bond in tension carries no normal force that step.
+//   Forces: -(Fn n + Fs) on 1, +(Fn n + Fs) on 2, applied at the contact point x1 + (r1 - (r1 + r2 - d)/2) n.
+// A removed bond leaves the particles' special list (UPDATE_SPECIAL_BONDS), so the pair style takes over.
+
+#include "atom.h"
+#include "bond.h"
+#include "comm.h"
+#include "compute.h"
+#include "command.h"
+#include "error.h"
+#include "fix.h"
+#include "force.h"
+#include "lammps.h"
+#include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "input.h"
+#include "update.h"
+#include "variable.h"
+#include "utils.h"
+
+#include <mpi.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#ifndef ROCKDYN_LAMMPS_VERSION
+#error "build with -DROCKDYN_LAMMPS_VERSION=\"<the lammps version string>\" (python -m rockdyn.engines.lammps.plugin)"
+#endif
+
+namespace LAMMPS_NS {
+// the one method rockdyn calls on BPM's fix (exported by liblammps): queue a broken pair for the special lists
+class FixUpdateSpecialBonds : public Fix {
+ public:
+  void add_broken_bond(int, int);
+};
+}    // namespace LAMMPS_NS
+
+using namespace LAMMPS_NS;
+
+namespace {
+
+// per-bond history, NDATA doubles per bond slot of each atom (in the slot of each of its two particles)
+enum { H_PARTNER, H_D0, H_FS, H_NPREV = H_FS + 3, H_STATE = H_NPREV + 3, H_TIME, NDATA };
+enum { INTACT = 0, TENSION = 1, SHEAR = 2 };
+const char *HISTORY = "rockdyn_bond";
+
+struct Broken {    // a removed bond, logged on the rank that owned its lower-id particle
+  double tag1, tag2, state, time;
+};
+
+class BondCohFrict : public Bond {
+ public:
+  BondCohFrict(LAMMPS *lmp) : Bond(lmp)
+  {
+    partial_flag = 1;    // bonds are removed during the run
+    writedata = 0;
+  }
+  ~BondCohFrict() override
+  {
+    if (allocated) {
+      memory->destroy(setflag);
+      memory->destroy(kn);
+      memory->destroy(ks);
+      memory->destroy(tensile);
+      memory->destroy(cohesion);
+      memory->destroy(tanphi);
+      memory->destroy(fragile);
+    }
+  }
+
+  // `bond_style rockdyn/cohfrict` or `... ratchet no`: YADE's avoidGranularRatcheting (default yes: the
+  // relative velocity from the radii and (v2 - v1) (r1 + r2) / d; no: from the contact point's arms)
+  void settings(int narg, char **arg) override
+  {
+    if (narg == 2 && std::strcmp(arg[0], "ratchet") == 0)
+      avoid_ratcheting = utils::logical(FLERR, arg[1], false, lmp);
+    else if (narg != 0)
+      error->all(FLERR, "bond_style rockdyn/cohfrict [ratchet yes|no]");
+  }
+
+  void coeff(int narg, char **arg) override
+  {
+    if (narg != 7)
+      error->all(FLERR, "bond_coeff rockdyn/cohfrict: T kn ks tensile cohesion tan_friction fragile (7 values)");
+    if (!allocated) allocate();
+    int ilo, ihi;
+    utils::bounds(FLERR, arg[0], 1, atom->nbondtypes, ilo, ihi, error);
+    double v[6];
+    for (int k = 0; k < 6; k++) v[k] = utils::numeric(FLERR, arg[k + 1], false, lmp);
+    if (v[0] <= 0.0 || v[1] < 0.0 || v[2] < 0.0 || v[3] < 0.0 || v[4] < 0.0)
+      error->all(FLERR, "bond_coeff rockdyn/cohfrict: kn > 0 and ks, tensile, cohesion, tan_friction >= 0");
+    for (int t = ilo; t <= ihi; t++) {
+      kn[t] = v[0];
+      ks[t] = v[1];
+      tensile[t] = v[2];
+      cohesion[t] = v[3];
+      tanphi[t] = v[4];
+      fragile[t] = v[5] != 0.0 ? 1 : 0;
+      setflag[t] = 1;
+    }
+  }
+
+  void init_style() override
+  {
+    if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag)
+      error->all(FLERR, "bond_style rockdyn/cohfrict needs finite-size spheres with spin (atom_style bpm/sphere)");
+    if (force->newton_bond) error->all(FLERR, "bond_style rockdyn/cohfrict needs newton_bond off (newton on off)");
+    if (!comm->ghost_velocity) error->all(FLERR, "bond_style rockdyn/cohfrict needs comm_modify vel yes");
+    int flag, cols;
+    index = atom->find_custom(HISTORY, flag, cols);
+    if (index < 0 || flag != 1 || cols != atom->bond_per_atom * NDATA)
+      error->all(FLERR, "bond_style rockdyn/cohfrict needs `fix ID all property/atom d2_{} {}` "
+                        "(bond_per_atom x {})", HISTORY, atom->bond_per_atom * (int) NDATA, (int) NDATA);
+    auto fixes = modify->get_fix_by_style("UPDATE_SPECIAL_BONDS");
+    if (fixes.size() != 1)
+      error->all(FLERR, "bond_style rockdyn/cohfrict needs one `fix ID all UPDATE_SPECIAL_BONDS`");
+    special = static_cast<FixUpdateSpecialBonds *>(fixes[0]);
+  }
+
+  void compute(int eflag, int vflag) override
+  {
+    ev_init(eflag, vflag);
+    double **x = atom->x, **v = atom->v, **f = atom->f;
+    double **omega = atom->omega, **torque = atom->torque;
+    double *radius = atom->radius;
+    tagint *tag = atom->tag;
+    double **hist = atom->darray[index];
+    const int nlocal = atom->nlocal;
+    const double dt = update->dt, now = update->atime + (update->ntimestep - update->atimestep) * dt;
+    int **bondlist = neighbor->bondlist;
+
+    for (int n = 0; n < neighbor->nbondlist; n++) {
+      const int type = bondlist[n][2];
+      if (type <= 0) continue;
+      int a = bondlist[n][0], b = bondlist[n][1];
+      if (tag[a] > tag[b]) std::swap(a, b);    // 1 = lower id: both ranks of a split bond compute alike
+      double *ha = a < nlocal ? history(a, tag[b]) : nullptr;
+      double *hb = b < nlocal ? history(b, tag[a]) : nullptr;
+      double *h = ha ? ha : hb;
+
+      double del[3] = {x[b][0] - x[a][0], x[b][1] - x[a][1], x[b][2] - x[a][2]};
+      const double d = std::sqrt(del[0] * del[0] + del[1] * del[1] + del[2] * del[2]);
+      if (d <= 0.0) error->one(FLERR, "rockdyn/cohfrict: particles {} and {} at the same place", tag[a], tag[b]);
+      const double nrm[3] = {del[0] / d, del[1] / d, del[2] / d};
+      const bool fresh = h == nullptr;
+      double H[NDATA];
+      if (fresh) {    // first computed: force-free at the present distance (YADE's unp = penetrationDepth)
+        H[H_D0] = d;
+        for (int k = 0; k < 3; k++) H[H_FS + k] = 0.0, H[H_NPREV + k] = nrm[k];
+        H[H_STATE] = INTACT;
+        H[H_TIME] = -1.0;
+      } else
+        std::memcpy(H, h, sizeof(H));
+
+      const double ra = radius[a], rb = radius[b];
+      double Fn = kn[type] * (H[H_D0] - d);
+      const bool intact = H[H_STATE] == INTACT;
+      const double T = intact ? tensile[type] : 0.0, C = intact ? cohesion[type] : 0.0;
+      const bool brittle = fragile[type] || !intact;
+      if (-Fn > T) {
+        if (brittle) {    // broken in tension (intact) or pulled apart after breaking in shear: removed
+          remove(n, a, b, intact ? TENSION : (int) H[H_STATE], intact ? now : H[H_TIME]);
+          continue;
+        }
+        Fn = -T;    // a plastic bond yields in tension
+        H[H_D0] = d - T / kn[type];
+      }
+      // the shear force, rotated with the normal (YADE's approximate rotation, then the twist about it)
+      double *Fs = H + H_FS, *np = H + H_NPREV;
+      if (!fresh) {
+        const double axis[3] = {np[1] * nrm[2] - np[2] * nrm[1], np[2] * nrm[0] - np[0] * nrm[2],
+                                np[0] * nrm[1] - np[1] * nrm[0]};
+        cross_subtract(Fs, axis);
+        const double twist = 0.5 * dt * (np[0] * (omega[a][0] + omega[b][0]) + np[1] * (omega[a][1] + omega[b][1]) +
+                                         np[2] * (omega[a][2] + omega[b][2]));
+        const double taxis[3] = {twist * np[0], twist * np[1], twist * np[2]};
+        cross_subtract(Fs, taxis);
+      }
+      for (int k = 0; k < 3; k++) np[k] = nrm[k];
+      const double pen = ra + rb - d, arm_a = ra - 0.5 * pen, arm_b = d - arm_a;    // contact point's arms
+      const double alpha = avoid_ratcheting ? (ra + rb) / d : 1.0;
+      double vr[3];
+      for (int k = 0; k < 3; k++) vr[k] = (v[b][k] - v[a][k]) * alpha;
+      add_spin(vr, omega[b], nrm, avoid_ratcheting ? -rb : -arm_b);
+      add_spin(vr, omega[a], nrm, avoid_ratcheting ? -ra : -arm_a);
+      const double vn = vr[0] * nrm[0] + vr[1] * nrm[1] + vr[2] * nrm[2];
+      for (int k = 0; k < 3; k++) Fs[k] -= ks[type] * (vr[k] - vn * nrm[k]) * dt;
+      double fs = std::sqrt(Fs[0] * Fs[0] + Fs[1] * Fs[1] + Fs[2] * Fs[2]);
+      double limit = std::max(0.0, C + Fn * tanphi[type]);
+      double fnormal = Fn;
+      if (fs > limit) {
+        if (fragile[type] && intact) {    // broken in shear: a cohesionless frictional contact from now on
+          H[H_STATE] = SHEAR;
+          H[H_TIME] = now;
+          count_break(a, SHEAR);
+          limit = std::max(0.0, Fn * tanphi[type]);
+        }
+        for (int k = 0; k < 3; k++) Fs[k] *= limit / fs;
+        fs = limit;
+        if (Fn < 0.0) fnormal = 0.0;
+      }
+      if (a < nlocal) store(ha ? ha : claim(a, tag[b]), H, tag[b]);
+      if (b < nlocal) store(hb ? hb : claim(b, tag[a]), H, tag[a]);
+
+      // forces (on 2; minus on 1) at the contact point, and their torques
+      const double F[3] = {fnormal * nrm[0] + Fs[0], fnormal * nrm[1] + Fs[1], fnormal * nrm[2] + Fs[2]};
+      const double nxF[3] = {nrm[1] * F[2] - nrm[2] * F[1], nrm[2] * F[0] - nrm[0] * F[2],
+                             nrm[0] * F[1] - nrm[1] * F[0]};
+      if (a < nlocal)
+        for (int k = 0; k < 3; k++) f[a][k] -= F[k], torque[a][k] -= arm_a * nxF[k];
+      if (b < nlocal)
+        for (int k = 0; k < 3; k++) f[b][k] += F[k], torque[b][k] -= arm_b * nxF[k];
+      if (evflag) {
+        const double e = eflag ? 0.5 * Fn * Fn / kn[type] + (ks[type] > 0.0 ? 0.5 * fs * fs / ks[type] : 0.0) : 0.0;
+        ev_tally_xyz(a, b, nlocal, 0, e, -F[0], -F[1], -F[2], -del[0], -del[1], -del[2]);
+      }
+    }
+  }
+
+  double equilibrium_distance(int /*type*/) override { return 0.0; }    // bond lengths are per bond
+  void write_restart(FILE *) override { error->all(FLERR, "rockdyn/cohfrict writes no restart files"); }
+  void read_restart(FILE *) override { error->all(FLERR, "rockdyn/cohfrict reads no restart files"); }
+  double single(int type, double rsq, int i, int j, double &fforce) override
+  {
+    fforce = 0.0;
+    double *h = i < atom->nlocal ? history(i, atom->tag[j]) : nullptr;
+    if (h) fforce = kn[type] * (h[H_D0] - std::sqrt(rsq)) / std::sqrt(rsq);
+    return 0.0;
+  }
+
+  // the two counts (tension, shear) of bonds broken on this rank, and the log of removed bonds
+  double broken[3] = {0.0, 0.0, 0.0};
+  std::vector<Broken> removed;
+  int index = -1;
+
+  // a bond's history is found by the partner's id among the particle's slots, not by the bond's place in the
+  // particle's bond list (delete_atoms ... bond yes reorders that list)
+  double *history(int i, tagint partner)
+  {
+    double *row = atom->darray[index][i];
+    for (int s = 0; s < atom->bond_per_atom; s++)
+      if (row[s * NDATA + H_PARTNER] == (double) partner) return row + s * NDATA;
+    return nullptr;
+  }
+
+ private:
+  double *kn = nullptr, *ks = nullptr, *tensile = nullptr, *cohesion = nullptr, *tanphi = nullptr;
+  int *fragile = nullptr;
+  bool avoid_ratcheting = true;
+  FixUpdateSpecialBonds *special = nullptr;
+
+  void allocate()
+  {
+    allocated = 1;
+    const int np1 = atom->nbondtypes + 1;
+    memory->create(kn, np1, "rockdyn:kn");
+    memory->create(ks, np1, "rockdyn:ks");
+    memory->create(tensile, np1, "rockdyn:tensile");
+    memory->create(cohesion, np1, "rockdyn:cohesion");
+    memory->create(tanphi, np1, "rockdyn:tanphi");
+    memory->create(fragile, np1, "rockdyn:fragile");
+    memory->create(setflag, np1, "rockdyn:setflag");
+    for (int i = 1; i < np1; i++) setflag[i] = 0;
+  }
+
+  static void cross_subtract(double *u, const double *w)    // u -= u x w
+  {
+    const double c[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    for (int k = 0; k < 3; k++) u[k] -= c[k];
+  }
+
+  static void add_spin(double *vr, const double *w, const double *nrm, double arm)    // vr += w x (arm n)
+  {
+    vr[0] += arm * (w[1] * nrm[2] - w[2] * nrm[1]);
+    vr[1] += arm * (w[2] * nrm[0] - w[0] * nrm[2]);
+    vr[2] += arm * (w[0] * nrm[1] - w[1] * nrm[0]);
+  }
+
+  double *claim(int i, tagint partner)    // a free slot: unused, or left by a bond no longer in the list
+  {
+    double *row = atom->darray[index][i];
+    for (int s = 0; s < atom->bond_per_atom; s++) {
+      const double p = row[s * NDATA + H_PARTNER];
+      bool listed = false;
+      for (int m = 0; m < atom->num_bond[i] && p != 0.0; m++) listed |= (double) atom->bond_atom[i][m] == p;
+      if (!listed) return row + s * NDATA;
+    }
+    error->one(FLERR, "rockdyn/cohfrict: no free history slot for the bond {}-{}", atom->tag[i], partner);
+    return nullptr;
+  }
+
+  void store(double *slot, const double *H, tagint partner)
+  {
+    std::memcpy(slot, H, NDATA * sizeof(double));
+    slot[H_PARTNER] = (double) partner;
+  }
+
+  void count_break(int a, int mode)    // counted once: on the rank owning particle 1
+  {
+    if (a < atom->nlocal) broken[mode] += 1.0;
+  }
+
+  // a bond removed: logged, dropped from both particles' bond lists (with its history), from the special
+  // lists (the pair style takes over), and from this step's bond list
+  void remove(int n, int a, int b, int mode, double when)
+  {
+    tagint *tag = atom->tag;
+    if (mode == TENSION) count_break(a, TENSION);
+    if (a < atom->nlocal) removed.push_back({(double) tag[a], (double) tag[b], (double) mode, when});
+    drop(a, tag[b]);
+    drop(b, tag[a]);
+    special->add_broken_bond(a, b);
+    neighbor->bondlist[n][2] = 0;
+  }
+
+  void drop(int i, tagint partner)
+  {
+    if (i >= atom->nlocal) return;
+    int *num = atom->num_bond;
+    for (int m = 0; m < num[i]; m++) {
+      if (atom->bond_atom[i][m] != partner) continue;
+      const int last = num[i] - 1;
+      atom->bond_atom[i][m] = atom->bond_atom[i][last];
+      atom->bond_type[i][m] = atom->bond_type[i][last];
+      num[i]--;
+      double *h = history(i, partner);
+      if (h) std::memset(h, 0, NDATA * sizeof(double));
+      return;
+    }
+  }
+};
+
+BondCohFrict *the_bond(LAMMPS *lmp, const char *who)
+{
+  auto bond = dynamic_cast<BondCohFrict *>(lmp->force->bond);
+  if (!bond) lmp->error->all(FLERR, "{} needs bond_style rockdyn/cohfrict", who);
+  return bond;
+}
+
+// compute ID all rockdyn/breaks: [bonds broken in tension, in shear] over all ranks
+class ComputeBreaks : public Compute {
+ public:
+  ComputeBreaks(LAMMPS *lmp, int narg, char **arg) : Compute(lmp, narg, arg)
+  {
+    if (narg != 3) error->all(FLERR, "compute rockdyn/breaks takes no arguments");
+    vector_flag = 1;
+    size_vector = 2;
+    extvector = 1;
+    vector = values;
+  }
+  void init() override { the_bond(lmp, "compute rockdyn/breaks"); }
+  void compute_vector() override
+  {
+    invoked_vector = update->ntimestep;
+    auto bond = the_bond(lmp, "compute rockdyn/breaks");
+    MPI_Allreduce(bond->broken + 1, values, 2, MPI_DOUBLE, MPI_SUM, world);
+  }
+
+ private:
+  double values[2] = {0.0, 0.0};
+};
+
+// rockdyn_write_bonds FILE: one line per bond ever made (present or removed), written by rank 0
+class WriteBonds : public Command {
+ public:
+  WriteBonds(LAMMPS *lmp) : Command(lmp) {}
+  void command(int narg, char **arg) override
+  {
+    if (narg != 1) error->all(FLERR, "rockdyn_write_bonds FILE");
+    auto bond = the_bond(lmp, "rockdyn_write_bonds");
+    std::vector<double> rows;
+    for (const auto &r : bond->removed) rows.insert(rows.end(), {r.tag1, r.tag2, r.state, r.time});
+    tagint *tag = atom->tag;
+    for (int i = 0; i < atom->nlocal; i++) {
+      for (int m = 0; m < atom->num_bond[i]; m++) {
+        const tagint other = atom->bond_atom[i][m];
+        if (other < tag[i] || atom->bond_type[i][m] <= 0) continue;    // each present bond once: by its lower id
+        const double *h = bond->history(i, other);
+        const bool shear = h && h[H_STATE] == SHEAR;
+        rows.insert(rows.end(), {(double) tag[i], (double) other, shear ? 2.0 : 0.0, shear ? h[H_TIME] : -1.0});
+      }
+    }
+    int mine = (int) rows.size(), nprocs = comm->nprocs;
+    std::vector<int> counts(nprocs), offsets(nprocs, 0);
+    MPI_Gather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
+    int total = 0;
+    if (comm->me == 0)
+      for (int p = 0; p < nprocs; p++) offsets[p] = total, total += counts[p];
+    std::vector<double> all(comm->me == 0 ? std::max(total, 1) : 1);
+    MPI_Gatherv(rows.data(), mine, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, world);
+    if (comm->me != 0) return;
+    FILE *fp = fopen(arg[0], "w");
+    if (!fp) error->one(FLERR, "rockdyn_write_bonds: cannot open {}", arg[0]);
+    fprintf(fp, "# tag1 tag2 state time  (state 0 intact, 1 broken in tension, 2 in shear; time of the break, s)\n");
+    for (int k = 0; k + 3 < total; k += 4)
+      fprintf(fp, "%.0f %.0f %.0f %.17g\n", all[k], all[k + 1], all[k + 2], all[k + 3]);
+    fclose(fp);
+  }
+};
+
+// fix ID group rockdyn/torque tx ty tz: a torque on each particle of the group (N m), each component an
+// atom-style variable (v_name) or NULL (the excavation relaxes the removed particles' torques on the wall)
+class FixTorque : public Fix {
+ public:
+  FixTorque(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+  {
+    if (narg != 6) error->all(FLERR, "fix rockdyn/torque: tx ty tz (v_name or NULL)");
+    for (int k = 0; k < 3; k++) {
+      std::string a = arg[3 + k];
+      if (a == "NULL") continue;
+      if (a.rfind("v_", 0) != 0) error->all(FLERR, "fix rockdyn/torque: {} is not v_name or NULL", a);
+      names[k] = a.substr(2);
+    }
+  }
+  int setmask() override { return FixConst::POST_FORCE; }
+  void init() override
+  {
+    if (!atom->torque_flag) error->all(FLERR, "fix rockdyn/torque needs particles with torque");
+    for (int k = 0; k < 3; k++) {
+      if (names[k].empty()) continue;
+      ivar[k] = input->variable->find(names[k].c_str());
+      if (ivar[k] < 0 || !input->variable->atomstyle(ivar[k]))
+        error->all(FLERR, "fix rockdyn/torque: {} is not an atom-style variable", names[k]);
+    }
+  }
+  void setup(int vflag) override { post_force(vflag); }
+  void post_force(int) override
+  {
+    const int nlocal = atom->nlocal;
+    values.resize(nlocal > 0 ? nlocal : 1);
+    for (int k = 0; k < 3; k++) {
+      if (ivar[k] < 0) continue;
+      input->variable->compute_atom(ivar[k], igroup, values.data(), 1, 0);
+      for (int i = 0; i < nlocal; i++)
+        if (atom->mask[i] & groupbit) atom->torque[i][k] += values[i];
+    }
+  }
+
+ private:
+  std::string names[3];
+  int ivar[3] = {-1, -1, -1};
+  std::vector<double> values;
+};
+
+Fix *make_torque(LAMMPS *lmp, int narg, char **arg) { return new FixTorque(lmp, narg, arg); }
+Bond *make_bond(LAMMPS *lmp) { return new BondCohFrict(lmp); }
+Compute *make_breaks(LAMMPS *lmp, int narg, char **arg) { return new ComputeBreaks(lmp, narg, arg); }
+Command *make_write_bonds(LAMMPS *lmp) { return new WriteBonds(lmp); }
+
+// LAMMPS's plugin record (its documented layout: version, style, name, info, author, creator, handle)
+typedef void *(*creator1)(LAMMPS *);
+typedef void *(*creator2)(LAMMPS *, int, char **);
+struct PluginRecord {
+  const char *version, *style, *name, *info, *author;
+  union {
+    creator1 v1;
+    creator2 v2;
+  } creator;
+  void *handle;
+};
+typedef void (*register_fn)(PluginRecord *, void *);
+
+}    // namespace
+
+extern "C" void lammpsplugin_init(void *ptr, void *handle, void *regfunc)
+{
+  auto lmp = static_cast<LAMMPS *>(ptr);
+  if (std::strcmp(lmp->version, ROCKDYN_LAMMPS_VERSION) != 0)
+    lmp->error->all(FLERR, "rockdyn's LAMMPS plugin was built for LAMMPS '{}' and refuses LAMMPS '{}': rebuild it "
+                           "with `python -m rockdyn.engines.lammps.plugin` (make setup)",
+                    ROCKDYN_LAMMPS_VERSION, lmp->version);
+  auto reg = (register_fn) regfunc;
+  const char *author = "rockdyn";
+  PluginRecord bond = {ROCKDYN_LAMMPS_VERSION, "bond", "rockdyn/cohfrict",
+                       "YADE's CohFrictPhys bond (tension cut-off, Mohr-Coulomb shear, frictional after breaking)",
+                       author, {nullptr}, handle};
+  bond.creator.v1 = (creator1) &make_bond;
+  reg(&bond, lmp);
+  PluginRecord breaks = {ROCKDYN_LAMMPS_VERSION, "compute", "rockdyn/breaks", "bonds broken by mode", author,
+                         {nullptr}, handle};
+  breaks.creator.v2 = (creator2) &make_breaks;
+  reg(&breaks, lmp);
+  PluginRecord writer = {ROCKDYN_LAMMPS_VERSION, "command", "rockdyn_write_bonds", "every bond's state", author,
+                         {nullptr}, handle};
+  writer.creator.v1 = (creator1) &make_write_bonds;
+  reg(&writer, lmp);
+  PluginRecord torque = {ROCKDYN_LAMMPS_VERSION, "fix", "rockdyn/torque", "per-particle torques", author,
+                         {nullptr}, handle};
+  torque.creator.v2 = (creator2) &make_torque;
+  reg(&torque, lmp);
+}
