@@ -1,5 +1,6 @@
 # rockdyn: `make paper` and `make test` set up whatever is missing, then run.
-#   setup : YADE from Debian (apt-get), a .venv with rockdyn and its workflow/test/lammps extras (LAMMPS from PyPI)
+#   setup : YADE from Debian (apt-get), a .venv with rockdyn and its workflow/test/lammps extras (LAMMPS from PyPI),
+#           and rockdyn's LAMMPS plugin (the bond law) built for that LAMMPS with g++
 #   paper : the paper workflow (Snakemake) -> results/
 #   test  : the default test suite (real YADE, real checker; `slow` cases excluded)
 PYTHON ?= python3
@@ -18,10 +19,11 @@ yade:
 	  $(SUDO) apt-get update -q && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q yade; }
 	@yade --version 2>/dev/null | grep -m1 "Yade version" || { echo "rockdyn: yade is not usable"; exit 1; }
 
-$(VENV)/.installed: pyproject.toml
+$(VENV)/.installed: pyproject.toml src/rockdyn/engines/lammps/plugin/rockdyn_bond.cpp
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[test,workflow,lammps]'
+	$(BIN)/python -m rockdyn.engines.lammps.plugin
 	@touch $@
 
 # `rockdyn paper` runs Snakemake with the local profile (keep going past a failed case, rerun whatever a

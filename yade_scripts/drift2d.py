@@ -32,7 +32,7 @@ WAVE = waves[0] if waves else None
 gauge_rec, frame_rec = rdyade.records(M, "recorders", "Recorder")
 
 # ------------------------------------------------------------------ bodies, engines, bonds
-rock = rdyade.bond_material(M["bonds"]["contact_young"])
+rock = rdyade.bond_material(M["bonds"]["contact_young"], M["bonds"]["contact_friction_angle"])
 rdyade.add_model_particles(M, rock)    # plane strain monolayer: in-plane motion and spin only
 O.engines = [ForceResetter()] + rdyade.bonded_interactions(M["bonds"]["reach"]) + [
     PyRunner(iterPeriod=1, command="boundary()", label="dynamicBoundary", dead=True),   # dashpots and free field, before the integrator

@@ -25,7 +25,7 @@ O.periodic = True
 (cell,) = rdyade.records(M, "boundaries", "Periodic")
 zc = 6.0 * rmax                      # the z period must exceed twice any enlarged bounding box
 O.cell.hSize = Matrix3(cell["lengths"][0], 0, 0, 0, cell["lengths"][1], 0, 0, 0, 2 * zc)
-rock = rdyade.bond_material(M["bonds"]["contact_young"])
+rock = rdyade.bond_material(M["bonds"]["contact_young"], M["bonds"]["contact_friction_angle"])
 rdyade.add_model_particles(M, rock, z=zc)
 
 # ------------------------------------------------------------------ engines

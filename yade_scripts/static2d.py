@@ -28,7 +28,7 @@ recorder = rdyade.records(M, "recorders", "Recorder")[0]
 contact_young = M["bonds"]["contact_young"]
 
 # ------------------------------------------------------------------ bodies
-rock = rdyade.bond_material(contact_young)
+rock = rdyade.bond_material(contact_young, M["bonds"]["contact_friction_angle"])
 wallMat = O.materials.append(FrictMat(young=contact_young, poisson=0.25, density=1000.0, frictionAngle=0.0, label="wall"))
 rdyade.add_model_particles(M, rock)   # plane strain monolayer: in-plane motion and spin only
 bottom, top = G["bottom_grip"], G["top_grip"]

@@ -18,7 +18,7 @@ dof = E["dof"]                          # 0: P wave (axial), 1: S wave (transver
 radius = M["particles"]["radius"]
 
 # ------------------------------------------------------------------ bodies
-bondMat = rdyade.bond_material(M["bonds"]["contact_young"], friction_angle=0.0, label="bond")
+bondMat = rdyade.bond_material(M["bonds"]["contact_young"], M["bonds"]["contact_friction_angle"], label="bond")
 rdyade.add_model_particles(M, bondMat)   # spheres, I = 2/5 m r^2, moving in the wave's direction only
 
 # ------------------------------------------------------------------ engines

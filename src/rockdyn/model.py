@@ -38,12 +38,14 @@ class Bonds:
     """Bonded pairs (m, 2) of particle ids (i < j), joint (True) or intact rock (False), and the bond law's
     per-bond parameters `law`: kn, ks (N/m), tensile, cohesion (N), tan_friction (-), optional fragile (bool).
     `reach`: the distance over radii sum within which every listed pair lies (YADE's detection factor of the
-    bonding step); `contact_young` (Pa): the stiffness of contacts that were never bonded (and of walls)."""
+    bonding step); `contact_young` (Pa) and `contact_friction_angle` (degrees): the stiffness and friction of
+    contacts between particles that were never bonded (and of walls)."""
     pairs: Ints
     joint: Bools
     law: dict
     reach: float
     contact_young: float
+    contact_friction_angle: float = 30.0
 
 
 @dataclass

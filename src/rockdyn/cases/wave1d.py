@@ -342,7 +342,8 @@ def chain_model(lat: dict) -> Model:
                             0.4 * mass * radius * radius, np.full(n, -1), blocked="yzXYZ" if dof == 0 else "xzXYZ"),
         # a joint inclined at angle a lays its far node dx tan(a) off the axis: the bonding reach grows as 1/cos(a)
         bonds=Bonds(np.array([[b["i"], b["j"]] for b in B]), np.array([b["kind"] == "joint" for b in B]), law,
-                    reach=1.05 / math.cos(math.radians(joint["angle"])) if joint else 1.05, contact_young=1e9),
+                    reach=1.05 / math.cos(math.radians(joint["angle"])) if joint else 1.05, contact_young=1e9,
+                    contact_friction_angle=0.0),
         groups=groups,
         loads=[ForceTable(np.array([lat["input"]["node"]]), np.asarray(lat["input"]["times"]),
                           np.asarray(lat["input"]["forces"]), direction)],

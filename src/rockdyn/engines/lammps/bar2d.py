@@ -68,10 +68,10 @@ def read(model, params, run_dir) -> dict:
     p = model.particles
     final = full_state(atom_dump(run_dir / "final.dump"), model)
     final[["x", "y", "vx", "vy"]].assign(r=p.radius, cell=p.cell, mass=p.mass).to_csv(run_dir / "final.csv", index=False)
-    intact = bond_state(run_dir / "final_bonds.dump", model.bonds.pairs)
-    write_bonds(run_dir, model, np.where(intact, 0, 1))
+    state, when = bond_state(run_dir / "final_bonds.txt", model.bonds.pairs)
+    write_bonds(run_dir, model, state, time=when)
     if shots:
         frames(run_dir, model, shots)
     return {"steps": model.run.steps, "simulated_time": model.run.steps * model.run.dt,
-            "bonds_broken": int((~intact).sum())}
+            "bonds_broken": int((state > 0).sum())}
 

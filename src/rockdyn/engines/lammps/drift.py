@@ -5,9 +5,9 @@ yade_scripts/drift2d.py, in one in.lmp with the same three stages:
    read from data.lmp) ramped over ramp_steps, local damping (fix damping/cundall), until the unbalanced
    force is below insitu.tolerance and the stress region's Love-Weber stress (compute stress/atom, pair
    and bond parts) is within 2 % of the request;
-2. excavation: the opening's particles deleted with their bonds; the forces they exerted on the wall
-   (each wall particle's force before minus after, damping off) relaxed to zero over relax_steps, then to
-   equilibrium again;
+2. excavation: the opening's particles deleted with their bonds; the forces and torques they exerted on
+   the wall (each wall particle's force and torque before minus after, damping off; torques by the
+   plugin's fix rockdyn/torque) relaxed to zero over relax_steps, then to equilibrium again;
 3. dynamic: the free-field viscous boundary of rockdyn.model.FreeFieldBoundary as one atom-style force per
    boundary particle: static force + the plane wave's traction + normal and shear Lysmer dashpots on the
    velocity relative to the free field (a corner particle's two sides summed: sum of L n, and
@@ -15,9 +15,7 @@ yade_scripts/drift2d.py, in one in.lmp with the same three stages:
 
 Differences from the YADE script, stated: the unbalanced force is the mean |f| over the mean |normal
 bond force| (YADE: over the mean |contact force|), with f after the local damping; the ramp is continuous
-(YADE: stepped every 100 steps); the wall torques of the excavated particles are not relaxed (LAMMPS has
-no per-particle torque fix), only their forces; BPM does not tell how a bond broke: every break counts
-as tension (state 1); a break is dated by the stage it happened in (the time column is the stage's end).
+(YADE: stepped every 100 steps); a break in the static stages is dated 0, as YADE's.
 """
 from __future__ import annotations
 
@@ -147,7 +145,7 @@ def write(model, params, run_dir) -> None:
           f"variable        ey equal abs(v_syy_stress_region-{num(syy)})/{num(scale if scale > 0 else 1.0)}",
           "variable        insitu_error equal ternary(v_ex>v_ey,v_ex,v_ey)"]
     L += ["thermo          100",
-          "thermo_style    custom step time ke v_unbalanced v_insitu_error bonds",
+          "thermo_style    custom step time ke v_unbalanced v_insitu_error c_breaks[1] c_breaks[2]",
           "thermo_modify   norm no flush yes", "",
           "# ---- stage 1: in-situ stress, ramped over ramp_steps, local damping, to equilibrium",
           f"variable        ramp equal ternary(step-1<{int(S['ramp_steps'])},(step-1)/{int(S['ramp_steps'])},1.0)",
@@ -161,32 +159,35 @@ def write(model, params, run_dir) -> None:
           "append stages.txt screen no",
           "write_dump      all custom frames_raw/s_insitu.dump id xu yu zu vx vy vz fx fy fz mass modify sort id "
           "format float %.17g",
-          "write_dump      all local frames_raw/s_insitu-bonds.dump c_final_bonds[1] c_final_bonds[2] c_final_bonds[3]"]
+          "rockdyn_write_bonds frames_raw/s_insitu-bonds.txt"]
     if len(G["opening"]):
         L += ["", "# ---- stage 2: excavation; the wall's forces from the opening relaxed over relax_steps",
               "unfix           local",
               "run             0 post no",
-              "fix             before wall store/state 0 fx fy",
+              "fix             before wall store/state 0 fx fy tqz",
               "delete_atoms    group opening bond yes compress no",
               "run             0 post no",
-              "fix             after wall store/state 0 fx fy",
+              "fix             after wall store/state 0 fx fy tqz",
               "variable        excavated_at equal $(step)",
               f"variable        left equal ternary(step-v_excavated_at<{int(S['relax_steps'])},"
               f"1.0-(step-v_excavated_at)/{int(S['relax_steps'])},0.0)",
               "variable        fx_relax atom v_left*(f_before[1]-f_after[1])",
               "variable        fy_relax atom v_left*(f_before[2]-f_after[2])",
+              "variable        tz_relax atom v_left*(f_before[3]-f_after[3])",
               "fix             relax wall addforce v_fx_relax v_fy_relax 0.0",
+              "fix             relax_torque wall rockdyn/torque NULL NULL v_tz_relax",
               f"fix             local all damping/cundall {num(S['damping'])} {num(S['damping'])}"]
         L += _stage_loop("relax", model, f"${{relax_done}} >= {int(S['relax_steps'])} && ${{unbalanced}} < {S['tolerance']!r}")
-        L += ["unfix           relax"]
+        L += ["unfix           relax", "unfix           relax_torque"]
     L += ["write_dump      all custom frames_raw/s_static.dump id xu yu zu vx vy vz fx fy fz mass c_moment[1] c_moment[2] "
           "c_moment[4] modify sort id format float %.17g",
-          "write_dump      all local frames_raw/s_static-bonds.dump c_final_bonds[1] c_final_bonds[2] c_final_bonds[3]",
+          "rockdyn_write_bonds frames_raw/s_static-bonds.txt",
           "", "# ---- stage 3: dynamic; free-field viscous boundary, material damping pi D",
           "unfix           local", "unfix           insitu",
           "velocity        all set 0.0 0.0 0.0",
           "set             group all omega 0.0 0.0 0.0",
-          "variable        t0 equal $(time)"]
+          "variable        t0 equal $(time)",
+          'print           "rockdyn-dynamic-t0 ${t0}" append stages.txt screen no']
     if wave is not None:
         L += _wave_force(model, wave)
     else:
@@ -196,8 +197,8 @@ def write(model, params, run_dir) -> None:
         L.append(f"fix             material all damping/cundall {num(model.run.damping)} {num(model.run.damping)}")
     # histories: as YADE's recorders see a step (leapfrog velocities half a step on)
     wall_speed = "$(c_wall_speed)" if len(G["wall"]) else "0.0"
-    values, columns = ["$(step)", "$(time-v_t0)", "$(ke+c_spin)", wall_speed, "$(bonds)"], \
-        ["step", "t", "kinetic_energy", "wall_speed_max", "bonds"]
+    values, columns = ["$(step)", "$(time-v_t0)", "$(ke+c_spin)", wall_speed, "$(c_breaks[1]+c_breaks[2])"], \
+        ["step", "t", "kinetic_energy", "wall_speed_max", "breaks"]
     L += ["compute         spin all erotate/sphere",
           "variable        speed atom sqrt((vx+0.5*dt*fx/mass)^2+(vy+0.5*dt*fy/mass)^2)"]
     if len(G["wall"]):
@@ -234,31 +235,31 @@ def read(model, params, run_dir) -> dict:
         info[f"{name}_steps"], info[f"{name}_unbalanced"] = int(float(steps)), float(unbalanced)
     (measured,) = re.findall(r"rockdyn-insitu-stress (\S+) (\S+) (\S+)", stages)
     info["insitu_stress"] = [float(v) for v in measured]
+    (t0,) = [float(v) for v in re.findall(r"rockdyn-dynamic-t0 (\S+)", stages)]
 
     # bonds: the stage each broke in (0 in-situ, 1 relaxation, 2 dynamic), -1 for the excavated's
     raw = run_dir / "frames_raw"
-    after_insitu = bond_state(raw / "s_insitu-bonds.dump", pairs)
-    after_static = bond_state(raw / "s_static-bonds.dump", pairs)
-    final = bond_state(run_dir / "final_bonds.dump", pairs)
+    after_insitu, _ = bond_state(raw / "s_insitu-bonds.txt", pairs)
+    after_static, _ = bond_state(raw / "s_static-bonds.txt", pairs)
+    state, when = bond_state(run_dir / "final_bonds.txt", pairs)
     gone = np.zeros(n, bool)
     gone[G["opening"]] = True
     removed = gone[pairs[:, 0]] | gone[pairs[:, 1]]
-    state = np.where(final, 0, 1)
-    stage = np.where(~after_insitu, 0, np.where(~after_static, 1, np.where(~final, 2, 0)))
-    state = np.where(removed & after_insitu, -1, state)
+    state = np.where(removed, -1, state)            # as YADE's ledger: a bond of an excavated particle is removed
+    stage = np.where(after_insitu != 0, 0, np.where(after_static != 0, 1, 2))
+    stage = np.where(state > 0, stage, 0)
     h = print_table(run_dir / "histories.txt", (run_dir / "histories.columns").read_text().split())
-    t_end = float(h["t"].iloc[-1]) if len(h) else 0.0
-    time = np.where(state > 0, np.where(stage == 2, t_end, 0.0), 0.0)
+    time = np.where((state > 0) & (stage == 2), np.nan_to_num(when) - t0, 0.0)
     joint = model.bonds.joint
-    write_bonds(run_dir, model, state, time=time, stage=np.where(state > 0, stage, 0))
-    info["insitu_broken"] = int((~after_insitu).sum())
+    write_bonds(run_dir, model, state, time=time, stage=stage)
+    info["insitu_broken"] = int((after_insitu > 0).sum())
     static = (state > 0) & (stage <= 1)
-    info["static_broken"] = {"tension_joint": int((static & joint).sum()), "tension_intra": int((static & ~joint).sum()),
-                             "shear_joint": 0, "shear_intra": 0}
+    info["static_broken"] = {f"{mode}_{kind}": int((static & (state == code) & sel).sum())
+                             for mode, code in (("tension", 1), ("shear", 2)) for kind, sel in (("joint", joint), ("intra", ~joint))}
 
-    # histories: the bonds broken so far, counting from the bonds of the static state
+    # histories: the bonds broken so far (the plugin's running count includes the static stages')
     hist = h.drop(columns=["step"])
-    hist["broken"] = int(static.sum()) + (int(after_static.sum()) - hist.pop("bonds"))   # bonds lost since the static state
+    hist["broken"] = hist.pop("breaks")
     check_finite(hist, ["kinetic_energy", "monitor_syy"])
     hist.to_csv(run_dir / "histories.csv", index=False)
 

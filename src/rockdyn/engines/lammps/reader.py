@@ -58,14 +58,19 @@ def atom_dump(path: Path) -> pd.DataFrame:
     return table.sort_values("id").reset_index(drop=True)
 
 
-def bond_state(path: Path, pairs: np.ndarray) -> np.ndarray:
-    """True for each model bond (pairs, 0-based ids) still present with a positive type in a local dump of
-    batom1 batom2 btype."""
-    left = local_dump(path)
-    if len(left):
-        left = left[left["c3"] > 0]
-    present = {(min(a, b), max(a, b)) for a, b in zip(left.get("c1", []).astype(int), left.get("c2", []).astype(int))}
-    return np.array([(min(a, b) + 1, max(a, b) + 1) in present for a, b in np.asarray(pairs)], bool)
+def bond_state(path: Path, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each model bond's state (0 intact, 1 broken in tension, 2 broken in shear, -1 gone with a deleted
+    particle) and break time (s; NaN while intact) from a `rockdyn_write_bonds` file (tag1 tag2 state time)."""
+    rows = np.loadtxt(path, comments="#", ndmin=2)
+    found = {(int(a), int(b)): (int(st), t) for a, b, st, t in rows} if rows.size else {}
+    state = np.full(len(pairs), -1, int)
+    time = np.full(len(pairs), np.nan)
+    for k, (a, b) in enumerate(np.asarray(pairs)):
+        hit = found.get((min(a, b) + 1, max(a, b) + 1))
+        if hit:
+            state[k] = hit[0]
+            time[k] = hit[1] if hit[0] > 0 else np.nan
+    return state, time
 
 
 def leapfrog_velocity(atoms: pd.DataFrame, dt: float) -> pd.DataFrame:
@@ -92,16 +97,16 @@ def full_state(atoms: pd.DataFrame, model) -> pd.DataFrame:
 
 
 def frame(run_dir: Path, model, tag: str) -> None:
-    """frames_raw/<tag>.dump and <tag>-bonds.dump -> frames_raw/<tag>.csv (x, y, vx, vy) and <tag>-bonds.csv."""
+    """frames_raw/<tag>.dump and <tag>-bonds.txt -> frames_raw/<tag>.csv (x, y, vx, vy) and <tag>-bonds.csv."""
     raw = Path(run_dir) / "frames_raw"
     state = full_state(atom_dump(raw / f"{tag}.dump"), model)
     state[["x", "y", "vx", "vy"]].to_csv(raw / f"{tag}.csv", index=False)
-    intact = bond_state(raw / f"{tag}-bonds.dump", model.bonds.pairs)
-    pd.DataFrame({"intact": intact.astype(float)}).to_csv(raw / f"{tag}-bonds.csv", index=False)
+    state, _ = bond_state(raw / f"{tag}-bonds.txt", model.bonds.pairs)
+    pd.DataFrame({"intact": (state == 0).astype(float)}).to_csv(raw / f"{tag}-bonds.csv", index=False)
 
 
 def frames(run_dir: Path, model, frame_times) -> None:
-    """frames_raw/fNNN.dump and -bonds.dump (template.run_with_frames) -> the frames_raw/*.csv a YADE run writes
+    """frames_raw/fNNN.dump and -bonds.txt (template.run_with_frames) -> the frames_raw/*.csv a YADE run writes
     (x, y, vx, vy; intact per model bond; index.csv of time and frame)."""
     run_dir = Path(run_dir)
     dumps = sorted((run_dir / "frames_raw").glob("f[0-9][0-9][0-9].dump"))
@@ -128,7 +133,8 @@ def loop_time(log_path: Path, after: str = "") -> float:
 
 
 def write_bonds(run_dir: Path, model, state, **columns) -> None:
-    """bonds.csv: per model bond i, j, joint, state (0 intact, 1 broken, -1 removed) and further `columns`."""
+    """bonds.csv: per model bond i, j, joint, state (0 intact, 1 broken in tension, 2 in shear, -1 removed) and
+    further `columns`."""
     pairs = model.bonds.pairs
     pd.DataFrame({"i": pairs[:, 0], "j": pairs[:, 1], "joint": model.bonds.joint.astype(int), "state": state,
                   **columns}).to_csv(Path(run_dir) / "bonds.csv", index=False)

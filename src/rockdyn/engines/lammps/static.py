@@ -3,12 +3,11 @@
 The grips (bonded bands at both ends) move at their prescribed velocities (fix move); every other disc is
 integrated with its spin (fix nve/bpm/sphere disc, plane strain by enforce2d) under YADE's local damping
 (fix damping/cundall: the same per-component non-viscous law, F - alpha |F| sign(v)). in.lmp prints the
-grips' and edges' mean positions, the grips' forces, the kinetic energy and the bonds left every
+grips' and edges' mean positions, the grips' forces, the kinetic energy and the bonds broken by mode every
 `every` steps; `read` writes the histories.csv, final.csv and bonds.csv of the YADE script.
 
 Not carried (check refuses them, naming the field): lateral confinement (YADE's servo walls; the UCS and
-direct tension are unconfined). BPM does not report how a bond broke: every broken bond is counted as
-broken_tension (state 1) with broken_shear 0, and the metrics are compared on the total. The run goes to
+direct tension are unconfined). The run goes to
 test.max_strain: YADE's early stop after the peak (test.stop_drop) only shortens a run.
 """
 from __future__ import annotations
@@ -22,7 +21,7 @@ from . import template
 from .reader import atom_dump, bond_state, check_finite, full_state, print_table, write_bonds
 from .template import num
 
-COLUMNS = ["step", "time", "y_top", "y_bottom", "x_left", "x_right", "f_top", "f_bottom", "ke", "bonds"]
+COLUMNS = ["step", "time", "y_top", "y_bottom", "x_left", "x_right", "f_top", "f_bottom", "ke", "tension", "shear"]
 
 
 def check(model, params) -> None:
@@ -57,7 +56,7 @@ def write(model, params, run_dir) -> None:
     lines.append("variable        ke equal ke+c_spin")
     every = model.recorders[0].every
     values = "$(step) $(time) $(c_mean_top_grip) $(c_mean_bottom_grip) $(c_mean_left_edge) $(c_mean_right_edge) " \
-             "$(v_f_top) $(v_f_bottom) $(v_ke) $(bonds)"
+             "$(v_f_top) $(v_f_bottom) $(v_ke) $(c_breaks[1]) $(c_breaks[2])"
     lines.append(f'fix             record all print {every} "{values}" file histories.txt screen no')
     lines += [template.progress(model.run.steps), "", f"run             {model.run.steps}", "", template.final_state()]
     (run_dir / "in.lmp").write_text("\n".join(lines) + "\n")
@@ -71,14 +70,14 @@ def read(model, params, run_dir) -> dict:
     pos = model.particles.positions
     gauge = pos[G["top_grip"], 1].mean() - pos[G["bottom_grip"], 1].mean()
     width0 = pos[G["right_edge"], 0].mean() - pos[G["left_edge"], 0].mean()
-    broken = len(model.bonds.pairs) - h["bonds"].to_numpy()
     hist = pd.DataFrame({
         "t": h["time"], "axial_strain": -((h["y_top"] - h["y_bottom"]) - gauge) / gauge,
         "axial_stress": 0.5 * (h["f_top"] - h["f_bottom"]) / (W0 * T),
         "lateral_strain": ((h["x_right"] - h["x_left"]) - width0) / width0, "lateral_stress": 0.0,
-        "broken_tension": broken, "broken_shear": 0, "broken_joint": np.nan, "broken_intra": np.nan,
+        "broken_tension": h["tension"], "broken_shear": h["shear"], "broken_joint": np.nan, "broken_intra": np.nan,
         "kinetic_energy": h["ke"]})
-    intact = bond_state(run_dir / "final_bonds.dump", model.bonds.pairs)
+    state, when = bond_state(run_dir / "final_bonds.txt", model.bonds.pairs)
+    intact = state == 0
     joint = model.bonds.joint
     hist.loc[hist.index[-1], ["broken_joint", "broken_intra"]] = [int((~intact & joint).sum()), int((~intact & ~joint).sum())]
     check_finite(hist, ["axial_strain", "axial_stress", "kinetic_energy"])
@@ -86,6 +85,6 @@ def read(model, params, run_dir) -> dict:
     final = full_state(atom_dump(run_dir / "final.dump"), model)
     final[["x", "y", "vx", "vy"]].assign(r=model.particles.radius, cell=model.particles.cell).to_csv(
         run_dir / "final.csv", index=False)
-    write_bonds(run_dir, model, np.where(intact, 0, 1), time=np.where(intact, np.nan, float(h["time"].iloc[-1])))
+    write_bonds(run_dir, model, state, time=when)
     return {"steps": model.run.steps, "simulated_time": model.run.steps * model.run.dt,
             "bonds_broken": int((~intact).sum())}

@@ -1,22 +1,23 @@
-"""What every rockdyn LAMMPS input shares: the data file of a Model, and rockdyn's bond law mapped onto the
-BPM package (SI units, `units si`; 2D runs are `dimension 2` discs of the model's thickness).
+"""What every rockdyn LAMMPS input shares: the data file of a Model, and rockdyn's bond law in LAMMPS (SI units,
+`units si`; 2D runs are `dimension 2` discs of the model's thickness).
 
-The bond law (rockdyn.model.Bonds.law) onto `bond_style bpm/rotational` (Wang 2009; LAMMPS 2025):
-- normal spring kn -> Kr and shear spring ks -> Ks (N/m, `normalize no`); twist and bending springs 0,
-  like YADE's CohFrictPhys without a moment law; no bond damping. For equal radii the shear kinematics
-  are the same (the bond's rotation minus the mean of the particles' spins); for unequal radii YADE
-  weights the spins by the radii, BPM by halves.
-- strengths: tensile -> Fcr, cohesion -> Fcs (N). BPM breaks a bond when
-  Fr/Fcr + |Fs|/Fcs (+ torque terms, zero here) >= 1, Fr signed (tension positive). YADE's brittle
-  bond breaks when the tension exceeds `tensile` or |Fs| exceeds cohesion + Fn tan(phi). The two agree
-  exactly in pure tension (a joint in direct tension, a 1D joint) and in shear at zero normal force. Under
-  compression BPM's shear strength is Fcs (1 + |Fr|/Fcr): a friction coefficient Fcs/Fcr instead of
-  tan(phi) (about 48 against 0.62 for the paper's Voronoi joints), so a UCS comes out stronger; an
-  unbreakable-in-tension bond (tensile inf) has none. `check` refuses what BPM cannot carry at all: a
-  plastic ("fragile" false) bond of finite strength.
-- after a bond breaks (or between particles never bonded): `pair_style granular`, Hookean normal
-  spring with Coulomb friction (linear_history), stiffness from the model's breakable bonds (their
-  median kn and ks), else contact_young x mean radius; YADE keeps each broken bond's own kn and ks.
+The bond law (rockdyn.model.Bonds.law) is YADE's, on both engines: `bond_style rockdyn/cohfrict`, rockdyn's
+own plugin (rockdyn.engines.lammps.plugin, rockdyn_bond.cpp), the CohFrictPhys bond of
+Law2_ScGeom6D_CohFrictPhys_CohesionMoment without a moment law, per bond:
+- Fn = kn (d0 - d), compression positive (YADE: Fn = kn (penetrationDepth - unp), unp the penetration
+  when the bond formed); a brittle bond breaks in tension when -Fn > tensile and is removed at once;
+- incremental shear force with ks, rotated with the normal as YADE's ScGeom does (the relative velocity
+  at the contact with YADE's avoidGranularRatcheting, or from the contact point's arms: `ratchet`);
+- |Fs| > max(0, cohesion + Fn tan(phi)) with Fn signed (tension lowers the shear strength): a brittle
+  bond breaks in shear and stays a cohesionless frictional contact with its own kn, ks and tan(phi)
+  until it goes into tension, then is removed; a plastic bond ("fragile" false: Fig 13's joint) slides at
+  that strength and yields in tension at `tensile`, never breaking;
+- the break mode (tension, shear) and time of every bond: `rockdyn_write_bonds` (bonds.txt files),
+  running counts: `compute rockdyn/breaks`.
+Contacts between particles never bonded (or bonded no longer) are `pair_style granular`: Hookean normal
+spring and Coulomb friction (linear_history), kn = contact_young x mean radius, ks = kn x
+CONTACT_SHEAR_RATIO, tan(contact friction angle), as YADE's Ip2_CohFrictMat_CohFrictMat_CohFrictPhys
+makes a new contact of rockdyn's bond material (kn = 2 E r1 r2 / (r1 + r2), ks = 0.25 kn; equal for equal radii).
 """
 from __future__ import annotations
 
@@ -27,6 +28,9 @@ import numpy as np
 from ...errors import ConfigError
 
 HUGE = 1e300            # an infinite strength (an unbreakable bond)
+CONTACT_SHEAR_RATIO = 0.25   # ks/kn of a new contact: the poisson of rdyade.bond_material's CohFrictMat
+EXTRA_BONDS = 4             # bond slots per particle beyond its bonds in data.lmp
+HISTORY_VALUES = 10          # doubles per bond slot in the plugin's history array (rockdyn_bond.cpp's NDATA)
 
 
 def num(x) -> str:
@@ -35,26 +39,27 @@ def num(x) -> str:
 
 
 def check_law(model, field: str, local_damping: bool = False) -> None:
-    """Refuse a bond law BPM cannot carry (before anything is written); `field`: the case field that sets
-    the bonds' behaviour; `local_damping`: the kind applies run.damping itself (fix damping/cundall)."""
-    law = model.bonds.law
-    fragile = np.asarray(law.get("fragile", np.ones(len(model.bonds.pairs), bool)), bool)
-    finite = np.isfinite(law["tensile"]) | np.isfinite(law["cohesion"])
-    if np.any(~fragile & finite):
-        raise ConfigError(field, "LAMMPS's BPM bonds break at strength; a 'plastic' bond of finite strength "
-                                       "(YADE's non-fragile CohFrictPhys, which slides at its shear strength) has no "
-                                       "BPM equivalent: use 'brittle', or run it on YADE")
+    """Refuse what LAMMPS here cannot run (before anything is written); `field`: the case field that sets the
+    bonds' behaviour; `local_damping`: the kind applies run.damping itself (fix damping/cundall)."""
     if model.run.damping and not local_damping:
         raise ConfigError("run.damping", f"LAMMPS here has no local (Cundall) damping of dynamic runs; 0 only, got "
                                          f"{model.run.damping:g}")
 
 
-def bond_types(law: dict) -> tuple[np.ndarray, list[tuple]]:
-    """One LAMMPS bond type per distinct (kn, ks, tensile, cohesion): each bond's type (1-based) and the
-    types' parameters in order. Types are numbered in the order of the bonds that first use them, so that
-    LAMMPS reads its per-type coefficient arrays in the order it walks the bonds (numbered by sorted value, a
-    sample whose every bond is its own type reads them at random: the bond force took 1.9x as long at 50k)."""
-    keys = np.column_stack([np.asarray(law[k], float) for k in ("kn", "ks", "tensile", "cohesion")])
+def _law_columns(law: dict, n: int) -> np.ndarray:
+    """Per bond: kn, ks (N/m), tensile, cohesion (N), tan_friction and fragile (1 brittle, 0 plastic)."""
+    fragile = np.asarray(law.get("fragile", np.ones(n, bool)), bool).astype(float)
+    return np.column_stack([np.asarray(law[k], float) for k in ("kn", "ks", "tensile", "cohesion", "tan_friction")]
+                           + [fragile])
+
+
+def bond_types(law: dict, n: int) -> tuple[np.ndarray, list[tuple]]:
+    """One LAMMPS bond type per distinct law (kn, ks, tensile, cohesion, tan_friction, fragile) of the `n` bonds:
+    each bond's type (1-based) and the types' parameters in order. Types are numbered in the order of the bonds
+    that first use them, so that LAMMPS reads its per-type coefficient arrays in the order it walks the bonds
+    (numbered by sorted value, a sample whose every bond is its own type reads them at random: the bond force
+    took 1.9x as long at 50k)."""
+    keys = _law_columns(law, n)
     unique, first, index = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     order = np.argsort(first, kind="stable")          # sorted-value types in the order of first use
     rank = np.empty_like(order)
@@ -63,29 +68,20 @@ def bond_types(law: dict) -> tuple[np.ndarray, list[tuple]]:
 
 
 def _strength(value: float) -> float:
-    return HUGE if not math.isfinite(value) else max(float(value), 1e-300)
+    return HUGE if not math.isfinite(value) else max(float(value), 0.0)
 
 
 def bond_coeffs(types: list[tuple]) -> str:
-    """bond_coeff lines: Kr Ks Kt Kb Fcr Fcs Tct Tcb and four zero damping coefficients."""
-    lines = []
-    for t, (kn, ks, tensile, cohesion) in enumerate(types, start=1):
-        lines.append(f"bond_coeff {t} {num(kn)} {num(ks)} 0.0 0.0 {num(_strength(tensile))} {num(_strength(cohesion))} "
-                     f"{num(HUGE)} {num(HUGE)} 0.0 0.0 0.0 0.0")
-    return "\n".join(lines)
+    """bond_coeff lines of rockdyn/cohfrict: kn ks (N/m) tensile cohesion (N) tan_friction fragile."""
+    return "\n".join(f"bond_coeff {t} {num(kn)} {num(ks)} {num(_strength(tensile))} {num(_strength(cohesion))} "
+                     f"{num(tan)} {int(fragile)}"
+                     for t, (kn, ks, tensile, cohesion, tan, fragile) in enumerate(types, start=1))
 
 
 def contact_stiffness(model) -> tuple[float, float, float]:
-    """kn, ks (N/m) and tan(friction) of the contacts after a bond breaks (see the module docstring)."""
-    law = model.bonds.law
-    breakable = np.isfinite(law["tensile"]) | np.isfinite(law["cohesion"])
-    if np.any(breakable):
-        kn, ks = float(np.median(law["kn"][breakable])), float(np.median(law["ks"][breakable]))
-        mu = float(np.median(law["tan_friction"][breakable]))
-    else:
-        kn = float(model.bonds.contact_young * np.mean(model.particles.radius))
-        ks, mu = 0.5 * kn, float(np.median(law["tan_friction"])) if len(law["tan_friction"]) else 0.0
-    return max(kn, 1e-12), max(ks, 0.0), mu
+    """kn, ks (N/m) and tan(friction) of contacts between particles not bonded (see the module docstring)."""
+    kn = float(model.bonds.contact_young * np.mean(model.particles.radius))
+    return max(kn, 1e-12), CONTACT_SHEAR_RATIO * kn, math.tan(math.radians(model.bonds.contact_friction_angle))
 
 
 def write_data(model, path, title: str, extra: dict | None = None) -> str:
@@ -99,7 +95,7 @@ def write_data(model, path, title: str, extra: dict | None = None) -> str:
     xyz[:, :model.dim] = p.positions
     # LAMMPS's sphere mass is density x 4/3 pi r^3 in 2D too: the density is chosen to give the model's mass
     density = p.mass / (4.0 / 3.0 * math.pi * p.radius ** 3)
-    types, coeffs = bond_types(model.bonds.law)
+    types, coeffs = bond_types(model.bonds.law, len(model.bonds.pairs))
     rmax = float(p.radius.max())
     lo, hi = xyz.min(axis=0) - 2 * rmax, xyz.max(axis=0) + 2 * rmax
     if model.dim == 2:
@@ -108,7 +104,7 @@ def write_data(model, path, title: str, extra: dict | None = None) -> str:
         lo[axis], hi[axis] = 0.0, float(length)
         xyz[:, axis] = np.mod(xyz[:, axis], length)
     out = [f"rockdyn: {title}", "", f"{n} atoms", f"{len(types)} bonds", "1 atom types", f"{len(coeffs)} bond types",
-           "4 extra bond per atom", "6 extra special per atom", "",
+           f"{EXTRA_BONDS} extra bond per atom", "6 extra special per atom", "",
            f"{num(lo[0])} {num(hi[0])} xlo xhi", f"{num(lo[1])} {num(hi[1])} ylo yhi", f"{num(lo[2])} {num(hi[2])} zlo zhi", "",
            "Atoms # bpm/sphere", ""]
     out += [f"{i + 1} 0 1 {num(2 * p.radius[i])} {num(density[i])} {num(xyz[i, 0])} {num(xyz[i, 1])} {num(xyz[i, 2])}" for i in range(n)]
@@ -132,13 +128,17 @@ def _periods(model) -> dict:
     return {a: float(L) for a, L in enumerate(cells[0].lengths)} if cells else {}
 
 
-def header(model, coeffs: str, properties: tuple[str, ...] = ()) -> str:
-    """The opening of in.lmp: system, data file, bond law (`coeffs`: write_data's bond_coeff lines), contacts,
-    neighbour lists. `properties`: per-particle values (fix property/atom d_<name>) read from the data file's
-    section "Properties" (write_data's `extra`)."""
+def header(model, coeffs: str, properties: tuple[str, ...] = (), ratchet: bool = True) -> str:
+    """The opening of in.lmp: rockdyn's plugin, system, data file, bond law (`coeffs`: write_data's bond_coeff
+    lines), contacts, neighbour lists. `properties`: per-particle values (fix property/atom d_<name>) read from
+    the data file's section "Properties" (write_data's `extra`); `ratchet`: YADE's avoidGranularRatcheting of the
+    kind's YADE script."""
+    from .plugin import path as plugin_path
+
     radius = model.particles.radius
     rmean = float(np.mean(radius))
-    delta = np.diff(model.particles.positions[model.bonds.pairs], axis=1)[:, 0, :]
+    pairs = model.bonds.pairs
+    delta = np.diff(model.particles.positions[pairs], axis=1)[:, 0, :]
     for axis, length in _periods(model).items():       # a bond across a periodic side: its nearest image
         delta[:, axis] -= length * np.round(delta[:, axis] / length)
     lengths = np.linalg.norm(delta, axis=1)
@@ -146,7 +146,10 @@ def header(model, coeffs: str, properties: tuple[str, ...] = ()) -> str:
     skin = 0.3 * rmean
     # ghosts must reach across the longest bond (a remote S-joint bond is metres long)
     cutoff = max(float(lengths.max(initial=0.0)), 2 * float(radius.max())) + 2 * skin
-    return f"""# rockdyn: the model as LAMMPS (BPM package), SI units. Rerun by hand: the line in command.txt.
+    # bond slots per particle as read_data makes them (newton_bond off: a bond in both lists) + the data's extra 4
+    slots = int(np.bincount(pairs.ravel(), minlength=len(radius)).max(initial=0)) + EXTRA_BONDS
+    return f"""# rockdyn: the model as LAMMPS, SI units. Rerun by hand: the line in command.txt.
+plugin          load {plugin_path()}
 units           si
 dimension       {model.dim}
 boundary        {_boundary(model)}
@@ -155,18 +158,19 @@ atom_modify     map array
 newton          on off
 comm_modify     vel yes cutoff {num(cutoff)}
 {_properties(properties)}
-# rockdyn's bond law on bpm/rotational (see rockdyn.engines.lammps.template):
-#   Kr = kn, Ks = ks (N/m), no twist or bending springs; Fcr = tensile, Fcs = cohesion (N);
-#   smooth no: full force up to the break (the default smooth yes scales it by 1 - B^4, halving the peak)
-bond_style      bpm/rotational smooth no
+# rockdyn's bond law, YADE's CohFrictPhys (see rockdyn.engines.lammps.template): per type kn ks (N/m),
+# tensile cohesion (N), tan(friction), fragile; each bond's history (d0, shear force, normal, state, break
+# time) in its particles' slots; a removed bond leaves the special lists, and the pair style takes over
+fix             bond_history all property/atom d2_rockdyn_bond {slots * HISTORY_VALUES}
+fix             bond_special all UPDATE_SPECIAL_BONDS
+bond_style      rockdyn/cohfrict ratchet {"yes" if ratchet else "no"}
 {coeffs}
-# bonded pairs carry no contact force; a bond that breaks becomes a frictional contact at once
 special_bonds   lj 0 1 1 coul 1 1 1
+compute         breaks all rockdyn/breaks      # bonds broken in tension, in shear (c_breaks[1], c_breaks[2])
 pair_style      granular
 pair_coeff      * * hooke {num(kn)} 0.0 tangential linear_history {num(ks)} 0.0 {num(mu)} damping viscoelastic
 neighbor        {num(skin)} bin
 neigh_modify    every 1 delay 0 check yes
-compute         final_bonds all property/local batom1 batom2 btype   # the bonds left, written at the end
 timestep        {num(model.run.dt)}
 # the step counter runs one ahead of the steps taken (time = (step - 1) dt): prints every N steps then
 # see the states after N - 1, 2N - 1, ... steps, the ones YADE's recorders see (YADE records the forces
@@ -275,18 +279,18 @@ def progress(steps: int, lines: int = 50, start: str = "1") -> str:
 
 
 def final_state() -> str:
-    """The final particles (final.dump: id, position, velocity, force, mass) and bonds (final_bonds.dump: the
-    bonds left)."""
-    return """# final state: particles and the bonds that are left (a broken BPM bond is gone or has type <= 0)
+    """The final particles (final.dump: id, position, velocity, force, mass) and every bond's state (final_bonds.txt:
+    rockdyn_write_bonds, read by reader.bond_state)."""
+    return """# final state: particles and every bond's state (0 intact, 1 broken in tension, 2 in shear; time)
 write_dump      all custom final.dump id xu yu zu vx vy vz fx fy fz mass modify sort id format float %.17g
-write_dump      all local final_bonds.dump c_final_bonds[1] c_final_bonds[2] c_final_bonds[3]
+rockdyn_write_bonds final_bonds.txt
 print           "rockdyn-done steps=$(step-1) time=$(time)"
 """
 
 
 def run_with_frames(model, frame_times) -> str:
     """`run` for the model's steps, stopping at each frame time (s from the run's start) to dump the particles
-    (frames_raw/fNNN.dump, a folder the kind's write makes) and the bonds left (frames_raw/fNNN-bonds.dump); a
+    (frames_raw/fNNN.dump, a folder the kind's write makes) and the bonds' states (frames_raw/fNNN-bonds.txt); a
     plain `run` without frames."""
     steps = int(model.run.steps)
     marks = sorted({min(steps, max(1, int(math.ceil(t / model.run.dt)))) for t in frame_times})
@@ -299,8 +303,7 @@ def run_with_frames(model, frame_times) -> str:
             done = mark
         lines.append(f"write_dump      all custom frames_raw/f{k:03d}.dump id xu yu zu vx vy vz fx fy fz mass "
                      "modify sort id format float %.17g")
-        lines.append(f"write_dump      all local frames_raw/f{k:03d}-bonds.dump c_final_bonds[1] c_final_bonds[2] "
-                     "c_final_bonds[3]")
+        lines.append(f"rockdyn_write_bonds frames_raw/f{k:03d}-bonds.txt")
     if steps > done:
         lines.append(f"run             {steps - done} pre no post yes")
     return "\n".join(lines)

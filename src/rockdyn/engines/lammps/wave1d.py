@@ -35,7 +35,7 @@ def write(model, params, run_dir) -> None:
     (source,) = model.loads
     gauges, every = _gauges(model)
     n = len(model.particles.radius)
-    lines = [template.header(model, coeffs), template.integrator(model), ""]
+    lines = [template.header(model, coeffs, ratchet=False), template.integrator(model), ""]   # as yade_scripts/wave1d.py
 
     # stress input across the viscous boundary: F = 2 Z A v(t) along the wave (Eq. 7), zero after the pulse
     lines += template.force_input(source, model.dim, "Eq. 7: 2 Z A v(t)")
@@ -65,9 +65,9 @@ def write(model, params, run_dir) -> None:
     bonded = sorted({i for _, _, k in gauges for i in (k, k + 1)} | ({joint["bond"], joint["bond"] + 1} if joint else set()))
     lines.append(template.group("gauged", bonded))
     lines.append("compute         gauge_pairs gauged property/local batom1 batom2")
-    lines.append("compute         gauge_forces gauged bond/local b5 b6 b7    # the bond's force on its lower-id particle (N)")
+    lines.append("compute         gauge_forces gauged bond/local b1 b2 b3 b4   # force on the lower-id particle (N), state")
     lines.append(f"dump            gauge_bonds gauged local {every} bonds.dump index c_gauge_pairs[1] c_gauge_pairs[2] "
-                 "c_gauge_forces[1] c_gauge_forces[2] c_gauge_forces[3]")
+                 "c_gauge_forces[1] c_gauge_forces[2] c_gauge_forces[3] c_gauge_forces[4]")
     lines.append("dump_modify     gauge_bonds format float %.17g")
     if joint:
         lines.append(template.group("joint", [joint["bond"], joint["bond"] + 1]))
@@ -93,10 +93,12 @@ def read(model, params, run_dir) -> dict:
     gauges, _ = _gauges(model)
     hist = {"t": g["time"].to_numpy()}
 
-    def bond_force(i, j):
-        """(steps, 3) force of bond i-j on i (N) at the recorded steps; NaN where the bond is gone."""
-        rows = forces[(forces["c2"] == i + 1) & (forces["c3"] == j + 1)].set_index("step")
-        return rows.reindex(g["step"])[["c4", "c5", "c6"]].to_numpy()
+    def bond_force(i, j, intact_only=False):
+        """(steps, 3) force of bond i-j on i (N) at the recorded steps; NaN where the bond is gone (`intact_only`:
+        or broken in shear, a frictional contact)."""
+        rows = forces[(forces["c2"] == i + 1) & (forces["c3"] == j + 1)].set_index("step").reindex(g["step"])
+        f = rows[["c4", "c5", "c6"]].to_numpy()
+        return np.where((rows[["c7"]].to_numpy() == 0) | (not intact_only), f, np.nan)
 
     def disp(i):
         return g[f"{'xy'[dof]}{i}"].to_numpy() - ref[i, dof]
@@ -111,14 +113,15 @@ def read(model, params, run_dir) -> dict:
         k = joint["bond"]
         normal = np.asarray(joint["normal"][:2])
         f = -bond_force(k, k + 1)[:, :2]
-        alive = np.isfinite(f[:, 0])
+        alive = np.isfinite(-bond_force(k, k + 1, intact_only=True)[:, 0])
+        present = np.isfinite(f[:, 0])
         contact = local_dump(run_dir / "contact.dump")
         if len(contact):
             c = contact[((contact["c2"] == k + 1) & (contact["c3"] == k + 2)) | ((contact["c2"] == k + 2) & (contact["c3"] == k + 1))]
             sign = np.where(c["c2"] == k + 1, -1.0, 1.0)   # pair/local's force is on the first atom
             cf = pd.DataFrame({"step": c["step"], "fx": sign * c["c4"], "fy": sign * c["c5"]}).groupby("step").sum()
             cf = cf.reindex(g["step"]).to_numpy()
-            f = np.where(alive[:, None], f, np.nan_to_num(cf))
+            f = np.where(present[:, None], f, np.nan_to_num(cf))
         else:
             f = np.nan_to_num(f)
         fn = f @ normal                                        # compression positive
@@ -138,7 +141,7 @@ def read(model, params, run_dir) -> dict:
     atoms = leapfrog_velocity(atom_dump(run_dir / "final.dump"), model.run.dt)
     pd.DataFrame({"x": ref[:, 0], "displacement": atoms["xyz"[dof]].to_numpy() - ref[:, dof],
                   "velocity": atoms[f"v{'xyz'[dof]}"].to_numpy()}).to_csv(run_dir / "final.csv", index=False)
-    intact = bond_state(run_dir / "final_bonds.dump", model.bonds.pairs)
+    intact = bond_state(run_dir / "final_bonds.txt", model.bonds.pairs)[0] == 0
     pd.DataFrame({"bond": np.arange(len(intact)), "intact": intact.astype(float)}).to_csv(run_dir / "bonds.csv", index=False)
     last = g.iloc[-1]
     return {"steps": model.run.steps, "simulated_time": model.run.steps * model.run.dt,

@@ -82,9 +82,12 @@ class BondCohFrict : public Bond {
   {
     partial_flag = 1;    // bonds are removed during the run
     writedata = 0;
+    single_extra = 4;
+    svector = new double[4];
   }
   ~BondCohFrict() override
   {
+    delete[] svector;
     if (allocated) {
       memory->destroy(setflag);
       memory->destroy(kn);
@@ -248,12 +251,21 @@ class BondCohFrict : public Bond {
   double equilibrium_distance(int /*type*/) override { return 0.0; }    // bond lengths are per bond
   void write_restart(FILE *) override { error->all(FLERR, "rockdyn/cohfrict writes no restart files"); }
   void read_restart(FILE *) override { error->all(FLERR, "rockdyn/cohfrict reads no restart files"); }
+  // compute bond/local ... b1 b2 b3 b4: the bond's force on its lower-id particle (N) and its state (0 intact,
+  // 2 broken in shear, still a frictional contact), as of the last force computation
   double single(int type, double rsq, int i, int j, double &fforce) override
   {
     fforce = 0.0;
-    double *h = i < atom->nlocal ? history(i, atom->tag[j]) : nullptr;
-    if (h) fforce = kn[type] * (h[H_D0] - std::sqrt(rsq)) / std::sqrt(rsq);
-    return 0.0;
+    for (int k = 0; k < 4; k++) svector[k] = 0.0;
+    if (atom->tag[i] > atom->tag[j]) std::swap(i, j);
+    const double *h = i < atom->nlocal ? history(i, atom->tag[j]) : history(j, atom->tag[i]);
+    if (!h || type <= 0) return 0.0;
+    const double d = std::sqrt(rsq), Fn = kn[type] * (h[H_D0] - d);
+    double **x = atom->x;
+    for (int k = 0; k < 3; k++) svector[k] = -(Fn * (x[j][k] - x[i][k]) / d + h[H_FS + k]);
+    svector[3] = h[H_STATE];
+    fforce = Fn / d;
+    return 0.5 * Fn * Fn / kn[type];
   }
 
   // the two counts (tension, shear) of bonds broken on this rank, and the log of removed bonds
