@@ -33,21 +33,13 @@ DRIFT = [("static_broken_bonds", "static broken bonds", ""), ("convergence_horiz
          ("dynamic_broken_bonds", "dynamic broken bonds", ""), ("ejected_mass", "ejected mass (kg/m)", "kg/m"),
          ("ejection_velocity_mean", "ejection velocity, mass-weighted mean (m/s)", "m/s"),
          ("energy_demand_max", "energy demand, max (kJ/m2)", "kJ/m2")]
-# where BPM's criterion is not YADE's: the calibrated law's dynamic failure is compression and shear around the
-# opening, where BPM's joints are about 48/0.62 times stronger (NOTES["ucs"])
-DRIFT_UNCHECKED = {("calibrated (Table 2-3)", k) for k in ("dynamic_broken_bonds", "ejected_mass")}
-# shown, not checked: how fast a fragment leaves depends on the contacts after the bonds break, which the codes
-# model differently (YADE keeps each broken bond's kn and ks with friction; LAMMPS one Hookean contact, the
-# breakable bonds' median kn and ks: engines/lammps/template.py)
-DRIFT_SHOWN = {"ejection_velocity_mean": "shown: the fragments' speed depends on the post-break contacts (README)",
-               "energy_demand_max": "shown: the fragments' speed depends on the post-break contacts (README)"}
+# both engines run YADE's bond law (LAMMPS: rockdyn's plugin, bond_style rockdyn/cohfrict): every drift metric is
+# checked against YADE's seed-to-seed scatter
+DRIFT_UNCHECKED = set()
+DRIFT_SHOWN = {}
 NOTES = {
-    "joint-p45": "BPM's shear from acos of the bond angle: round-off ~1e-8 rad against ~1e-6 rad at 0.1 m/s "
-                 "(tests/test_lammps.py compares at 10 m/s: within 0.1 %)",
-    "ucs": "BPM's criterion Fr/Fcr + |Fs|/Fcs >= 1 gives a compressed joint a friction coefficient Fcs/Fcr "
-           "(about 48) against YADE's tan(phi) = 0.62: stronger in compression, as derived (README)",
+    "ucs": "a brittle sample's failure path can fork between the engines: compared over seeds in tests/test_lammps.py",
 }
-NOTES["joint-s"] = NOTES["joint-p45"]
 
 
 def main():
@@ -119,14 +111,14 @@ def main():
     pd.DataFrame(drift_rows, columns=drift_cols).to_csv(out / "engines_drift.csv", index=False)
     shown = [r[:4] + [f"{100 * r[4]:.3g} %"] + r[5:] for r in rows]
     text = ("## YADE and LAMMPS side by side (beyond the paper)\n\n"
-            "The same case files on YADE 2023.02a and on LAMMPS's BPM package (bond_style bpm/rotational, "
-            "src/rockdyn/engines/lammps): same particles, bonds, time step and input. Differences of wave metrics "
+            "The same case files on YADE 2023.02a and on LAMMPS with YADE's bond law (rockdyn's plugin, bond_style "
+            "rockdyn/cohfrict, src/rockdyn/engines/lammps): same particles, bonds, time step and input. Differences of wave metrics "
             "are relative to the incident amplitude of the same quantity; others are relative to YADE.\n\n"
             + markdown(cols, shown)
             + "\n### The drift on both engines\n\n"
               "drift.toml (3.5 m horseshoe, 10/10 MPa, P wave 2 m/s at 40 Hz) on two samples (seed 2: packing seed 2, "
               "Voronoi seed 3), with the calibrated bond law and with the tension-only law (cohesion infinite: "
-              "bonds fail in tension alone, where BPM's criterion is YADE's). LAMMPS is checked against YADE "
+              "bonds fail in tension alone). LAMMPS is checked against YADE "
               "within YADE's own seed-to-seed scatter.\n\n"
             + markdown(drift_cols, drift_rows))
     (out / "engines.md").write_text(text)

@@ -1,12 +1,11 @@
 """The second engine: the paper's 1D suite on the real LAMMPS (BPM package), against the analytic values and
 against the real YADE on the same case files (issue 14).
 
-Tolerances: where rockdyn's bond law maps exactly onto BPM (normal springs; a joint broken in pure
-tension), the two codes integrate the same equations with the same step, so their metrics must agree to
-0.1 % of the incident amplitude (measured: 1e-6 or better). BPM's shear force comes from the bond angle
-acos(r0.r / |r0||r|), which loses precision at small strains (round-off ~1e-8 rad against ~1e-6 rad of
-the paper's 0.1 m/s S wave); the elastic P45 and S joints are therefore compared at 10 m/s, where the
-chain is as linear and the angle resolved.
+Both engines run the same bond law (YADE's CohFrictPhys; on LAMMPS rockdyn's plugin, bond_style
+rockdyn/cohfrict: issue 20). Tolerances: the two codes integrate the same equations with the same step, so the
+1D metrics must agree to 0.1 % of the incident amplitude (measured: 1e-6 or better); the inclined and shear
+joints are also compared at 10 m/s, where the chain is as linear. The static tests of a Voronoi sample are
+brittle: the failure path of one sample can fork on round-off (see test_ucs_agrees_with_yade_over_seeds).
 """
 import math
 import os
@@ -26,14 +25,14 @@ pytestmark = [pytest.mark.yade, pytest.mark.lammps]
 
 EXACT = ["table5", "joint-p", "joint-soft", "joint-tension", "joint-tension-reflection"]
 SHEAR = ["joint-p45", "joint-s"]
-STRONG = ["input.ppv=10"]          # a 10 m/s wave: BPM's bond angle resolved (see the module docstring)
+STRONG = ["input.ppv=10"]          # a 10 m/s wave (see the module docstring)
 METRICS = ["incident_strain", "reflected_strain", "transmitted_strain", "incident_stress", "reflected_stress",
            "transmitted_stress", "incident_velocity", "reflected_velocity", "transmitted_velocity"]
 
 
 @pytest.fixture(scope="session")
 def lammps_metrics(runs_dir):
-    """metrics.json of the 1D paper cases BPM carries, on LAMMPS (2-4 s each)."""
+    """metrics.json of the 1D paper cases, on LAMMPS (2-4 s each)."""
     return {name: run_case(load_case(name), runs_dir / f"{name}-lammps", engine="lammps") for name in EXACT + SHEAR}
 
 
@@ -97,11 +96,13 @@ def test_tensile_failure_on_lammps_within_yades_tolerance(name, lammps_metrics):
     assert m["failure_stress_normal"] == pytest.approx(paper()["joints"]["voronoi"]["tensile_strength"], rel=0.02)
 
 
-def test_a_plastic_joint_is_refused_before_anything_is_written(tmp_path):
-    # BPM bonds break at strength: the perfectly plastic joint of Fig 13 has no BPM equivalent
-    with pytest.raises(ConfigError, match="joint.behaviour"):
-        run_case(load_case("joint-shear-failure"), tmp_path / "run", engine="lammps")
-    assert not (tmp_path / "run").exists()
+def test_a_plastic_joint_caps_the_transmitted_stress_as_on_yade(yade_metrics, tmp_path):
+    # Fig 13: the perfectly plastic joint (c = 16 MPa, phi = 0) slides at its strength on both engines
+    y = yade_metrics["joint-shear-failure"]
+    lm = run_case(load_case("joint-shear-failure"), tmp_path / "run", engine="lammps")
+    assert lm["joint_peak_shear_stress"] == pytest.approx(paper()["joint_tests"]["shear_failure_cohesion"], rel=1e-6)
+    for key in ("transmitted_stress", "reflected_stress", "transmitted_velocity"):
+        assert lm[key] == pytest.approx(y[key], rel=1e-3), key
 
 
 def test_two_ranks_give_the_serial_result(lammps_metrics, runs_dir):
@@ -149,17 +150,41 @@ def test_same_sample_same_slope(test, static_pairs):
 
 
 def test_direct_tension_strength_within_five_percent(static_pairs):
-    # in tension the joints fail in tension (Fr >= Fcr in BPM, Fn > T in YADE): the criteria coincide
+    # in tension the joints fail in tension (Fn > T) on both engines
     y, lm = static_pairs["tension"]["yade"], static_pairs["tension"]["lammps"]
     assert lm["peak_stress"] == pytest.approx(y["peak_stress"], rel=0.05)
 
 
-def test_ucs_is_higher_on_bpm_as_its_criterion_predicts(static_pairs):
-    # BPM breaks a bond at Fr/Fcr + |Fs|/Fcs >= 1: under compression (Fr < 0) its shear strength is
-    # Fcs (1 + |Fr|/Fcr), a friction coefficient Fcs/Fcr (= cohesion/tensile, about 48 for the Voronoi
-    # joints) where YADE's Coulomb bond has tan(phi) = 0.62. The joints hold on far longer in compression.
-    y, lm = static_pairs["ucs"]["yade"], static_pairs["ucs"]["lammps"]
-    assert lm["peak_stress"] > 1.2 * y["peak_stress"]
+SEEDS = (1, 2, 3)
+
+
+@pytest.fixture(scope="module")
+def ucs_seeds(tmp_path_factory):
+    """The UCS of three small Voronoi samples (seeds 1-3), each on both engines."""
+    d = tmp_path_factory.mktemp("ucs-seeds")
+    out = {}
+    for seed in SEEDS:
+        case = load_case("ucs", SMALL + ["test.max_strain=4e-3", f"sample.voronoi_seed={seed}", f"sample.packing_seed={seed}"])
+        out[seed] = {e: run_case(case, d / f"{seed}-{e}", engine=e) for e in ("yade", "lammps")}
+    return out
+
+
+def test_ucs_agrees_with_yade_over_seeds(ucs_seeds):
+    # the same Mohr-Coulomb bond on both engines: the UCS of each sample within 15 % (a brittle sample's failure
+    # path can fork: seed 1 measured +12 %, seeds 2 and 3 within 0.5 %), their mean within 5 %
+    ratios = [ucs_seeds[s]["lammps"]["peak_stress"] / ucs_seeds[s]["yade"]["peak_stress"] for s in SEEDS]
+    assert all(abs(r - 1) < 0.15 for r in ratios), ratios
+    assert np.mean(ratios) == pytest.approx(1.0, abs=0.05), ratios
+
+
+@pytest.mark.parametrize("key", ["broken_tension_joint", "broken_shear_intra"])
+def test_ucs_breaks_bonds_by_kind_and_mode_as_yade(key, ucs_seeds):
+    # the joints open in tension, the intact rock fails in shear, on both engines, summed over the seeds (within 10 %)
+    y = sum(ucs_seeds[s]["yade"][key] for s in SEEDS)
+    lm = sum(ucs_seeds[s]["lammps"][key] for s in SEEDS)
+    assert y > 0 and lm == pytest.approx(y, rel=0.10)
+    for other in ("broken_tension_intra", "broken_shear_joint"):
+        assert sum(ucs_seeds[s]["lammps"][other] for s in SEEDS) == sum(ucs_seeds[s]["yade"][other] for s in SEEDS) == 0
 
 
 def test_triaxial_confinement_is_refused_on_lammps(tmp_path):

@@ -118,8 +118,8 @@ class BondCohFrict : public Bond {
     utils::bounds(FLERR, arg[0], 1, atom->nbondtypes, ilo, ihi, error);
     double v[6];
     for (int k = 0; k < 6; k++) v[k] = utils::numeric(FLERR, arg[k + 1], false, lmp);
-    if (v[0] <= 0.0 || v[1] < 0.0 || v[2] < 0.0 || v[3] < 0.0 || v[4] < 0.0)
-      error->all(FLERR, "bond_coeff rockdyn/cohfrict: kn > 0 and ks, tensile, cohesion, tan_friction >= 0");
+    if (v[0] < 0.0 || v[1] < 0.0 || v[2] < 0.0 || v[3] < 0.0 || v[4] < 0.0)
+      error->all(FLERR, "bond_coeff rockdyn/cohfrict: kn, ks, tensile, cohesion, tan_friction >= 0");
     for (int t = ilo; t <= ihi; t++) {
       kn[t] = v[0];
       ks[t] = v[1];
@@ -193,7 +193,7 @@ class BondCohFrict : public Bond {
           remove(n, a, b, intact ? TENSION : (int) H[H_STATE], intact ? now : H[H_TIME]);
           continue;
         }
-        Fn = -T;    // a plastic bond yields in tension
+        Fn = -T;    // a plastic bond yields in tension (kn > 0 here: -Fn > T >= 0)
         H[H_D0] = d - T / kn[type];
       }
       // the shear force, rotated with the normal (YADE's approximate rotation, then the twist about it)
@@ -242,7 +242,8 @@ class BondCohFrict : public Bond {
       if (b < nlocal)
         for (int k = 0; k < 3; k++) f[b][k] += F[k], torque[b][k] -= arm_b * nxF[k];
       if (evflag) {
-        const double e = eflag ? 0.5 * Fn * Fn / kn[type] + (ks[type] > 0.0 ? 0.5 * fs * fs / ks[type] : 0.0) : 0.0;
+        const double e = eflag ? (kn[type] > 0.0 ? 0.5 * Fn * Fn / kn[type] : 0.0) +
+                                     (ks[type] > 0.0 ? 0.5 * fs * fs / ks[type] : 0.0) : 0.0;
         ev_tally_xyz(a, b, nlocal, 0, e, -F[0], -F[1], -F[2], -del[0], -del[1], -del[2]);
       }
     }
@@ -265,7 +266,7 @@ class BondCohFrict : public Bond {
     for (int k = 0; k < 3; k++) svector[k] = -(Fn * (x[j][k] - x[i][k]) / d + h[H_FS + k]);
     svector[3] = h[H_STATE];
     fforce = Fn / d;
-    return 0.5 * Fn * Fn / kn[type];
+    return kn[type] > 0.0 ? 0.5 * Fn * Fn / kn[type] : 0.0;
   }
 
   // the two counts (tension, shear) of bonds broken on this rank, and the log of removed bonds
