@@ -9,7 +9,7 @@ BIN    := $(VENV)/bin
 CORES  ?= all
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup yade paper paper-dry test test-all bench bench-engines clean
+.PHONY: setup yade paper paper-dry test test-all bench bench-engines bench-bond-law clean
 
 setup: yade $(VENV)/.installed
 
@@ -57,6 +57,12 @@ BENCH_ENGINES ?=
 
 bench-engines: setup
 	$(BIN)/python benchmarks/engines.py $(BENCH_ENGINES)
+
+# results/bench_bond_law.csv: rockdyn's LAMMPS bond law (the plugin) against BPM's bpm/rotational on the same model
+BENCH_BOND_LAW ?=
+
+bench-bond-law: setup
+	$(BIN)/python benchmarks/bond_law.py $(BENCH_BOND_LAW)
 
 clean:
 	rm -rf runs results .snakemake

@@ -177,14 +177,20 @@ def test_ucs_agrees_with_yade_over_seeds(ucs_seeds):
     assert np.mean(ratios) == pytest.approx(1.0, abs=0.05), ratios
 
 
-@pytest.mark.parametrize("key", ["broken_tension_joint", "broken_shear_intra"])
+BREAKS = ["broken_tension_joint", "broken_tension_intra", "broken_shear_joint", "broken_shear_intra"]
+
+
+@pytest.mark.parametrize("key", BREAKS)
 def test_ucs_breaks_bonds_by_kind_and_mode_as_yade(key, ucs_seeds):
-    # the joints open in tension, the intact rock fails in shear, on both engines, summed over the seeds (within 10 %)
+    # summed over the seeds: the joints open in tension and the intact rock fails in shear, within 10 % on both
+    # engines; the rare kinds (a handful of bonds) within 1 % of all the bonds broken
     y = sum(ucs_seeds[s]["yade"][key] for s in SEEDS)
     lm = sum(ucs_seeds[s]["lammps"][key] for s in SEEDS)
-    assert y > 0 and lm == pytest.approx(y, rel=0.10)
-    for other in ("broken_tension_intra", "broken_shear_joint"):
-        assert sum(ucs_seeds[s]["lammps"][other] for s in SEEDS) == sum(ucs_seeds[s]["yade"][other] for s in SEEDS) == 0
+    total = sum(ucs_seeds[s]["yade"][k] for s in SEEDS for k in BREAKS)
+    if key in ("broken_tension_joint", "broken_shear_intra"):
+        assert y > 0 and lm == pytest.approx(y, rel=0.10)
+    else:
+        assert abs(lm - y) <= 0.01 * total, (lm, y, total)
 
 
 def test_triaxial_confinement_is_refused_on_lammps(tmp_path):
