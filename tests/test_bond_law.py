@@ -187,3 +187,30 @@ def test_two_discs_break_at_the_closed_form_on_lammps(name, ranks, tmp_path):
     broken, carried, strength = run_lammps(tmp_path, *CASES[name], ranks=ranks)
     assert broken, "not broken, or broken in the other mode"
     assert carried == pytest.approx(strength, rel=2 * STEP)
+
+
+def test_a_missing_plugin_is_refused_before_anything_is_written(tmp_path, monkeypatch):
+    from rockdyn import load_case, run_case
+    from rockdyn.errors import LammpsNotFound
+    from rockdyn.engines.lammps import plugin
+
+    monkeypatch.setattr(plugin, "target", lambda: tmp_path / "none.so")
+    plugin.path.cache_clear()
+    try:
+        with pytest.raises(LammpsNotFound, match="make setup"):
+            run_case(load_case("table5"), tmp_path / "run", engine="lammps")
+    finally:
+        plugin.path.cache_clear()
+    assert not (tmp_path / "run").exists()
+
+
+def test_the_plugin_refuses_another_lammps_at_load(tmp_path):
+    from rockdyn.engines import lammps
+    from rockdyn.engines.lammps import plugin
+
+    so = plugin.build(lammps.find_lmp(), quiet=True, version="1 Jan 2020", out=tmp_path / "other.so")
+    (tmp_path / "in.lmp").write_text(f"plugin load {so}\n")
+    done = subprocess.run(lammps.command(1), cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                          env=dict(__import__("os").environ, **lammps._environment(1)))
+    assert done.returncode != 0
+    assert "built for LAMMPS '1 Jan 2020' and refuses LAMMPS" in done.stdout + done.stderr

@@ -29,6 +29,7 @@ from pathlib import Path
 from ... import rundir
 from ...errors import ConfigError, LammpsNotFound, RunFailed
 from .. import _process, check_run_time, register
+from . import plugin
 
 NAME = "lammps"
 KINDS = ("wave1d", "static", "bar2d", "drift")          # case kinds with a template module here
@@ -63,6 +64,7 @@ def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: b
     template.check(model, params)          # a law BPM cannot carry is refused here, naming the field
     check_run_time(model, case.params["run"]["timeout"], THROUGHPUT * ranks, "LAMMPS")
     lmp_version()                          # may raise LammpsNotFound: nothing written yet
+    plugin.path()                          # rockdyn's bond law built for this LAMMPS, else LammpsNotFound
     out = rundir.prepare(Path(out), case.name, case.kind, NAME, replace)
     rundir.write_spec(out, params)
     try:

@@ -61,8 +61,9 @@ def _version_string(lmp: str) -> str:
     raise LammpsNotFound(f"could not read the LAMMPS version from `{lmp} -h`")
 
 
-def build(lmp: str, quiet: bool = False) -> Path:
-    """Compile rockdyn_bond.cpp for the installed wheel (`lmp`: its program) into target(). Returns the path."""
+def build(lmp: str, quiet: bool = False, version: str | None = None, out: Path | None = None) -> Path:
+    """Compile rockdyn_bond.cpp for the installed wheel (`lmp`: its program) into target() (or `out`), for the
+    LAMMPS version string `lmp -h` prints (or `version`: a test builds one for another LAMMPS). Returns the path."""
     cxx = os.environ.get("CXX") or shutil.which("g++")
     if not cxx:
         raise LammpsNotFound("a C++ compiler (g++) is needed to build rockdyn's LAMMPS plugin: apt-get install g++")
@@ -71,8 +72,8 @@ def build(lmp: str, quiet: bool = False) -> Path:
     mpi_include = Path(sysconfig.get_paths()["data"]) / "include"
     if not (include / "bond.h").exists() or not (mpi_include / "mpi.h").exists():
         raise LammpsNotFound(f"the lammps wheel's headers ({include}) or mpich's mpi.h ({mpi_include}) are missing")
-    version = _version_string(lmp)
-    out = target()
+    version = version or _version_string(lmp)
+    out = Path(out) if out else target()
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".so.tmp")
     cmd = [cxx, "-std=c++17", "-O2", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG", f'-DROCKDYN_LAMMPS_VERSION="{version}"',

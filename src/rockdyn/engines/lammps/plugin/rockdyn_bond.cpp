@@ -511,22 +511,18 @@ extern "C" void lammpsplugin_init(void *ptr, void *handle, void *regfunc)
                            "with `python -m rockdyn.engines.lammps.plugin` (make setup)",
                     ROCKDYN_LAMMPS_VERSION, lmp->version);
   auto reg = (register_fn) regfunc;
-  const char *author = "rockdyn";
-  PluginRecord bond = {ROCKDYN_LAMMPS_VERSION, "bond", "rockdyn/cohfrict",
-                       "YADE's CohFrictPhys bond (tension cut-off, Mohr-Coulomb shear, frictional after breaking)",
-                       author, {nullptr}, handle};
-  bond.creator.v1 = (creator1) &make_bond;
-  reg(&bond, lmp);
-  PluginRecord breaks = {ROCKDYN_LAMMPS_VERSION, "compute", "rockdyn/breaks", "bonds broken by mode", author,
-                         {nullptr}, handle};
-  breaks.creator.v2 = (creator2) &make_breaks;
-  reg(&breaks, lmp);
-  PluginRecord writer = {ROCKDYN_LAMMPS_VERSION, "command", "rockdyn_write_bonds", "every bond's state", author,
-                         {nullptr}, handle};
-  writer.creator.v1 = (creator1) &make_write_bonds;
-  reg(&writer, lmp);
-  PluginRecord torque = {ROCKDYN_LAMMPS_VERSION, "fix", "rockdyn/torque", "per-particle torques", author,
-                         {nullptr}, handle};
-  torque.creator.v2 = (creator2) &make_torque;
-  reg(&torque, lmp);
+  // styles made by (LAMMPS *) take creator v1, those made by (LAMMPS *, narg, arg) v2
+  auto add = [&](const char *style, const char *name, const char *info, creator1 v1, creator2 v2) {
+    PluginRecord record = {ROCKDYN_LAMMPS_VERSION, style, name, info, "rockdyn", {nullptr}, handle};
+    if (v1)
+      record.creator.v1 = v1;
+    else
+      record.creator.v2 = v2;
+    reg(&record, lmp);
+  };
+  add("bond", "rockdyn/cohfrict", "YADE's CohFrictPhys bond (tension cut-off, Mohr-Coulomb shear, frictional after breaking)",
+      (creator1) &make_bond, nullptr);
+  add("compute", "rockdyn/breaks", "bonds broken by mode", nullptr, (creator2) &make_breaks);
+  add("command", "rockdyn_write_bonds", "every bond's state", (creator1) &make_write_bonds, nullptr);
+  add("fix", "rockdyn/torque", "per-particle torques", nullptr, (creator2) &make_torque);
 }
