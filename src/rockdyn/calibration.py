@@ -1,98 +1,330 @@
-"""`rockdyn calibrate`: fit bond micro-parameters to the rock's macro properties with a few YADE runs.
+"""`rockdyn calibrate`: fit bond micro-parameters to a rock's macro properties with a few YADE runs.
 
-Bonded-particle micro-parameters are not macro properties, so they are found, not typed in:
-  1. Poisson's ratio is set by the bond shear ratio ks/kn (monotone): secant steps on ks/kn;
-  2. the slope E' scales with the bond modulus (the joint springs in series make it slightly
-     sub-linear): fixed-point steps E_b <- E_b * target / measured;
-  3. the direct tensile strength fails through the joints and scales with the joint bond tensile
-     strength: the same fixed-point steps.
-All three are read off one direct tension run per iteration: it is quasi-static and elastic until
-its peak (in compression the weak joints open in tension early and the fast loading rate of the
-compression tests leaves a dynamic start), and it is the paper's own measure (Sec. 4.1).
-The Mohr-Coulomb envelope (c, phi) is reported by the triaxial sweep, not fitted: with brittle
-bonds a bonded-particle model reaches phi of the bond friction only approximately.
-The result is a TOML material file with the achieved values and residual errors.
+Bonded-particle micro-parameters are not macro properties, so they are found, not typed in. Each target
+has its own knob, the micro-parameter(s) that control it (sensitivities measured: README "Calibration"):
+  modulus_2d (the plane-strain slope E')  <- stiffness: bond_modulus, joint_kn and joint_ks scaled together
+                                             (linear elasticity: E' is proportional to it, nu is not changed);
+  poisson                                <- shear_ratio (ks/kn of the bonds; nu falls as it rises);
+  tensile_strength (direct tension peak)  <- joint_tensile_strength (tension fails through the joints);
+  ucs (unconfined compression peak)       <- cohesion: intact_cohesion and joint_cohesion scaled together
+                                             (compression fails the bonds in shear).
+E', nu and the tensile strength are read off one direct-tension run (quasi-static, elastic until its peak,
+the paper's Sec. 4.1 measure), the UCS off one compression run. Every iterate is the mean over a few
+samples (Voronoi seeds, `fit.seeds`), so the targets are met by the mean and the seed scatter is recorded.
+The fit is Newton steps in log space, y = ln(macro), x = ln(knob), with a Jacobian that starts from the
+measured sensitivities (PRIOR_JACOBIAN) and is corrected by Broyden updates from the runs themselves; steps
+are limited to a factor STEP_LIMIT and knobs to BOUNDS. It stops when every target is within its tolerance,
+when a target cannot be reached (its knob at a bound and still pushed beyond it, or the macro value no
+longer responding to it: the nearest reachable point is reported, the target named), or at the run budget.
+The result is a TOML material file: micro-parameters, targets, tolerances, achieved means, seed scatter,
+residuals, the fit's method, convergence, runs and wall time, and every iterate.
 """
 from __future__ import annotations
 
 import datetime
 import math
+import time
 from pathlib import Path
+
+import numpy as np
 
 from . import materials
 from ._paths import data_dir
 from .cases import load_case
-from .config import ConfigError, read_toml, toml_value
+from .config import Field, read_toml, toml_value, validate_table
+from .errors import ConfigError
 from .runner import run_case
 
-TOLERANCE = {"modulus_2d": 0.02, "poisson": 0.03, "tensile_strength": 0.05}
+TARGETS = ("modulus_2d", "poisson", "tensile_strength", "ucs")
+TOLERANCE = {"modulus_2d": 0.02, "poisson": 0.03, "tensile_strength": 0.05, "ucs": 0.05}   # relative, defaults
+
+# knob -> the micro-parameters it scales together; target -> its knob
+KNOBS = {"stiffness": ("bond_modulus", "joint_kn", "joint_ks"), "shear_ratio": ("shear_ratio",),
+         "joint_tensile_strength": ("joint_tensile_strength",), "cohesion": ("intact_cohesion", "joint_cohesion")}
+KNOB_OF = {"modulus_2d": "stiffness", "poisson": "shear_ratio", "tensile_strength": "joint_tensile_strength",
+           "ucs": "cohesion"}
+# allowed knob values: the ratio to the start (stiffness, strengths) or the value itself (shear_ratio, ks/kn)
+BOUNDS = {"stiffness": (1e-3, 1e3), "shear_ratio": (0.01, 1.0), "joint_tensile_strength": (1e-3, 1e3),
+          "cohesion": (1e-3, 1e3)}
+STEP_LIMIT = math.log(4.0)      # a Newton step changes a knob by at most a factor 4
+RESPONSE_FLOOR = 0.05           # |d ln(macro) / d ln(knob)| below this: the target no longer responds to its knob
+
+# d ln(macro) / d ln(knob), measured by finite differences (+25 %) at the calibrated point on the paper's sample
+# (direct-tension and ucs at default fidelity, Voronoi seed 2): README "Calibration". Rows TARGETS, columns the
+# knobs of KNOB_OF in the same order. Only the starting estimate: the fit corrects it from its own runs.
+PRIOR_JACOBIAN = {
+    "modulus_2d": {"stiffness": 1.0, "shear_ratio": 0.0, "joint_tensile_strength": 0.0, "cohesion": 0.0},
+    "poisson": {"stiffness": 0.0, "shear_ratio": -0.5, "joint_tensile_strength": 0.0, "cohesion": 0.0},
+    "tensile_strength": {"stiffness": 0.0, "shear_ratio": 0.0, "joint_tensile_strength": 1.0, "cohesion": 0.0},
+    "ucs": {"stiffness": 0.0, "shear_ratio": 0.0, "joint_tensile_strength": 0.0, "cohesion": 1.0},
+}
+
+_TARGET = {"modulus_2d": ("Pa", "plane-strain slope E' of direct tension"), "young": ("Pa", "Young's modulus E, "
+           "plane strain: E' = E / (1 - nu^2), with poisson"), "poisson": ("", "Poisson's ratio (plane strain)"),
+           "tensile_strength": ("Pa", "direct-tension peak"), "ucs": ("Pa", "unconfined compression peak")}
+TARGET_RANGE = {"modulus_2d": (1e8, 1e12), "young": (1e8, 1e12), "poisson": (0.0, 0.5), "tensile_strength": (1e3, 1e9),
+                "ucs": (1e4, 1e10)}
+
+SCHEMA = {
+    "targets": Field("record", {}, doc="macro targets: a number, or {value, tolerance}; missing ones: the paper's "
+                                      "(modulus_2d, poisson, tensile_strength); ucs is fitted only when given"),
+    "cases": Field("table", {}, table={
+        "tension": Field("str", "direct-tension", doc="direct-tension case (E', nu, tensile strength)"),
+        "compression": Field("str", "ucs", doc="unconfined compression case (UCS)"),
+    }),
+    "fit": Field("table", {}, table={
+        "seeds": Field("record", [2, 3, 4], doc="Voronoi seeds (sample.voronoi_seed): every iterate is their mean"),
+        "start": Field("str", "calibrated", doc="starting micro-parameters: 'table', a material file name or path"),
+        "max_iterations": Field("int", 6, lo=1, hi=50, doc="the budget: iterates (each one run per seed and test)"),
+        "measure_ucs": Field("bool", True, doc="measure the UCS at the result even when it is not a target"),
+    }),
+    "overrides": Field("record", [], doc="--set options for both cases (e.g. sample.mean_radius=0.03)"),
+}
 
 
 def paper_targets() -> dict:
-    """The paper's macro values: Sec. 4.1 slope and tensile strength, Table 6 Poisson's ratio."""
+    """The paper's macro values: Sec. 4.1 slope and tensile strength, Table 6 Poisson's ratio (no UCS is printed)."""
     from .references import paper
 
     return {"modulus_2d": paper()["static"]["tension_modulus"], "poisson": paper()["table6"]["poisson"],
             "tensile_strength": paper()["static"]["tensile_strength"]}
 
 
-def calibrate(targets_file, out=None, work="runs/calibration", max_iter: int = 4) -> dict:
-    """Run the calibration described in `targets_file`; write and return the material file's content."""
-    spec = read_toml(Path(targets_file), "targets")
-    defaults = paper_targets()
-    targets = dict(defaults, **spec.get("targets", {}))
-    unknown = set(targets) - set(defaults)
-    if unknown:
-        raise ConfigError(f"targets.{sorted(unknown)[0]}", f"unknown target; allowed: {', '.join(defaults)}")
-    for k, v in targets.items():
-        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and 0 < v < math.inf):
-            raise ConfigError(f"targets.{k}", f"must be a finite number > 0, got {v!r}")
-    cases = spec.get("cases", {})
-    tension_case = cases.get("tension", "direct-tension")
-    overrides = spec.get("overrides", [])
-    micro = materials.micro(spec.get("start", "table"), {})
-    work = Path(work)
-    log = []
+def read_spec(targets_file, overrides=(), fidelity: str | None = None) -> dict:
+    """The validated calibration file: targets {name: value} (E' in place of E), tolerances, cases, fit, and
+    the --set options of both cases (file, then fidelity, then `overrides`). Every error is a ConfigError naming
+    the field and its allowed range, raised before any run."""
+    raw = read_toml(Path(targets_file), "targets")
+    spec = validate_table(raw, SCHEMA)
+    given = raw.get("targets", {})
+    if not isinstance(given, dict):
+        raise ConfigError("targets", "must be a table of target = value or {value, tolerance}")
+    allowed = ("modulus_2d", "young", "poisson", "tensile_strength", "ucs")
+    values, tolerances = {}, {}
+    for k, v in given.items():
+        if k not in allowed:
+            raise ConfigError(f"targets.{k}", f"unknown target; allowed: {', '.join(allowed)}")
+        if isinstance(v, dict):
+            extra = sorted(set(v) - {"value", "tolerance"})
+            if extra or "value" not in v:
+                raise ConfigError(f"targets.{k}", "must be a number or {value = ..., tolerance = ...}" +
+                                  (f"; unknown field {extra[0]}" if extra else "; value missing"))
+            if "tolerance" in v:
+                t = v["tolerance"]
+                if not _number(t) or not 0 < t <= 0.5:
+                    raise ConfigError(f"targets.{k}.tolerance", f"relative tolerance must be in (0, 0.5], got {t!r}")
+                tolerances["modulus_2d" if k == "young" else k] = float(t)
+            v = v["value"]
+        lo, hi = TARGET_RANGE[k]
+        name = f"targets.{k}" + (".value" if isinstance(given[k], dict) else "")
+        if not _number(v) or not lo < v < hi:
+            raise ConfigError(name, f"{_TARGET[k][1]} must be a number in ({lo:g}, {hi:g}){' ' + _TARGET[k][0] if _TARGET[k][0] else ''}, got {v!r}")
+        values[k] = float(v)
+    if "young" in values and "modulus_2d" in values:
+        raise ConfigError("targets.young", "give young (with poisson) or modulus_2d (E' = E / (1 - nu^2)), not both")
+    if "young" in values:
+        if "poisson" not in values:
+            raise ConfigError("targets.young", "needs targets.poisson too: plane strain E' = E / (1 - nu^2)")
+        values["modulus_2d"] = values.pop("young") / (1 - values["poisson"] ** 2)
+    targets = dict(paper_targets(), **values)
+    if "ucs" in targets and not targets["ucs"] > targets["tensile_strength"]:
+        raise ConfigError("targets.ucs", f"must exceed targets.tensile_strength = {targets['tensile_strength']:g} Pa, "
+                                         f"got {targets['ucs']:g}")
+    seeds = spec["fit"]["seeds"]
+    if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) and not isinstance(s, bool) and 0 <= s < 2 ** 31 for s in seeds) \
+            or len(set(seeds)) != len(seeds):
+        raise ConfigError("fit.seeds", f"must be a list of distinct integers in [0, 2^31), at least one, got {seeds!r}")
+    if not isinstance(spec["overrides"], list) or not all(isinstance(o, str) and "=" in o for o in spec["overrides"]):
+        raise ConfigError("overrides", f"must be a list of 'key=value' strings, got {spec['overrides']!r}")
+    sets = list(spec["overrides"])
+    if fidelity not in (None, "default"):
+        sets = _fidelity_sets(fidelity, spec["cases"]["tension"]) + sets
+    sets += list(overrides)
+    spec["targets"] = targets
+    spec["tolerances"] = {k: tolerances.get(k, TOLERANCE[k]) for k in targets}
+    spec["sets"] = sets
+    for role, case in spec["cases"].items():       # both cases must load with the options, before any run
+        load_case(case, sets + [f"sample.voronoi_seed={seeds[0]}"])
+    return spec
 
-    def run(kind, micro_now, tag):
-        case = tension_case
-        sets = list(overrides) + ["material.micro='table'"] + [f"material.override.{k}={toml_value(v)}" for k, v in micro_now.items()]
-        m = run_case(load_case(case, sets), work / f"{len(log):02d}-{kind}-{tag}")
-        log.append({"run": len(log), "kind": kind, **{k: m[k] for k in ("modulus_2d", "poisson", "peak_stress")}})
-        return m
 
-    # Each direct tension run (quasi-static, elastic until the peak: the paper's Sec. 4.1 measure)
-    # gives all three: nu -> secant step on ks/kn, E' -> bond modulus, strength -> joint tensile strength.
-    prev = None
-    for it in range(max_iter):
-        t = run("tension", micro, f"it{it}")
-        err = {"poisson": t["poisson"] / targets["poisson"] - 1, "modulus_2d": t["modulus_2d"] / targets["modulus_2d"] - 1,
-               "tensile_strength": t["peak_stress"] / targets["tensile_strength"] - 1}
-        if all(abs(err[k]) <= TOLERANCE[k] for k in err):
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _fidelity_sets(fidelity: str, case: str) -> list:
+    """The --set options of workflows/fidelity/<fidelity>.toml for `case` (its sample.* keys: the resolution)."""
+    folder = data_dir("fidelity")
+    file = folder / f"{fidelity}.toml"
+    if not file.is_file():
+        known = ", ".join(sorted(p.stem for p in folder.glob("*.toml")))
+        raise ConfigError("--fidelity", f"one of {known} (workflows/fidelity/*.toml), got {fidelity!r}")
+    table = read_toml(file, "--fidelity").get(Path(case).stem, {})
+    return [f"{k}={toml_value(v)}" for k, v in table.items() if k.startswith("sample.")]
+
+
+def knobs_of(micro: dict, start: dict) -> dict:
+    """Knob values of `micro`: shear_ratio itself, the others as the ratio to `start` (their first member)."""
+    return {k: micro[m[0]] if k == "shear_ratio" else micro[m[0]] / start[m[0]] for k, m in KNOBS.items()}
+
+
+def micro_of(knobs: dict, start: dict) -> dict:
+    """Micro-parameters with the knobs applied to `start` (a knob scales all its members)."""
+    out = dict(start)
+    for k, v in knobs.items():
+        for m in KNOBS[k]:
+            out[m] = v if k == "shear_ratio" else start[m] * v
+    return out
+
+
+class Evaluator:
+    """Runs the tests of one micro-parameter set on every seed; keeps the run log."""
+
+    def __init__(self, spec: dict, work: Path, need_ucs: bool):
+        self.spec, self.work, self.need_ucs, self.log, self.wall = spec, Path(work), need_ucs, [], 0.0
+
+    def __call__(self, micro: dict, tag: str, ucs: bool | None = None) -> dict:
+        """Macro values per seed and their mean and standard deviation (ddof 1; 0 with one seed)."""
+        ucs = self.need_ucs if ucs is None else ucs
+        per = {k: [] for k in TARGETS if k != "ucs" or ucs}
+        for seed in self.spec["fit"]["seeds"]:
+            sets = self.spec["sets"] + [f"sample.voronoi_seed={seed}", "run.threads=1", "material.micro='table'"]
+            sets += [f"material.override.{k}={toml_value(v)}" for k, v in micro.items()]
+            roles = ("tension", "compression") if ucs else ("tension",)
+            for role in roles:
+                t0 = time.monotonic()
+                m = run_case(load_case(self.spec["cases"][role], sets), self.work / f"{len(self.log):03d}-{tag}-{role}-s{seed}",
+                             replace=True)
+                dt = time.monotonic() - t0
+                self.wall += dt
+                if role == "tension":
+                    got = {"modulus_2d": m["modulus_2d"], "poisson": m["poisson"], "tensile_strength": m["peak_stress"]}
+                else:
+                    got = {"ucs": m["peak_stress"]}
+                for k, v in got.items():
+                    per[k].append(float(v))
+                self.log.append({"run": len(self.log), "iterate": tag, "case": role, "seed": seed,
+                                 "wall_time": round(dt, 2), **got})
+        mean = {k: float(np.mean(v)) for k, v in per.items()}
+        std = {k: float(np.std(v, ddof=1)) if len(v) > 1 else 0.0 for k, v in per.items()}
+        return {"mean": mean, "std": std, "per_seed": per}
+
+
+def fit(spec: dict, work: Path) -> dict:
+    """Newton-Broyden iteration in log space (module docstring); returns the best iterate and the verdict."""
+    targets, tol = spec["targets"], spec["tolerances"]
+    names = [k for k in TARGETS if k in targets]
+    knobs = [KNOB_OF[k] for k in names]
+    start = materials.micro(spec["fit"]["start"], {}, "fit.start")
+    evaluate = Evaluator(spec, work, need_ucs="ucs" in targets)
+    jac = np.array([[PRIOR_JACOBIAN[t][k] for k in knobs] for t in names])
+    ylog_t = np.log([targets[k] for k in names])
+    x = np.log([knobs_of(start, start)[k] for k in knobs])
+    iterates, prev, verdict, reason = [], None, "budget", ""
+    for it in range(spec["fit"]["max_iterations"]):
+        knob_values = dict(zip(knobs, np.exp(x)))
+        micro = micro_of(knob_values, start)
+        r = evaluate(micro, f"it{it}")
+        y = np.log([r["mean"][k] for k in names])
+        res = {k: r["mean"][k] / targets[k] - 1 for k in names}
+        score = max(abs(res[k]) / tol[k] for k in names)
+        iterates.append({"iterate": it, "micro": micro, "knobs": knob_values, **r, "residual": res, "score": score})
+        if score <= 1:
+            verdict = "converged"
             break
-        a = micro["shear_ratio"]
-        if prev is None or prev[1] == t["poisson"]:
-            new_a = a * (1 + 2.0 * err["poisson"])          # nu falls as ks/kn rises
-        else:
-            a0, nu0 = prev
-            new_a = a + (targets["poisson"] - t["poisson"]) * (a - a0) / (t["poisson"] - nu0)
-        prev = (a, t["poisson"])
-        micro["shear_ratio"] = float(min(1.0, max(0.01, new_a)))
-        micro["bond_modulus"] *= targets["modulus_2d"] / t["modulus_2d"]
-        micro["joint_tensile_strength"] *= targets["tensile_strength"] / t["peak_stress"]
-    achieved = {"modulus_2d": t["modulus_2d"], "poisson": t["poisson"], "tensile_strength": t["peak_stress"]}
-    errors = {k: achieved[k] / targets[k] - 1 for k in targets}
+        if prev is not None:                        # Broyden: make J reproduce the step just taken
+            dx, dy = x - prev[0], y - prev[1]
+            if np.dot(dx, dx) > 0:
+                jac = jac + np.outer(dy - jac @ dx, dx) / np.dot(dx, dx)
+        weak = [names[i] for i in range(len(names)) if abs(jac[i, i]) < RESPONSE_FLOOR and abs(res[names[i]]) > tol[names[i]]]
+        if weak:
+            verdict = "unreachable"
+            reason = "; ".join(f"{t}: its knob {KNOB_OF[t]} ({', '.join(KNOBS[KNOB_OF[t]])}) no longer moves it "
+                               f"(d ln {t} / d ln {KNOB_OF[t]} = {jac[names.index(t), names.index(t)]:.3f})" for t in weak)
+            break
+        try:
+            dx = np.linalg.solve(jac, ylog_t - y)
+        except np.linalg.LinAlgError:
+            dx = (ylog_t - y) / np.where(np.abs(np.diag(jac)) > 0, np.diag(jac), 1.0)
+        dx *= min(1.0, STEP_LIMIT / max(np.max(np.abs(dx)), 1e-300))
+        x_new = x + dx
+        lo = np.log([BOUNDS[k][0] if k == "shear_ratio" else BOUNDS[k][0] for k in knobs])
+        hi = np.log([BOUNDS[k][1] for k in knobs])
+        at_bound = [i for i in range(len(knobs)) if (x_new[i] < lo[i] and x[i] <= lo[i] + 1e-12)
+                    or (x_new[i] > hi[i] and x[i] >= hi[i] - 1e-12)]
+        pushed = [names[i] for i in at_bound if abs(res[names[i]]) > tol[names[i]]]
+        if pushed:
+            verdict = "unreachable"
+            reason = "; ".join(f"{t}: its knob {knobs[names.index(t)]} is at its bound "
+                               f"{math.exp(x[names.index(t)]):.4g} and the target needs it beyond" for t in pushed)
+            break
+        prev = (x, y)
+        x = np.clip(x_new, lo, hi)
+    best = min(iterates, key=lambda d: d["score"])
+    if verdict == "budget":
+        reason = f"not within tolerance after {len(iterates)} iterates (fit.max_iterations); the best iterate is written"
+    if verdict != "converged":
+        far = [k for k in names if abs(best["residual"][k]) > tol[k]]
+        reason += f"; outside tolerance at the nearest point: {', '.join(far)}"
+    final = best
+    if spec["fit"]["measure_ucs"] and "ucs" not in best["mean"]:      # report the UCS the fitted rock has
+        u = evaluate(best["micro"], f"it{best['iterate']}-ucs", ucs=True)
+        final = dict(best, mean={**best["mean"], "ucs": u["mean"]["ucs"]}, std={**best["std"], "ucs": u["std"]["ucs"]},
+                     per_seed={**best["per_seed"], "ucs": u["per_seed"]["ucs"]})
+    return {"best": final, "iterates": iterates, "verdict": verdict, "reason": reason, "jacobian": jac.tolist(),
+            "names": names, "knobs": knobs, "log": evaluate.log, "yade_wall_time": evaluate.wall}
+
+
+def calibrate(targets_file, out=None, work="runs/calibration", overrides=(), fidelity: str | None = None) -> dict:
+    """Run the calibration described in `targets_file` (with --set `overrides` and a fidelity for both cases);
+    write and return the material file's content. A target that cannot be reached is reported, not looped on."""
+    t0 = time.monotonic()
+    spec = read_spec(targets_file, overrides, fidelity)
+    result = fit(spec, Path(work))
+    wall = time.monotonic() - t0
+    best, targets, tol = result["best"], spec["targets"], spec["tolerances"]
+    errors = {k: best["mean"][k] / targets[k] - 1 for k in targets}
+    case = load_case(spec["cases"]["tension"], spec["sets"])
+    sample = {k: case.params["sample"][k] for k in ("width", "height", "mean_radius", "edge_length", "radius_spread",
+                                                    "porosity", "packing_seed")}
     path = Path(out) if out else data_dir("materials") / "calibrated.toml"
-    lines = [f"# Calibrated bond micro-parameters, written by `rockdyn calibrate {targets_file}`",
-             f"# on {datetime.date.today().isoformat()} from {len(log)} YADE runs of {tension_case}.",
-             "# Not matched by fitting: the Mohr-Coulomb envelope (see the triaxial sweep in the report).", "", "[micro]"]
-    lines += [f"{k} = {toml_value(v)}" for k, v in micro.items()]
+    cmd = " ".join(["rockdyn calibrate", str(targets_file)] + ([f"--fidelity {fidelity}"] if fidelity else [])
+                   + [f"--set {o}" for o in overrides])
+    lines = [f"# Calibrated bond micro-parameters, written by `{cmd}`",
+             f"# on {datetime.date.today().isoformat()}: {len(result['log'])} YADE runs of {spec['cases']['tension']}"
+             + (f" and {spec['cases']['compression']}" if "ucs" in best["mean"] else "")
+             + f" over Voronoi seeds {spec['fit']['seeds']}, {wall:.0f} s.",
+             f"# Fit: {result['verdict']}" + (f" ({result['reason']})" if result["reason"] else "") + ".",
+             "# Not fitted: the Mohr-Coulomb envelope (see the triaxial sweep in the report).", "", "[micro]"]
+    lines += [f"{k} = {toml_value(float(v))}" for k, v in best["micro"].items()]
     lines += ["", "[targets]"] + [f"{k} = {toml_value(v)}" for k, v in targets.items()]
-    lines += ["", "[achieved]"] + [f"{k} = {toml_value(v)}" for k, v in achieved.items()]
+    lines += ["", "[tolerances]   # relative"] + [f"{k} = {toml_value(v)}" for k, v in tol.items()]
+    lines += ["", "[achieved]   # mean over the seeds"] + [f"{k} = {toml_value(v)}" for k, v in best["mean"].items()]
+    lines += ["", "[scatter]   # standard deviation over the seeds (ddof 1)"] + \
+             [f"{k} = {toml_value(v)}" for k, v in best["std"].items()]
     lines += ["", "[errors]   # achieved / target - 1"] + [f"{k} = {toml_value(round(v, 5))}" for k, v in errors.items()]
+    lines += ["", "[sample]   # the resolution this material is calibrated for"] + \
+             [f"{k} = {toml_value(v)}" for k, v in sample.items()]
+    fit_info = {"method": "Newton-Broyden in log space, prior Jacobian measured (README Calibration)",
+                "verdict": result["verdict"], "reason": result["reason"], "moved": result["knobs"],
+                "seeds": spec["fit"]["seeds"], "runs": len(result["log"]), "iterates": len(result["iterates"]),
+                "wall_time": round(wall, 1), "yade_wall_time": round(result["yade_wall_time"], 1),
+                "date": datetime.date.today().isoformat(), "cases": list(spec["cases"].values()), "overrides": spec["sets"],
+                "start": spec["fit"]["start"]}
+    lines += ["", "[fit]"] + [f"{k} = {toml_value(v)}" for k, v in fit_info.items()]
+    lines += [f"jacobian = {toml_value([[round(float(a), 4) for a in row] for row in result['jacobian']])}   "
+              f"# d ln(rows {result['names']}) / d ln(columns moved), after the Broyden updates"]
+    for d in result["iterates"]:
+        lines += ["", "[[iterates]]", f"iterate = {d['iterate']}", f"score = {toml_value(round(d['score'], 4))}   "
+                  "# max |residual| / tolerance"]
+        lines += [f"knobs = {toml_value({k: float(v) for k, v in d['knobs'].items()})}",
+                  f"mean = {toml_value(d['mean'])}", f"std = {toml_value(d['std'])}",
+                  f"residual = {toml_value({k: round(v, 5) for k, v in d['residual'].items()})}"]
     lines.append("")
-    for entry in log:
+    for entry in result["log"]:
         lines += ["[[runs]]"] + [f"{k} = {toml_value(v)}" for k, v in entry.items()]
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")
-    return {"path": str(path), "micro": micro, "targets": targets, "achieved": achieved, "errors": errors, "runs": log}
+    return {"path": str(path), "micro": best["micro"], "targets": targets, "tolerances": tol, "achieved": best["mean"],
+            "scatter": best["std"], "errors": errors, "runs": result["log"], "verdict": result["verdict"],
+            "reason": result["reason"], "wall_time": wall, "iterates": result["iterates"]}

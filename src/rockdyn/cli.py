@@ -47,10 +47,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("case")
     p.add_argument("--out", help="output folder (default runs/samples/<name>)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
-    p = sub.add_parser("calibrate", help="fit bond micro-parameters to macro targets (E, nu, tensile strength)")
+    p = sub.add_parser("calibrate", help="fit bond micro-parameters to macro targets (E', nu, tensile strength, UCS)")
     p.add_argument("targets", help="targets file (.toml), e.g. workflows/calibration.toml")
     p.add_argument("--out", help="material file to write (default workflows/materials/calibrated.toml)")
     p.add_argument("--work", default="runs/calibration", help="folder for the calibration runs")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="case field for both tests, e.g. sample.mean_radius=0.03 (the resolution to calibrate at)")
+    p.add_argument("--fidelity", help="take the tests' sample resolution from workflows/fidelity/<name>.toml (e.g. paper)")
     sub.add_parser("cases", help="list the paper cases")
     sub.add_parser("fields", help="print every field of every case kind, with units and ranges")
     p = sub.add_parser("paper", help="run the whole paper workflow with Snakemake")
@@ -130,10 +133,17 @@ def _calibrate(args) -> int:
         if Path(args.out).is_dir() or not Path(args.out).name:
             raise ConfigError("--out", f"must name a material file (.toml), got {args.out!r}, a folder")
         check_out(Path(args.out).parent, "--out")
-    result = calibrate(args.targets, out=args.out, work=args.work)
-    print(f"calibrated material -> {result['path']}")
+    result = calibrate(args.targets, out=args.out, work=args.work, overrides=args.overrides, fidelity=args.fidelity)
+    print(f"calibrated material -> {result['path']}  ({result['verdict']}, {len(result['runs'])} runs, "
+          f"{result['wall_time']:.0f} s)")
     for k, v in result["achieved"].items():
-        print(f"  {k:22s} {v:.6g}  (target {result['targets'][k]:.6g}, error {100 * result['errors'][k]:+.2f} %)")
+        target = result["targets"].get(k)
+        against = (f"target {target:.6g} +- {100 * result['tolerances'][k]:g} %, error {100 * result['errors'][k]:+.2f} %"
+                   if target else "not a target")
+        print(f"  {k:22s} {v:.6g} +- {result['scatter'][k]:.3g} (seeds)  ({against})")
+    if result["verdict"] != "converged":
+        print(f"  NOT CONVERGED: {result['reason']}")
+        return 3
     return 0
 
 

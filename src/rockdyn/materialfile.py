@@ -1,8 +1,8 @@
 """Material files (workflows/materials/*.toml, written by `rockdyn calibrate`): the one reader.
 
 [micro] holds the ten bond micro-parameters, [achieved] the macro properties the calibration measured
-with them (modulus_2d = the plane-strain slope E', poisson, tensile_strength), [targets], [errors] and
-[[runs]] its record. Both the YADE path (materials, cases) and the checker read them through `read`,
+with them (modulus_2d = the plane-strain slope E', poisson, tensile_strength), [targets], [tolerances], [scatter]
+(seed standard deviation), [errors], [sample] (the resolution), [fit], [[iterates]] and [[runs]] its record. Both the YADE path (materials, cases) and the checker read them through `read`,
 which validates a file like a case file. Neutral: it imports only the generic validator.
 """
 from __future__ import annotations
@@ -30,12 +30,14 @@ ACHIEVED_FIELDS = {     # what the calibration measured with [micro] (rockdyn ca
     "modulus_2d": number(None, lo=0, lo_open=True, unit="Pa", doc="direct-tension slope E' of the plane-strain model"),
     "poisson": number(None, lo=-1, hi=0.5, lo_open=True, hi_open=True, doc="Poisson's ratio of the plane-strain model"),
     "tensile_strength": number(None, lo=0, unit="Pa", doc="direct-tension peak"),
+    "ucs": number(None, lo=0, unit="Pa", doc="unconfined compression peak"),
 }
 
 MATERIAL_FILE = {       # workflows/materials/*.toml, as `rockdyn calibrate` writes it
     "micro": Field("table", table=MICRO_FIELDS, doc="the bond micro-parameters"),
     "achieved": Field("table", None, table=ACHIEVED_FIELDS, doc="the macro properties measured with them"),
-    **{part: Field("record", None, doc="written by rockdyn calibrate, not read") for part in ("targets", "errors", "runs")},
+    **{part: Field("record", None, doc="written by rockdyn calibrate, not read") for part in ("targets", "tolerances", "scatter", "errors", "sample",
+                                                                          "fit", "iterates", "runs")},
 }
 
 
