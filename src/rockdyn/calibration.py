@@ -53,10 +53,10 @@ RESPONSE_FLOOR = 0.05           # |d ln(macro) / d ln(knob)| below this: the tar
 # (direct-tension and ucs at default fidelity, Voronoi seed 2): README "Calibration". Rows TARGETS, columns the
 # knobs of KNOB_OF in the same order. Only the starting estimate: the fit corrects it from its own runs.
 PRIOR_JACOBIAN = {
-    "modulus_2d": {"stiffness": 1.0, "shear_ratio": 0.0, "joint_tensile_strength": 0.0, "cohesion": 0.0},
-    "poisson": {"stiffness": 0.0, "shear_ratio": -0.5, "joint_tensile_strength": 0.0, "cohesion": 0.0},
-    "tensile_strength": {"stiffness": 0.0, "shear_ratio": 0.0, "joint_tensile_strength": 1.0, "cohesion": 0.0},
-    "ucs": {"stiffness": 0.0, "shear_ratio": 0.0, "joint_tensile_strength": 0.0, "cohesion": 1.0},
+    "modulus_2d": {"stiffness": 0.997, "shear_ratio": 0.126, "joint_tensile_strength": 0.009, "cohesion": 0.0},
+    "poisson": {"stiffness": -0.007, "shear_ratio": -0.256, "joint_tensile_strength": 0.024, "cohesion": 0.0},
+    "tensile_strength": {"stiffness": 0.037, "shear_ratio": 0.042, "joint_tensile_strength": 1.02, "cohesion": 0.0},
+    "ucs": {"stiffness": -0.006, "shear_ratio": 0.17, "joint_tensile_strength": -0.005, "cohesion": 0.97},
 }
 
 _TARGET = {"modulus_2d": ("Pa", "plane-strain slope E' of direct tension"), "young": ("Pa", "Young's modulus E, "
@@ -173,7 +173,7 @@ def micro_of(knobs: dict, start: dict) -> dict:
     out = dict(start)
     for k, v in knobs.items():
         for m in KNOBS[k]:
-            out[m] = v if k == "shear_ratio" else start[m] * v
+            out[m] = float(v) if k == "shear_ratio" else float(start[m] * v)
     return out
 
 
@@ -183,14 +183,14 @@ class Evaluator:
     def __init__(self, spec: dict, work: Path, need_ucs: bool):
         self.spec, self.work, self.need_ucs, self.log, self.wall = spec, Path(work), need_ucs, [], 0.0
 
-    def __call__(self, micro: dict, tag: str, ucs: bool | None = None) -> dict:
-        """Macro values per seed and their mean and standard deviation (ddof 1; 0 with one seed)."""
-        ucs = self.need_ucs if ucs is None else ucs
-        per = {k: [] for k in TARGETS if k != "ucs" or ucs}
+    def __call__(self, micro: dict, tag: str, roles: tuple | None = None) -> dict:
+        """Macro values per seed and their mean and standard deviation (ddof 1; 0 with one seed) from the tests
+        `roles` (default: tension, and compression when the UCS is a target)."""
+        roles = roles or (("tension", "compression") if self.need_ucs else ("tension",))
+        per = {}
         for seed in self.spec["fit"]["seeds"]:
             sets = self.spec["sets"] + [f"sample.voronoi_seed={seed}", "run.threads=1", "material.micro='table'"]
             sets += [f"material.override.{k}={toml_value(v)}" for k, v in micro.items()]
-            roles = ("tension", "compression") if ucs else ("tension",)
             for role in roles:
                 t0 = time.monotonic()
                 m = run_case(load_case(self.spec["cases"][role], sets), self.work / f"{len(self.log):03d}-{tag}-{role}-s{seed}",
@@ -202,12 +202,17 @@ class Evaluator:
                 else:
                     got = {"ucs": m["peak_stress"]}
                 for k, v in got.items():
-                    per[k].append(float(v))
+                    per.setdefault(k, []).append(float(v))
                 self.log.append({"run": len(self.log), "iterate": tag, "case": role, "seed": seed,
                                  "wall_time": round(dt, 2), **got})
         mean = {k: float(np.mean(v)) for k, v in per.items()}
         std = {k: float(np.std(v, ddof=1)) if len(v) > 1 else 0.0 for k, v in per.items()}
         return {"mean": mean, "std": std, "per_seed": per}
+
+
+def _knob_text(knob: str) -> str:
+    members = KNOBS[knob]
+    return knob if members == (knob,) else f"{knob} ({', '.join(members)})"
 
 
 def fit(spec: dict, work: Path) -> dict:
@@ -222,7 +227,7 @@ def fit(spec: dict, work: Path) -> dict:
     x = np.log([knobs_of(start, start)[k] for k in knobs])
     iterates, prev, verdict, reason = [], None, "budget", ""
     for it in range(spec["fit"]["max_iterations"]):
-        knob_values = dict(zip(knobs, np.exp(x)))
+        knob_values = {k: float(v) for k, v in zip(knobs, np.exp(x))}
         micro = micro_of(knob_values, start)
         r = evaluate(micro, f"it{it}")
         y = np.log([r["mean"][k] for k in names])
@@ -239,7 +244,7 @@ def fit(spec: dict, work: Path) -> dict:
         weak = [names[i] for i in range(len(names)) if abs(jac[i, i]) < RESPONSE_FLOOR and abs(res[names[i]]) > tol[names[i]]]
         if weak:
             verdict = "unreachable"
-            reason = "; ".join(f"{t}: its knob {KNOB_OF[t]} ({', '.join(KNOBS[KNOB_OF[t]])}) no longer moves it "
+            reason = "; ".join(f"{t}: its knob {_knob_text(KNOB_OF[t])} no longer moves it "
                                f"(d ln {t} / d ln {KNOB_OF[t]} = {jac[names.index(t), names.index(t)]:.3f})" for t in weak)
             break
         try:
@@ -255,7 +260,7 @@ def fit(spec: dict, work: Path) -> dict:
         pushed = [names[i] for i in at_bound if abs(res[names[i]]) > tol[names[i]]]
         if pushed:
             verdict = "unreachable"
-            reason = "; ".join(f"{t}: its knob {knobs[names.index(t)]} is at its bound "
+            reason = "; ".join(f"{t}: its knob {_knob_text(knobs[names.index(t)])} is at its bound "
                                f"{math.exp(x[names.index(t)]):.4g} and the target needs it beyond" for t in pushed)
             break
         prev = (x, y)
@@ -268,7 +273,7 @@ def fit(spec: dict, work: Path) -> dict:
         reason += f"; outside tolerance at the nearest point: {', '.join(far)}"
     final = best
     if spec["fit"]["measure_ucs"] and "ucs" not in best["mean"]:      # report the UCS the fitted rock has
-        u = evaluate(best["micro"], f"it{best['iterate']}-ucs", ucs=True)
+        u = evaluate(best["micro"], f"it{best['iterate']}", roles=("compression",))
         final = dict(best, mean={**best["mean"], "ucs": u["mean"]["ucs"]}, std={**best["std"], "ucs": u["std"]["ucs"]},
                      per_seed={**best["per_seed"], "ucs": u["per_seed"]["ucs"]})
     return {"best": final, "iterates": iterates, "verdict": verdict, "reason": reason, "jacobian": jac.tolist(),
@@ -328,3 +333,40 @@ def calibrate(targets_file, out=None, work="runs/calibration", overrides=(), fid
     return {"path": str(path), "micro": best["micro"], "targets": targets, "tolerances": tol, "achieved": best["mean"],
             "scatter": best["std"], "errors": errors, "runs": result["log"], "verdict": result["verdict"],
             "reason": result["reason"], "wall_time": wall, "iterates": result["iterates"]}
+
+
+SENSITIVITY_PARAMETERS = {**{k: m for k, m in KNOBS.items()}, "bond_modulus": ("bond_modulus",),
+                          "intact_cohesion": ("intact_cohesion",), "joint_cohesion": ("joint_cohesion",)}
+
+
+def sensitivity(targets_file, out=None, work="runs/sensitivity", overrides=(), fidelity: str | None = None,
+                step: float = 0.25) -> dict:
+    """d ln(macro) / d ln(micro) by forward finite differences (each parameter times 1 + `step`) at the file's
+    fit.start, the mean over its seeds: one direct-tension and one compression run per seed and point.
+    Writes a markdown table to `out` (if given) and returns {parameter: {macro: value}}."""
+    spec = read_spec(targets_file, overrides, fidelity)
+    start = materials.micro(spec["fit"]["start"], {}, "fit.start")
+    evaluate = Evaluator(spec, Path(work), need_ucs=True)
+    t0 = time.monotonic()
+    base = evaluate(start, "base")
+    table = {}
+    for name, members in SENSITIVITY_PARAMETERS.items():
+        micro = dict(start)
+        for m in members:
+            micro[m] = start[m] * (1 + step)
+        got = evaluate(micro, name)
+        table[name] = {k: math.log(got["mean"][k] / base["mean"][k]) / math.log(1 + step) for k in base["mean"]}
+    wall = time.monotonic() - t0
+    cols = list(base["mean"])
+    lines = [f"d ln(macro) / d ln(micro), forward differences (+{100 * step:g} %) at {spec['fit']['start']} over Voronoi "
+             f"seeds {spec['fit']['seeds']} ({len(evaluate.log)} runs, {wall:.0f} s; --set {' '.join(spec['sets']) or 'none'})",
+             "", "| micro-parameter (scaled together) | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
+    for name, row in table.items():
+        label = name if SENSITIVITY_PARAMETERS[name] == (name,) else f"{name} ({', '.join(SENSITIVITY_PARAMETERS[name])})"
+        lines.append(f"| {label} | " + " | ".join(f"{row[c]:+.3f}" for c in cols) + " |")
+    lines += ["", "at the base point: " + ", ".join(f"{c} = {base['mean'][c]:.4g} +- {base['std'][c]:.2g}" for c in cols)]
+    text = "\n".join(lines) + "\n"
+    if out:
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        Path(out).write_text(text)
+    return {"table": table, "base": base, "text": text, "runs": len(evaluate.log), "wall_time": wall}

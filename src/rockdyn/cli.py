@@ -54,6 +54,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="case field for both tests, e.g. sample.mean_radius=0.03 (the resolution to calibrate at)")
     p.add_argument("--fidelity", help="take the tests' sample resolution from workflows/fidelity/<name>.toml (e.g. paper)")
+    p.add_argument("--sensitivity", action="store_true",
+                   help="measure d ln(macro)/d ln(micro) at the file's fit.start instead of fitting (--out: a .md table)")
     sub.add_parser("cases", help="list the paper cases")
     sub.add_parser("fields", help="print every field of every case kind, with units and ranges")
     p = sub.add_parser("paper", help="run the whole paper workflow with Snakemake")
@@ -133,6 +135,11 @@ def _calibrate(args) -> int:
         if Path(args.out).is_dir() or not Path(args.out).name:
             raise ConfigError("--out", f"must name a material file (.toml), got {args.out!r}, a folder")
         check_out(Path(args.out).parent, "--out")
+    if args.sensitivity:
+        from .calibration import sensitivity
+
+        print(sensitivity(args.targets, out=args.out, work=args.work, overrides=args.overrides, fidelity=args.fidelity)["text"])
+        return 0
     result = calibrate(args.targets, out=args.out, work=args.work, overrides=args.overrides, fidelity=args.fidelity)
     print(f"calibrated material -> {result['path']}  ({result['verdict']}, {len(result['runs'])} runs, "
           f"{result['wall_time']:.0f} s)")
