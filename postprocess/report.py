@@ -101,6 +101,7 @@ centre within 3 % of the input for P and S, less than 5 % of the PPV left after 
 TABLES = (
     ("static", False, ["fig03_sample.png", "fig04_tension.png", "fig05_compression.png", "fig06_failure.png",
                        "fig07_velocity.png"]),
+    ("calibration", False, []),
     ("ratecheck", True, []),
     ("seeds", False, ["fig_seeds.png"]),
     ("table5", True, ["fig09_table5.png"]),

@@ -32,7 +32,7 @@ from . import materials
 from ._paths import data_dir
 from .cases import load_case
 from .config import Field, read_toml, toml_value, validate_table
-from .errors import ConfigError
+from .errors import ConfigError, RunFailed
 from .runner import run_case
 
 TARGETS = ("modulus_2d", "poisson", "tensile_strength", "ucs")
@@ -66,8 +66,9 @@ TARGET_RANGE = {"modulus_2d": (1e8, 1e12), "young": (1e8, 1e12), "poisson": (0.0
                 "ucs": (1e4, 1e10)}
 
 SCHEMA = {
-    "targets": Field("record", {}, doc="macro targets: a number, or {value, tolerance}; missing ones: the paper's "
-                                      "(modulus_2d, poisson, tensile_strength); ucs is fitted only when given"),
+    "targets": Field("record", {}, doc="macro targets: a number, the name of a material file (the value it achieved), "
+                                      "or {value, tolerance}; missing ones: the paper's (modulus_2d, poisson, "
+                                      "tensile_strength); ucs is fitted only when given"),
     "cases": Field("table", {}, table={
         "tension": Field("str", "direct-tension", doc="direct-tension case (E', nu, tensile strength)"),
         "compression": Field("str", "ucs", doc="unconfined compression case (UCS)"),
@@ -117,6 +118,13 @@ def read_spec(targets_file, overrides=(), fidelity: str | None = None) -> dict:
             v = v["value"]
         lo, hi = TARGET_RANGE[k]
         name = f"targets.{k}" + (".value" if isinstance(given[k], dict) else "")
+        if isinstance(v, str) and k != "young":          # the value a material file achieved (its [achieved])
+            from . import materialfile
+
+            achieved = materialfile.read(v, name)["achieved"] or {}
+            if achieved.get(k) is None:
+                raise ConfigError(name, f"material file {v!r} records no achieved {k} ([achieved])")
+            v = achieved[k]
         if not _number(v) or not lo < v < hi:
             raise ConfigError(name, f"{_TARGET[k][1]} must be a number in ({lo:g}, {hi:g}){' ' + _TARGET[k][0] if _TARGET[k][0] else ''}, got {v!r}")
         values[k] = float(v)
@@ -180,6 +188,28 @@ def micro_of(knobs: dict, start: dict) -> dict:
 class Evaluator:
     """Runs the tests of one micro-parameter set on every seed; keeps the run log."""
 
+    PEAK_AT_END = 0.95        # a peak at >= this fraction of test.max_strain is no peak: the test is run longer
+
+    def _run(self, role: str, sets: list, name: str) -> dict:
+        """One test; its max_strain at least 4 target strengths over the target E' (a stiff strong rock peaks later
+        than the case's paper-rock default), tripled (twice at most) while the stress still rises at the end."""
+        targets = self.spec["targets"]
+        strength = targets.get("tensile_strength" if role == "tension" else "ucs")
+        case = load_case(self.spec["cases"][role], sets)
+        strain = case.params["test"]["max_strain"]
+        if strength:
+            strain = max(strain, 4 * strength / targets["modulus_2d"])
+        for attempt in range(3):
+            m = run_case(load_case(self.spec["cases"][role], sets + [f"test.max_strain={min(strain, 0.2)!r}"]),
+                         self.work / name, replace=True)
+            if m["strain_at_peak"] < self.PEAK_AT_END * min(strain, 0.2):
+                return m
+            if attempt == 2 or strain >= 0.2:
+                break
+            strain *= 3
+        raise RunFailed(f"calibration run {name} ({case.name}): the stress still rises at test.max_strain = "
+                        f"{min(strain, 0.2):g}; no peak to calibrate to")
+
     def __init__(self, spec: dict, work: Path, need_ucs: bool):
         self.spec, self.work, self.need_ucs, self.log, self.wall = spec, Path(work), need_ucs, [], 0.0
 
@@ -193,8 +223,7 @@ class Evaluator:
             sets += [f"material.override.{k}={toml_value(v)}" for k, v in micro.items()]
             for role in roles:
                 t0 = time.monotonic()
-                m = run_case(load_case(self.spec["cases"][role], sets), self.work / f"{len(self.log):03d}-{tag}-{role}-s{seed}",
-                             replace=True)
+                m = self._run(role, sets, f"{len(self.log):03d}-{tag}-{role}-s{seed}")
                 dt = time.monotonic() - t0
                 self.wall += dt
                 if role == "tension":
@@ -215,13 +244,14 @@ def _knob_text(knob: str) -> str:
     return knob if members == (knob,) else f"{knob} ({', '.join(members)})"
 
 
-def fit(spec: dict, work: Path) -> dict:
-    """Newton-Broyden iteration in log space (module docstring); returns the best iterate and the verdict."""
+def fit(spec: dict, work: Path, measure: bool = False) -> dict:
+    """Newton-Broyden iteration in log space (module docstring); returns the best iterate and the verdict.
+    `measure`: evaluate fit.start only (verdict 'measured'), e.g. a material at another resolution."""
     targets, tol = spec["targets"], spec["tolerances"]
     names = [k for k in TARGETS if k in targets]
     knobs = [KNOB_OF[k] for k in names]
     start = materials.micro(spec["fit"]["start"], {}, "fit.start")
-    evaluate = Evaluator(spec, work, need_ucs="ucs" in targets)
+    evaluate = Evaluator(spec, work, need_ucs="ucs" in targets or (measure and spec["fit"]["measure_ucs"]))
     jac = np.array([[PRIOR_JACOBIAN[t][k] for k in knobs] for t in names])
     ylog_t = np.log([targets[k] for k in names])
     x = np.log([knobs_of(start, start)[k] for k in knobs])
@@ -234,6 +264,9 @@ def fit(spec: dict, work: Path) -> dict:
         res = {k: r["mean"][k] / targets[k] - 1 for k in names}
         score = max(abs(res[k]) / tol[k] for k in names)
         iterates.append({"iterate": it, "micro": micro, "knobs": knob_values, **r, "residual": res, "score": score})
+        if measure:
+            verdict = "measured"
+            break
         if score <= 1:
             verdict = "converged"
             break
@@ -268,9 +301,13 @@ def fit(spec: dict, work: Path) -> dict:
     best = min(iterates, key=lambda d: d["score"])
     if verdict == "budget":
         reason = f"not within tolerance after {len(iterates)} iterates (fit.max_iterations); the best iterate is written"
-    if verdict != "converged":
+    if verdict not in ("converged", "measured"):
         far = [k for k in names if abs(best["residual"][k]) > tol[k]]
         reason += f"; outside tolerance at the nearest point: {', '.join(far)}"
+        if {"ucs", "tensile_strength"} <= set(names) and far:
+            reason += (f"; UCS / tensile strength there {best['mean']['ucs'] / best['mean']['tensile_strength']:.3g}, "
+                       f"target {targets['ucs'] / targets['tensile_strength']:.3g} (with strong joints a direct tension "
+                       "test fails the intact bonds in shear, so the intact cohesion caps it)")
     final = best
     if spec["fit"]["measure_ucs"] and "ucs" not in best["mean"]:      # report the UCS the fitted rock has
         u = evaluate(best["micro"], f"it{best['iterate']}", roles=("compression",))
@@ -280,12 +317,13 @@ def fit(spec: dict, work: Path) -> dict:
             "names": names, "knobs": knobs, "log": evaluate.log, "yade_wall_time": evaluate.wall}
 
 
-def calibrate(targets_file, out=None, work="runs/calibration", overrides=(), fidelity: str | None = None) -> dict:
+def calibrate(targets_file, out=None, work="runs/calibration", overrides=(), fidelity: str | None = None,
+              measure: bool = False) -> dict:
     """Run the calibration described in `targets_file` (with --set `overrides` and a fidelity for both cases);
     write and return the material file's content. A target that cannot be reached is reported, not looped on."""
     t0 = time.monotonic()
     spec = read_spec(targets_file, overrides, fidelity)
-    result = fit(spec, Path(work))
+    result = fit(spec, Path(work), measure)
     wall = time.monotonic() - t0
     best, targets, tol = result["best"], spec["targets"], spec["tolerances"]
     errors = {k: best["mean"][k] / targets[k] - 1 for k in targets}
@@ -310,7 +348,9 @@ def calibrate(targets_file, out=None, work="runs/calibration", overrides=(), fid
     lines += ["", "[errors]   # achieved / target - 1"] + [f"{k} = {toml_value(round(v, 5))}" for k, v in errors.items()]
     lines += ["", "[sample]   # the resolution this material is calibrated for"] + \
              [f"{k} = {toml_value(v)}" for k, v in sample.items()]
-    fit_info = {"method": "Newton-Broyden in log space, prior Jacobian measured (README Calibration)",
+    method = ("measured only: fit.start at this resolution, no fit" if measure else
+              "Newton-Broyden in log space, prior Jacobian measured (README Calibration)")
+    fit_info = {"method": method,
                 "verdict": result["verdict"], "reason": result["reason"], "moved": result["knobs"],
                 "seeds": spec["fit"]["seeds"], "runs": len(result["log"]), "iterates": len(result["iterates"]),
                 "wall_time": round(wall, 1), "yade_wall_time": round(result["yade_wall_time"], 1),
@@ -335,8 +375,9 @@ def calibrate(targets_file, out=None, work="runs/calibration", overrides=(), fid
             "reason": result["reason"], "wall_time": wall, "iterates": result["iterates"]}
 
 
-SENSITIVITY_PARAMETERS = {**{k: m for k, m in KNOBS.items()}, "bond_modulus": ("bond_modulus",),
-                          "intact_cohesion": ("intact_cohesion",), "joint_cohesion": ("joint_cohesion",)}
+SENSITIVITY_PARAMETERS = {**KNOBS, "bond_modulus": ("bond_modulus",), "intact_cohesion": ("intact_cohesion",),
+                          "joint_cohesion": ("joint_cohesion",),
+                          "friction_angle": ("intact_friction_angle", "joint_friction_angle")}   # not a knob: measured only
 
 
 def sensitivity(targets_file, out=None, work="runs/sensitivity", overrides=(), fidelity: str | None = None,

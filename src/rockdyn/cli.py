@@ -56,6 +56,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--fidelity", help="take the tests' sample resolution from workflows/fidelity/<name>.toml (e.g. paper)")
     p.add_argument("--sensitivity", action="store_true",
                    help="measure d ln(macro)/d ln(micro) at the file's fit.start instead of fitting (--out: a .md table)")
+    p.add_argument("--measure", action="store_true",
+                   help="measure the macro properties of fit.start (e.g. at another resolution) beside the targets, no fit")
     sub.add_parser("cases", help="list the paper cases")
     sub.add_parser("fields", help="print every field of every case kind, with units and ranges")
     p = sub.add_parser("paper", help="run the whole paper workflow with Snakemake")
@@ -140,7 +142,8 @@ def _calibrate(args) -> int:
 
         print(sensitivity(args.targets, out=args.out, work=args.work, overrides=args.overrides, fidelity=args.fidelity)["text"])
         return 0
-    result = calibrate(args.targets, out=args.out, work=args.work, overrides=args.overrides, fidelity=args.fidelity)
+    result = calibrate(args.targets, out=args.out, work=args.work, overrides=args.overrides, fidelity=args.fidelity,
+                       measure=args.measure)
     print(f"calibrated material -> {result['path']}  ({result['verdict']}, {len(result['runs'])} runs, "
           f"{result['wall_time']:.0f} s)")
     for k, v in result["achieved"].items():
@@ -148,7 +151,7 @@ def _calibrate(args) -> int:
         against = (f"target {target:.6g} +- {100 * result['tolerances'][k]:g} %, error {100 * result['errors'][k]:+.2f} %"
                    if target else "not a target")
         print(f"  {k:22s} {v:.6g} +- {result['scatter'][k]:.3g} (seeds)  ({against})")
-    if result["verdict"] != "converged":
+    if result["verdict"] not in ("converged", "measured"):
         print(f"  NOT CONVERGED: {result['reason']}")
         return 3
     return 0
