@@ -84,7 +84,6 @@ def test_an_unreachable_poisson_ratio_is_reported_by_name(tmp_path):
 
 
 @pytest.mark.yade
-@pytest.mark.slow
 def test_a_second_rock_is_reached_or_reported(tmp_path):
     # a stiff strong rock: E' 50 GPa, nu 0.22, tensile 8 MPa, UCS 120 MPa (UCS / T = 15, the paper's rock ~130)
     path = _file(tmp_path, _small() + "[targets]\nmodulus_2d = 50e9\npoisson = 0.22\ntensile_strength = 8e6\nucs = 120e6\n"
@@ -92,5 +91,8 @@ def test_a_second_rock_is_reached_or_reported(tmp_path):
     res = calibrate(path, out=tmp_path / "rock2.toml", work=tmp_path / "runs")
     if res["verdict"] == "converged":
         assert all(abs(res["errors"][k]) <= tol for k, tol in res["tolerances"].items())
+        assert res["micro"]["joint_tensile_strength"] > 10 * materialfile.read("calibrated")["micro"]["joint_tensile_strength"]
     else:
         assert any(k in res["reason"] for k in res["targets"])
+    written = materialfile.read(str(tmp_path / "rock2.toml"))
+    assert written["achieved"]["ucs"] == pytest.approx(res["achieved"]["ucs"])

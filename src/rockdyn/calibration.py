@@ -192,16 +192,18 @@ class Evaluator:
 
     def _run(self, role: str, sets: list, name: str) -> dict:
         """One test; its max_strain at least 4 target strengths over the target E' (a stiff strong rock peaks later
-        than the case's paper-rock default), tripled (twice at most) while the stress still rises at the end."""
+        than the case's paper-rock default), tripled (twice at most) while the stress still rises at the end, and
+        its history records as many per unit strain as the case's."""
         targets = self.spec["targets"]
         strength = targets.get("tensile_strength" if role == "tension" else "ucs")
         case = load_case(self.spec["cases"][role], sets)
-        strain = case.params["test"]["max_strain"]
+        strain = base = case.params["test"]["max_strain"]
         if strength:
             strain = max(strain, 4 * strength / targets["modulus_2d"])
         for attempt in range(3):
-            m = run_case(load_case(self.spec["cases"][role], sets + [f"test.max_strain={min(strain, 0.2)!r}"]),
-                         self.work / name, replace=True)
+            longer = [f"test.max_strain={min(strain, 0.2)!r}",      # the same record spacing in strain as the case's
+                      f"run.records={min(100000, math.ceil(case.params['run']['records'] * min(strain, 0.2) / base))}"]
+            m = run_case(load_case(self.spec["cases"][role], sets + longer), self.work / name, replace=True)
             if m["strain_at_peak"] < self.PEAK_AT_END * min(strain, 0.2):
                 return m
             if attempt == 2 or strain >= 0.2:
@@ -270,11 +272,14 @@ def fit(spec: dict, work: Path, measure: bool = False) -> dict:
         if score <= 1:
             verdict = "converged"
             break
+        weak = []
         if prev is not None:                        # Broyden: make J reproduce the step just taken
             dx, dy = x - prev[0], y - prev[1]
             if np.dot(dx, dx) > 0:
                 jac = jac + np.outer(dy - jac @ dx, dx) / np.dot(dx, dx)
-        weak = [names[i] for i in range(len(names)) if abs(jac[i, i]) < RESPONSE_FLOOR and abs(res[names[i]]) > tol[names[i]]]
+            # no longer responding: its own secant and the updated Jacobian both say so, after a real step of its knob
+            weak = [names[i] for i in range(len(names)) if abs(res[names[i]]) > tol[names[i]] and abs(dx[i]) > 0.05
+                    and abs(dy[i] / dx[i]) < RESPONSE_FLOOR and abs(jac[i, i]) < RESPONSE_FLOOR]
         if weak:
             verdict = "unreachable"
             reason = "; ".join(f"{t}: its knob {_knob_text(KNOB_OF[t])} no longer moves it "
@@ -286,7 +291,7 @@ def fit(spec: dict, work: Path, measure: bool = False) -> dict:
             dx = (ylog_t - y) / np.where(np.abs(np.diag(jac)) > 0, np.diag(jac), 1.0)
         dx *= min(1.0, STEP_LIMIT / max(np.max(np.abs(dx)), 1e-300))
         x_new = x + dx
-        lo = np.log([BOUNDS[k][0] if k == "shear_ratio" else BOUNDS[k][0] for k in knobs])
+        lo = np.log([BOUNDS[k][0] for k in knobs])
         hi = np.log([BOUNDS[k][1] for k in knobs])
         at_bound = [i for i in range(len(knobs)) if (x_new[i] < lo[i] and x[i] <= lo[i] + 1e-12)
                     or (x_new[i] > hi[i] and x[i] >= hi[i] - 1e-12)]
@@ -306,8 +311,7 @@ def fit(spec: dict, work: Path, measure: bool = False) -> dict:
         reason += f"; outside tolerance at the nearest point: {', '.join(far)}"
         if {"ucs", "tensile_strength"} <= set(names) and far:
             reason += (f"; UCS / tensile strength there {best['mean']['ucs'] / best['mean']['tensile_strength']:.3g}, "
-                       f"target {targets['ucs'] / targets['tensile_strength']:.3g} (with strong joints a direct tension "
-                       "test fails the intact bonds in shear, so the intact cohesion caps it)")
+                       f"target {targets['ucs'] / targets['tensile_strength']:.3g}")
     final = best
     if spec["fit"]["measure_ucs"] and "ucs" not in best["mean"]:      # report the UCS the fitted rock has
         u = evaluate(best["micro"], f"it{best['iterate']}", roles=("compression",))
