@@ -335,9 +335,11 @@ def calibrate(targets_file, out=None, work="runs/calibration", overrides=(), fid
     sample = {k: case.params["sample"][k] for k in ("width", "height", "mean_radius", "edge_length", "radius_spread",
                                                     "porosity", "packing_seed")}
     path = Path(out) if out else data_dir("materials") / "calibrated.toml"
-    cmd = " ".join(["rockdyn calibrate", str(targets_file)] + ([f"--fidelity {fidelity}"] if fidelity else [])
-                   + [f"--set {o}" for o in overrides])
-    lines = [f"# Calibrated bond micro-parameters, written by `{cmd}`",
+    cmd = " ".join(["rockdyn calibrate", str(targets_file)] + (["--measure"] if measure else [])
+                   + ([f"--fidelity {fidelity}"] if fidelity else []) + [f"--set {o}" for o in overrides])
+    what = (f"The macro properties of {spec['fit']['start']!r}'s micro-parameters measured at this resolution (no fit)"
+            if measure else "Calibrated bond micro-parameters")
+    lines = [f"# {what}, written by `{cmd}`",
              f"# on {datetime.date.today().isoformat()}: {len(result['log'])} YADE runs of {spec['cases']['tension']}"
              + (f" and {spec['cases']['compression']}" if "ucs" in best["mean"] else "")
              + f" over Voronoi seeds {spec['fit']['seeds']}, {wall:.0f} s.",
