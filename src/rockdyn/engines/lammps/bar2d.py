@@ -21,7 +21,7 @@ from .reader import atom_dump, bond_state, check_finite, frames, full_state, pri
 
 
 def check(model, params) -> None:
-    template.check_law(model, "material.micro")
+    template.check_damping(model)
     if "faces" in model.extra:
         raise ConfigError("bar.joint_criterion", "LAMMPS breaks bonds one by one: 'face' (a Voronoi face opening as a "
                                                  "whole) is YADE's; use 'bond'")

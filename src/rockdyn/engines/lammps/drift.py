@@ -36,7 +36,7 @@ STAGES = ("insitu", "relax", "dynamic")
 
 
 def check(model, params) -> None:
-    template.check_law(model, "material.micro", local_damping=True)
+    template.check_damping(model, local_damping=True)
 
 
 def _boundary_values(model) -> dict:

@@ -25,7 +25,7 @@ COLUMNS = ["step", "time", "y_top", "y_bottom", "x_left", "x_right", "f_top", "f
 
 
 def check(model, params) -> None:
-    template.check_law(model, "material.micro", local_damping=True)
+    template.check_damping(model, local_damping=True)
     if model.of_type("loads", ServoWalls):
         raise ConfigError("test.confinement", "LAMMPS runs unconfined static tests only (0, UCS or direct tension); "
                                               "the servo-controlled walls of a triaxial test are YADE's")

@@ -38,9 +38,9 @@ def num(x) -> str:
     return repr(float(x))
 
 
-def check_law(model, field: str, local_damping: bool = False) -> None:
-    """Refuse what LAMMPS here cannot run (before anything is written); `field`: the case field that sets the
-    bonds' behaviour; `local_damping`: the kind applies run.damping itself (fix damping/cundall)."""
+def check_damping(model, local_damping: bool = False) -> None:
+    """Refuse (before anything is written) a run.damping LAMMPS cannot apply; `local_damping`: the kind applies
+    run.damping itself (fix damping/cundall). Every bond law of rockdyn runs (the plugin carries YADE's)."""
     if model.run.damping and not local_damping:
         raise ConfigError("run.damping", f"LAMMPS here has no local (Cundall) damping of dynamic runs; 0 only, got "
                                          f"{model.run.damping:g}")

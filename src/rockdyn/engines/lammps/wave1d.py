@@ -17,7 +17,7 @@ from .reader import atom_dump, bond_state, check_finite, leapfrog_velocity, loca
 
 
 def check(model, params) -> None:
-    template.check_law(model, "joint.behaviour")
+    template.check_damping(model)
 
 
 def _gauges(model):
