@@ -31,7 +31,7 @@ from .reader import (atom_dump, bond_state, check_finite, frame, frames, full_st
                      write_bonds)
 from .template import num
 
-PROPERTIES = ("fsx", "fsy", "lnx", "lny", "cxx", "cxy", "cyy", "x0", "y0")
+PROPERTIES = ("fsx", "fsy", "lnx", "lny", "cxx", "cxy", "cyy", "x0", "y0", "spring")
 STAGES = ("insitu", "relax", "dynamic")
 
 
@@ -39,9 +39,11 @@ def check(model, params) -> None:
     template.check_damping(model, local_damping=True)
 
 
-def _boundary_values(model) -> dict:
-    """Per boundary particle (0-based id): summed static force (N), sum of L n (m), dashpot tensor C (N s/m),
-    initial position (m), in PROPERTIES order."""
+def _particle_values(model) -> dict:
+    """Per boundary or springline particle (0-based id), in PROPERTIES order: the boundary's summed static force
+    (N), sum of L n (m), dashpot tensor C (N s/m) and initial position (m) (zeros off the boundary), and the
+    number k of its springline gauge spring_<k> plus one (0 in none). The gauges are values, not LAMMPS groups:
+    a paper-size drift has more of them than LAMMPS's 32 groups."""
     (ff,) = model.of_type("boundaries", FreeFieldBoundary)
     out = {}
     for p, n, length, f0, cn, cs in zip(ff.ids, ff.normal, ff.length, ff.static, ff.impedance_n, ff.impedance_s):
@@ -50,7 +52,17 @@ def _boundary_values(model) -> dict:
         v = out.setdefault(int(p), np.zeros(7))
         v += [f0[0], f0[1], length * n[0], length * n[1], c[0, 0], c[0, 1], c[1, 1]]
     pos = model.particles.positions
-    return {p: list(v) + [pos[p, 0], pos[p, 1]] for p, v in out.items()}
+    out = {p: list(v) + [pos[p, 0], pos[p, 1], 0.0] for p, v in out.items()}
+    for k, name in enumerate(_springs(model)):
+        for p in model.groups[name]:
+            out.setdefault(int(p), [0.0] * len(PROPERTIES))[-1] = float(k + 1)
+    return out
+
+
+def _springs(model) -> list[str]:
+    """The springline gauges (spring_<k>) the model records, in order."""
+    gauges = model.recorders[0].groups
+    return [g for g in gauges if g.startswith("spring_") and len(model.groups.get(g, []))]
 
 
 def _volume(model, ids) -> float:
@@ -87,8 +99,17 @@ def _wave_force(model, wave) -> list[str]:
 
 
 def _groups(model) -> list[str]:
-    names = [g for g, ids in model.groups.items() if len(ids)]
+    names = [g for g, ids in model.groups.items() if len(ids) and not g.startswith("spring_")]
     return [template.group(g, model.groups[g]) for g in names]
+
+
+def _spring_stress(model, name, k) -> list[str]:
+    """An equal-style variable syy_<name> (Pa, compression positive): the Love-Weber syy of the particles of
+    springline gauge k (d_spring = k + 1)."""
+    V = _volume(model, model.groups[name])
+    return [f"variable        myy_{name} atom c_moment[2]*(d_spring=={k + 1})",
+            f"compute         myy_{name} all reduce sum v_myy_{name}",
+            f"variable        syy_{name} equal -c_myy_{name}/{num(V)}"]
 
 
 def _stress(model, name) -> list[str]:
@@ -124,12 +145,12 @@ def write(model, params, run_dir) -> None:
     S = model.extra["stages"]
     G = model.groups
     (run_dir / "frames_raw").mkdir(exist_ok=True)
-    coeffs = template.write_data(model, run_dir / "data.lmp", params["case"].get("name", "drift"), extra=_boundary_values(model))
+    coeffs = template.write_data(model, run_dir / "data.lmp", params["case"].get("name", "drift"), extra=_particle_values(model))
     sxx, syy = model.extra["insitu"]
     scale = max(sxx, syy)
     wave = (model.of_type("loads", PlaneWave) or [None])[0]
     gauge_rec, frame_rec = model.recorders
-    springs = [g for g in gauge_rec.groups if g.startswith("spring_") and len(G.get(g, []))]
+    springs = _springs(model)
     velocity_gauges = [g for g in gauge_rec.groups if not g.startswith("spring_") and len(G.get(g, []))]
     L = [template.header(model, coeffs, PROPERTIES), template.integrator(model), ""]
     L += _groups(model)
@@ -208,8 +229,9 @@ def write(model, params, run_dir) -> None:
             L.append(template.group_velocity(f"{g}_v{c}", g, c))
             values.append(f"$(v_{g}_v{c})")
             columns.append(f"{g}_v{c}")
-    for g in springs + ["monitor"]:
-        L += _stress(model, g)
+    for k, g in enumerate(springs):
+        L += _spring_stress(model, g, k)
+    L += _stress(model, "monitor")
     for g in springs:
         values.append(f"$(v_syy_{g})")
         columns.append(f"{g}_syy")
