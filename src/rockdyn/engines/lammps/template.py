@@ -46,20 +46,20 @@ def check_damping(model, local_damping: bool = False) -> None:
                                          f"{model.run.damping:g}")
 
 
-def _law_columns(law: dict, n: int) -> np.ndarray:
+def _law_columns(law: dict) -> np.ndarray:
     """Per bond: kn, ks (N/m), tensile, cohesion (N), tan_friction and fragile (1 brittle, 0 plastic)."""
-    fragile = np.asarray(law.get("fragile", np.ones(n, bool)), bool).astype(float)
+    fragile = np.asarray(law.get("fragile", np.ones(len(law["kn"]), bool)), bool).astype(float)
     return np.column_stack([np.asarray(law[k], float) for k in ("kn", "ks", "tensile", "cohesion", "tan_friction")]
                            + [fragile])
 
 
-def bond_types(law: dict, n: int) -> tuple[np.ndarray, list[tuple]]:
-    """One LAMMPS bond type per distinct law (kn, ks, tensile, cohesion, tan_friction, fragile) of the `n` bonds:
+def bond_types(law: dict) -> tuple[np.ndarray, list[tuple]]:
+    """One LAMMPS bond type per distinct law (kn, ks, tensile, cohesion, tan_friction, fragile) of the bonds:
     each bond's type (1-based) and the types' parameters in order. Types are numbered in the order of the bonds
     that first use them, so that LAMMPS reads its per-type coefficient arrays in the order it walks the bonds
     (numbered by sorted value, a sample whose every bond is its own type reads them at random: the bond force
     took 1.9x as long at 50k)."""
-    keys = _law_columns(law, n)
+    keys = _law_columns(law)
     unique, first, index = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     order = np.argsort(first, kind="stable")          # sorted-value types in the order of first use
     rank = np.empty_like(order)
@@ -95,7 +95,7 @@ def write_data(model, path, title: str, extra: dict | None = None) -> str:
     xyz[:, :model.dim] = p.positions
     # LAMMPS's sphere mass is density x 4/3 pi r^3 in 2D too: the density is chosen to give the model's mass
     density = p.mass / (4.0 / 3.0 * math.pi * p.radius ** 3)
-    types, coeffs = bond_types(model.bonds.law, len(model.bonds.pairs))
+    types, coeffs = bond_types(model.bonds.law)
     rmax = float(p.radius.max())
     lo, hi = xyz.min(axis=0) - 2 * rmax, xyz.max(axis=0) + 2 * rmax
     if model.dim == 2:

@@ -26,6 +26,7 @@ from ....errors import LammpsNotFound
 
 SOURCE = Path(__file__).with_name("rockdyn_bond.cpp")
 BUILD_HINT = "build it with: make setup  (or: python -m rockdyn.engines.lammps.plugin)"
+NO_WHEEL = "the lammps wheel is not installed; install it with: pip install 'rockdyn[lammps]'"
 
 
 def wheel_version() -> str:
@@ -33,7 +34,7 @@ def wheel_version() -> str:
     try:
         return metadata.version("lammps")
     except metadata.PackageNotFoundError:
-        raise LammpsNotFound("the lammps wheel is not installed; install it with: pip install 'rockdyn[lammps]'")
+        raise LammpsNotFound(NO_WHEEL)
 
 
 def _lammps_dir() -> Path:
@@ -41,7 +42,7 @@ def _lammps_dir() -> Path:
 
     spec = importlib.util.find_spec("lammps")
     if spec is None or not spec.submodule_search_locations:
-        raise LammpsNotFound("the lammps wheel is not installed; install it with: pip install 'rockdyn[lammps]'")
+        raise LammpsNotFound(NO_WHEEL)
     return Path(list(spec.submodule_search_locations)[0])
 
 
