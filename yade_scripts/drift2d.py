@@ -193,7 +193,7 @@ def control():
     elif stage == "relax" and done >= S["relax_steps"] and settled():
         start_dynamic()
     elif stage == "dynamic" and done >= M["run"]["steps"]:
-        O.pause()
+        rdyade.stop_after_step()
 
 
 def start_dynamic():

@@ -5,7 +5,8 @@ written last, done.json. A run that dies leaves no done.json, so it never looks 
 The pieces a script assembles (from params.json's "model", rockdyn.model): bond_material, add_particles
 (add_model_particles), bond_columns, records, bonded_interactions, pulse_input,
 lysmer_dashpots, bond_sample; BondLedger (which bonds broke, how and when); recorders particle_state,
-slab_velocity, love_stress, particle_moments, save_table; guards check_finite, EnergyGuard; Progress; finish.
+slab_velocity, love_stress, particle_moments, save_table; guards check_finite, EnergyGuard; Progress; stop_after_step;
+finish.
 """
 import json
 import math
@@ -45,10 +46,23 @@ def save_table(name, columns):
     """Save equal-length columns {name: list} as CSV with a header line."""
     keys = list(columns)
     n = len(columns[keys[0]]) if keys else 0
+    uneven = {k: len(columns[k]) for k in keys if len(columns[k]) != n}
+    if uneven:
+        raise RuntimeError("%s: columns of unequal length (%s has %d rows, %s)" % (name, keys[0], n, uneven))
     lines = [",".join(keys)]
     for r in range(n):
         lines.append(",".join(repr(float(columns[k][r])) for k in keys))
     write_atomic(name, "\n".join(lines) + "\n")
+
+
+def stop_after_step():
+    """Stop the loop at the end of the present step, from an engine inside it (a PyRunner).
+
+    Pausing there (O.pause) clears YADE's looping flag at once, so O.run(..., True) returns to the script while the
+    loop thread still runs the step's remaining engines (a recorder among them): the script and the loop then
+    record at the same time. YADE's stopAtIter is tested after the whole step (SimulationFlow::singleAction),
+    and the flag is cleared only then."""
+    O.stopAtIter = O.iter + 1
 
 
 class Progress:

@@ -159,7 +159,7 @@ def measure():
     if E["stop_drop"] > 0 and state["peak"] > 0 and s < E["stop_drop"] * state["peak"] and e > 0:
         state["stop"] = True
     if state["stop"]:
-        O.pause()
+        rdyade.stop_after_step()
 
 
 set_grip_velocities()
