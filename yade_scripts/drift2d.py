@@ -1,6 +1,7 @@
 """rockdyn 2D drift: an opening in the Voronoi rock under in-situ stress, struck by a plane seismic wave.
 
-Stages: (1) in-situ: boundary forces ramped to the in-situ stress, local damping, to equilibrium; (2) excavation:
+Stages: (1) in-situ: boundary forces ramped to the in-situ stress (or, from the affine start, on at once after one
+step of the in-situ strains' velocity field), local damping, to equilibrium; (2) excavation:
 the opening's particles erased, their forces on the wall relaxed to zero over relax_steps, to equilibrium;
 (3) dynamic: free-field viscous boundaries (Lysmer dashpots, normal and shear, holding the static forces; the
 plane wave's stress input on the source side, Eq. 7, and its free field along the sides), damping pi D.
@@ -23,7 +24,7 @@ N = len(M["particles"]["radius"])
 radius = M["particles"]["radius"]
 G = M["groups"]
 E = M["extra"]
-S = E["stages"]                          # ramp_steps, relax_steps, damping, tolerance, max_steps
+S = E["stages"]                          # ramp_steps, relax_steps, damping, tolerance, max_steps, prestrain, center
 T = M["thickness"]
 volume = [math.pi * r * r * T / (1 - E["porosity"]) for r in radius]   # each particle's share of the bulk (m^3)
 (FF,) = rdyade.records(M, "boundaries", "FreeFieldBoundary")
@@ -103,7 +104,8 @@ def hold_forces():
     """The static stages' forces as YADE permanent forces, updated every 100 steps by control(): the in-situ
     forces ramped over ramp_steps, and the excavated particles' forces on the wall relaxing over relax_steps."""
     stage = state["stage"]
-    scale = min(1.0, (O.iter - state["stage_iter"]) / float(S["ramp_steps"])) if stage == "insitu" else 1.0
+    ramp = S["ramp_steps"]                       # 0: the affine start, the forces at once
+    scale = min(1.0, (O.iter - state["stage_iter"]) / float(ramp)) if stage == "insitu" and ramp > 0 else 1.0
     for p, (fx, fy) in static_force.items():
         O.forces.setPermF(p, (scale * fx, scale * fy, 0.0))
     left = max(0.0, 1.0 - (O.iter - state["stage_iter"]) / float(S["relax_steps"])) if stage == "relax" else 0.0
@@ -285,8 +287,27 @@ def record():
     state["record_wall"] += time.time() - started
 
 
-progress = rdyade.Progress(M["run"]["steps"] + 3 * S["ramp_steps"] + S["relax_steps"])
+
+
+def strain_affinely():
+    """The affine start: one step at the velocity field that strains the packing about the centre by the
+    in-situ strains (prestrain, shortening positive), then all at rest. The bonds, made force-free at the
+    unstrained distances, take the strain's normal part from the positions and its shear part from the
+    relative velocities (YADE's shear force is incremental), as if strained slowly."""
+    ex, ey = S["prestrain"]
+    cx, cy = S["center"]
+    for b in O.bodies:
+        b.state.vel = (-ex * (b.state.pos[0] - cx) / O.dt, -ey * (b.state.pos[1] - cy) / O.dt, 0.0)
+    O.step()
+    for b in O.bodies:
+        b.state.vel = (0, 0, 0)
+        b.state.angVel = (0, 0, 0)
+
+
+progress = rdyade.Progress(M["run"]["steps"] + 3 * max(S["ramp_steps"], 1000) + S["relax_steps"])
 hold_forces()
+if S["prestrain"] != [0.0, 0.0]:
+    strain_affinely()
 O.run(-1, True)
 loop_wall = time.time() - state.get("loop_start", time.time())
 record()

@@ -3,7 +3,10 @@
 The purpose the paper was written for (its Sec. 2 and 7): a rectangular domain of the Voronoi-clustered
 bonded rock with a circular or horseshoe opening at its centre. Three stages in one YADE run:
 1. in-situ: the intact domain is brought to (sxx, syy) by boundary forces (each boundary particle its share
-   of the side's traction), ramped, with local damping, to equilibrium; the mean stress is checked;
+   of the side's traction) with local damping, to equilibrium; the mean stress is checked. By default the
+   packing is first strained affinely by the in-situ strains of its own network (insitu.start = "affine":
+   the load need not travel in from the boundary, 4-5 times fewer steps, the same state: test_drift_start);
+   "rest" ramps the forces from the unstrained packing;
 2. excavation: the opening's particles are removed and the forces they exerted on the wall are relaxed to
    zero gradually (as UDEC's zone relaxation), then the model steps to equilibrium again;
 3. dynamic: the boundaries become viscous (Lysmer, normal and shear) holding the static reactions; a plane P
@@ -46,7 +49,11 @@ SCHEMA = {
     }),
     "insitu": Field("table", {}, table={
         "sxx": STRESS, "syy": STRESS,
-        "ramp_steps": Field("int", 3000, lo=1, hi=10 ** 7, doc="steps over which the boundary forces reach the in-situ stress"),
+        "start": Field("str", "affine", choices=("affine", "rest"),
+                       doc="affine: the packing first strained to the in-situ stress by the domain network's own moduli "
+                           "(plane strain, about the centre) and the boundary forces applied at once; rest: the forces "
+                           "ramped over ramp_steps from the unstrained packing (the same equilibrium, several times the steps)"),
+        "ramp_steps": Field("int", 3000, lo=1, hi=10 ** 7, doc="steps over which the boundary forces reach the in-situ stress (start = rest)"),
         "relax_steps": Field("int", 3000, lo=1, hi=10 ** 7, doc="steps over which the excavated particles' forces on the wall relax to zero"),
         "damping": number(0.7, lo=0, hi=1, hi_open=True, doc="YADE local damping of the static stages"),
         "tolerance": number(0.001, lo=0, hi=1, lo_open=True, doc="equilibrium: YADE's unbalanced force (mean resultant / mean contact force) below this"),
@@ -211,8 +218,10 @@ def _build(case) -> dict:
               "monitor": np.nonzero((np.hypot(*(xy - ff_point).T) < 2 * sp["edge_length"]) & ~gone)[0]}
     groups.update(springline_bins(op, center, xy, sp["mean_radius"], gone))
     frame_times = (np.arange(run["frames"]) + 0.5) * duration / max(1, run["frames"])
-    extra = {"stages": {"ramp_steps": ins["ramp_steps"], "relax_steps": ins["relax_steps"], "damping": ins["damping"],
-                        "tolerance": ins["tolerance"], "max_steps": ins["max_steps"]},
+    affine = ins["start"] == "affine"
+    extra = {"stages": {"ramp_steps": 0 if affine else ins["ramp_steps"], "relax_steps": ins["relax_steps"],
+                        "damping": ins["damping"], "tolerance": ins["tolerance"], "max_steps": ins["max_steps"],
+                        "prestrain": insitu_strain(speeds, sxx, syy) if affine else [0.0, 0.0], "center": center.tolist()},
              "insitu": [sxx, syy], "porosity": sample.stats["porosity"]}
     model = Model(
         particles=model_particles(sample, mass), bonds=model_bonds(sample, bonds, sp["bond_gap"], micro["bond_modulus"]),
@@ -269,6 +278,15 @@ def network_speeds(sample, bonds: dict, mass, thickness: float, band: float) -> 
     return {"constrained": m, "shear": g, "density": rho, "cp": math.sqrt(m / rho), "cs": math.sqrt(g / rho),
             "lateral": (m - 2 * g) / m, "poisson": (m - 2 * g) / (2 * (m - g)),
             "source": "rockdyn.samples.network (static solve of the domain's own network)"}
+
+
+def insitu_strain(speeds: dict, sxx: float, syy: float) -> list[float]:
+    """The plane-strain strains (exx, eyy; shortening positive) of the in-situ stress (Pa, compression positive)
+    in the domain network of constrained modulus M and shear modulus G (network_speeds): sxx = M exx + l eyy,
+    syy = l exx + M eyy with l = M - 2 G. The affine start strains the packing by them before the first step."""
+    m, lam = speeds["constrained"], speeds["constrained"] - 2 * speeds["shear"]
+    det = m * m - lam * lam
+    return [(m * sxx - lam * syy) / det, (m * syy - lam * sxx) / det]
 
 
 def free_field_point(op: dict, center, W: float, H: float, source: str) -> np.ndarray:

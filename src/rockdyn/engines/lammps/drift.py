@@ -2,7 +2,8 @@
 yade_scripts/drift2d.py, in one in.lmp with the same three stages:
 
 1. in-situ: each boundary particle's share of the in-situ traction (fix addforce of per-particle values
-   read from data.lmp) ramped over ramp_steps, local damping (fix damping/cundall), until the unbalanced
+   read from data.lmp) ramped over ramp_steps (from the affine start: on at once, after one step at the velocity
+   field of the in-situ strains, `velocity set`), local damping (fix damping/cundall), until the unbalanced
    force is below insitu.tolerance and the stress region's Love-Weber stress (compute stress/atom, pair
    and bond parts) is within 2 % of the request;
 2. excavation: the opening's particles deleted with their bonds; the forces and torques they exerted on
@@ -168,12 +169,25 @@ def write(model, params, run_dir) -> None:
     L += ["thermo          100",
           "thermo_style    custom step time ke v_unbalanced v_insitu_error c_breaks[1] c_breaks[2]",
           "thermo_modify   norm no flush yes", "",
-          "# ---- stage 1: in-situ stress, ramped over ramp_steps, local damping, to equilibrium",
-          f"variable        ramp equal ternary(step-1<{int(S['ramp_steps'])},(step-1)/{int(S['ramp_steps'])},1.0)",
+          "# ---- stage 1: in-situ stress, ramped over ramp_steps (or at once from the affine start), local damping, "
+          "to equilibrium"]
+    ex, ey = S["prestrain"]
+    ramp = int(S["ramp_steps"])
+    L += [f"variable        ramp equal ternary(step-1<{ramp},(step-1)/{ramp},1.0)" if ramp else "variable        ramp equal 1.0",
           "variable        fx_static atom v_ramp*d_fsx",
           "variable        fy_static atom v_ramp*d_fsy",
           "fix             insitu boundary addforce v_fx_static v_fy_static 0.0",
           f"fix             local all damping/cundall {num(S['damping'])} {num(S['damping'])}"]
+    if ex or ey:
+        # the affine start (as drift2d.py): one step at the velocity field of the in-situ strains about the centre,
+        # then all at rest; the bonds, force-free at the unstrained distances, take the shear part from the velocities
+        cx, cy = S["center"]
+        L += [f"variable        vx_affine atom -{num(ex)}*(x-{num(cx)})/dt",
+              f"variable        vy_affine atom -{num(ey)}*(y-{num(cy)})/dt",
+              "velocity        all set v_vx_affine v_vy_affine 0.0",
+              "run             1",
+              "velocity        all set 0.0 0.0 0.0",
+              "set             group all omega 0.0 0.0 0.0"]
     L += _stage_loop("insitu", model, f"${{insitu_done}} >= {int(S['ramp_steps'])} && ${{unbalanced}} < "
                                       f"{S['tolerance']!r} && ${{insitu_error}} < 0.02")
     L += ['print           "rockdyn-insitu-stress $(v_sxx_stress_region) $(v_syy_stress_region) $(v_sxy_stress_region)" '
