@@ -9,7 +9,7 @@ BIN    := $(VENV)/bin
 CORES  ?= all
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup yade paper paper-dry test test-all bench bench-engines bench-bond-law clean
+.PHONY: setup yade paper paper-dry test test-all bench bench-engines bench-bond-law bench-drift clean
 
 setup: yade $(VENV)/.installed
 
@@ -63,6 +63,13 @@ BENCH_BOND_LAW ?=
 
 bench-bond-law: setup
 	$(BIN)/python benchmarks/bond_law.py $(BENCH_BOND_LAW)
+
+# results/bench_drift.csv: the drift stage by stage (steps, wall time, particle-steps/s) on YADE (1 thread) and
+# LAMMPS (2 ranks); BENCH_DRIFT="--fidelity paper --update" for Table 1's blocks (see benchmarks/drift.py)
+BENCH_DRIFT ?=
+
+bench-drift: setup
+	$(BIN)/python benchmarks/drift.py $(BENCH_DRIFT)
 
 clean:
 	rm -rf runs results .snakemake

@@ -167,8 +167,8 @@ def insitu_reached():
 def next_stage(name):
     state["log"][state["stage"] + "_steps"] = O.iter - state["stage_iter"]
     state["log"][state["stage"] + "_unbalanced"] = utils.unbalancedForce()
-    print("rockdyn: stage %s done after %d steps (unbalanced force %.3g)" % (state["stage"], O.iter - state["stage_iter"],
-                                                                           utils.unbalancedForce()), flush=True)
+    print("rockdyn-stage %s steps=%d unbalanced=%.3g" % (state["stage"], O.iter - state["stage_iter"],
+                                                          utils.unbalancedForce()), flush=True)
     state["stage"], state["stage_iter"] = name, O.iter
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import json
 import os
 import signal
 import subprocess
@@ -20,16 +21,24 @@ from pathlib import Path
 from ..errors import Interrupted, RunFailed
 
 
+STAGE_TIMES = "stage_times.json"
+
+
 def run_logged(cmd: list[str], cwd: Path, env: dict, log_path: Path, timeout: float, echo: bool, engine: str) -> int:
     """Run `cmd` in `cwd` with environment `env`, its output into `log_path`; return its exit code. At
-    `timeout` (s) the process group is killed and RunFailed (`failure`) raised."""
+    `timeout` (s) the process group is killed and RunFailed (`failure`) raised. The wall time (s from the
+    start) at which each ``rockdyn-stage NAME ...`` line arrived goes to STAGE_TIMES in `cwd`, with the end's."""
     start = time.time()
+    stages = {}
     with open(log_path, "w") as log, _signals_interrupt():
         proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, env=env, start_new_session=True, text=True,
                                 preexec_fn=_die_with_parent(os.getpid()))
         try:
-            _pump(proc, log, echo, start + timeout)
+            _pump(proc, log, echo, start + timeout, stages, start)
+            if stages:
+                stages["end"] = time.time() - start
+                (Path(cwd) / STAGE_TIMES).write_text(json.dumps(stages) + "\n")
         except TimeoutError:
             _kill(proc)
             raise RunFailed(failure(engine, log_path, f"timed out after {timeout:g} s (process group killed)"))
@@ -37,6 +46,21 @@ def run_logged(cmd: list[str], cwd: Path, env: dict, log_path: Path, timeout: fl
             _kill(proc)
             raise
     return proc.returncode
+
+
+def stage_metrics(run_dir: Path) -> dict:
+    """{"stage_wall_time": wall time (s) of each stage} of a staged run, {} for a run without stages: a stage
+    ends when its ``rockdyn-stage NAME`` line arrived (the first stage includes the engine's start, reading its
+    input), the last stage ("dynamic") at the process's end (writing the outputs included)."""
+    path = Path(run_dir) / STAGE_TIMES
+    if not path.exists():
+        return {}
+    marks = json.loads(path.read_text())
+    out, before = {}, 0.0
+    for name, t in sorted(((k, v) for k, v in marks.items() if k not in ("end", "dynamic")), key=lambda kv: kv[1]):
+        out[name], before = t - before, t
+    out["dynamic"] = marks["end"] - before
+    return {"stage_wall_time": out}
 
 
 def failure(engine: str, log_path: Path, why: str) -> str:
@@ -86,7 +110,7 @@ def _kill(proc) -> None:
     proc.wait()
 
 
-def _pump(proc, log, echo, deadline):
+def _pump(proc, log, echo, deadline, stages, start):
     import selectors
     sel = selectors.DefaultSelector()
     sel.register(proc.stdout, selectors.EVENT_READ)
@@ -104,6 +128,9 @@ def _pump(proc, log, echo, deadline):
             continue
         log.write(line)
         log.flush()
+        if line.startswith("rockdyn-stage "):
+            words = line.split()
+            stages.setdefault(words[1] if len(words) > 1 else "?", time.time() - start)
         if echo and line.startswith("rockdyn-progress"):
             sys.stderr.write("\r" + line.strip()[len("rockdyn-progress "):] + "   ")
             sys.stderr.flush()

@@ -75,7 +75,8 @@ def run_spec(case, params: dict, out: Path, threads: int | str | None = None, ec
         raise
     metrics.update(case=case.name, kind=case.kind, engine=NAME, yade_version=done["yade_version"],
                    steps=done["steps"], simulated_time=done["simulated_time"], wall_time=done["wall_time"],
-                   threads=threads, **{k: done[k] for k in ("loop_wall_time", "record_wall_time") if k in done})
+                   threads=threads, **{k: done[k] for k in ("loop_wall_time", "record_wall_time") if k in done},
+                   **_process.stage_metrics(out))
     rundir.write_metrics(out, metrics)
     return metrics
 

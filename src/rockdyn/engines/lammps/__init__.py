@@ -80,7 +80,7 @@ def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: b
         raise
     metrics.update(case=case.name, kind=case.kind, engine=NAME, lammps_version=done["lammps_version"],
                    steps=done["steps"], simulated_time=done["simulated_time"], wall_time=wall, ranks=ranks,
-                   loop_wall_time=done["loop_wall_time"])
+                   loop_wall_time=done["loop_wall_time"], **_process.stage_metrics(out))
     rundir.write_metrics(out, metrics)
     return metrics
 
