@@ -61,37 +61,54 @@ def incident(tau):
     return ppv * math.sin(2 * math.pi * f * tau) if 0 <= tau <= n / f else 0.0
 
 
-def free_field(p, t):
-    """Free-field velocity (vx, vy) and traction on the domain (tx, ty) per unit area at the boundary entry of
-    particle p (initial position) with outward normal n, at time t (s) of the dynamic stage."""
-    k, pol, c = WAVE["direction"], WAVE["polarisation"], WAVE["speed"]
-    v = incident(t - ((x0[p][0] * k[0] + x0[p][1] * k[1]) - WAVE["origin"]) / c)
-    zv = WAVE["density"] * c * v          # the wave's stress, compression positive
+def wave_matrix():
+    """A of the free field's stress sigma = rho c v A (compression positive) for the incident velocity v: P,
+    lateral ratio l: l I + (1 - l) k k; S: k pol + pol k."""
+    k, pol = WAVE["direction"], WAVE["polarisation"]
     if WAVE["wave"] == "P":
         lat = WAVE["lateral"]
-        sig = [[zv * (lat + (1 - lat) * k[0] * k[0]), zv * (1 - lat) * k[0] * k[1]],
-               [zv * (1 - lat) * k[0] * k[1], zv * (lat + (1 - lat) * k[1] * k[1])]]
-    else:
-        sig = [[2 * zv * k[0] * pol[0], zv * (k[0] * pol[1] + k[1] * pol[0])],
-               [zv * (k[0] * pol[1] + k[1] * pol[0]), 2 * zv * k[1] * pol[1]]]
-    return (v * pol[0], v * pol[1]), sig
+        return [[lat * (a == b) + (1 - lat) * k[a] * k[b] for b in range(2)] for a in range(2)]
+    return [[k[a] * pol[b] + pol[a] * k[b] for b in range(2)] for a in range(2)]
+
+
+def boundary_rows():
+    """Per boundary particle (a corner's two sides summed): its id, dashpot tensor C = sum cn n n + cs s s
+    (N s/m), h = C pol - rho c T A (sum L n) (N per m/s of the incident velocity: the dashpots on the free
+    field's velocity and its traction -sigma n L T) and the delay (s) of the wave's arrival at its initial place."""
+    A = wave_matrix() if WAVE is not None else [[0, 0], [0, 0]]
+    pol = WAVE["polarisation"] if WAVE is not None else (0.0, 0.0)
+    zT = WAVE["density"] * WAVE["speed"] * T if WAVE is not None else 0.0
+    rows = {}
+    for p, n, length, f0, cn, cs in entries:
+        c = rows.setdefault(p, [0.0] * 5)           # cxx, cxy, cyy, sum L nx, sum L ny
+        s = (-n[1], n[0])
+        c[0] += cn * n[0] * n[0] + cs * s[0] * s[0]
+        c[1] += cn * n[0] * n[1] + cs * s[0] * s[1]
+        c[2] += cn * n[1] * n[1] + cs * s[1] * s[1]
+        c[3] += length * n[0]
+        c[4] += length * n[1]
+    out = []
+    for p in sorted(rows):
+        cxx, cxy, cyy, lx, ly = rows[p]
+        hx = cxx * pol[0] + cxy * pol[1] - zT * (A[0][0] * lx + A[0][1] * ly)
+        hy = cxy * pol[0] + cyy * pol[1] - zT * (A[1][0] * lx + A[1][1] * ly)
+        delay = ((x0[p][0] * WAVE["direction"][0] + x0[p][1] * WAVE["direction"][1]) - WAVE["origin"]) / WAVE["speed"] \
+            if WAVE is not None else 0.0
+        out.append((p, cxx, cxy, cyy, hx, hy, delay))
+    return out
+
+
+rows = boundary_rows()
 
 
 def boundary():
-    """Every step of the dynamic stage: the dashpots on the velocity relative to the free field, and the free
-    field's traction (the static forces stay on as permanent forces)."""
+    """Every step of the dynamic stage, per boundary particle: the dashpots on its velocity relative to the free
+    field and the free field's traction, F = v_in h - C v (the static forces stay on as permanent forces)."""
     t = O.time - state["t0"]
-    for p, n, length, f0, cn, cs in entries:
+    for p, cxx, cxy, cyy, hx, hy, delay in rows:
         v = O.bodies[p].state.vel
-        vff, tx, ty = (0.0, 0.0), 0.0, 0.0
-        if WAVE is not None:
-            vff, sig = free_field(p, t)
-            tx = -(sig[0][0] * n[0] + sig[0][1] * n[1]) * length * T      # -sigma.n: compression pushes inwards
-            ty = -(sig[1][0] * n[0] + sig[1][1] * n[1]) * length * T
-        rx, ry = vff[0] - v[0], vff[1] - v[1]
-        rn = rx * n[0] + ry * n[1]                  # normal and shear parts of the velocity relative to the free field
-        rs = -rx * n[1] + ry * n[0]
-        O.forces.addF(p, (tx + cn * rn * n[0] - cs * rs * n[1], ty + cn * rn * n[1] + cs * rs * n[0], 0.0))
+        vi = incident(t - delay) if WAVE is not None else 0.0
+        O.forces.addF(p, (vi * hx - cxx * v[0] - cxy * v[1], vi * hy - cxy * v[0] - cyy * v[1], 0.0))
 
 
 static_force = {}                        # per boundary particle the sum of its sides' in-situ forces (N)
