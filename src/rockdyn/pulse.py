@@ -2,6 +2,17 @@
 import numpy as np
 
 from .errors import AdequacyError
+from .metricdoc import Metric
+
+ADEQUACY = {            # the record `adequacy` returns, stored in metrics.json as "adequacy"
+    "spacing": Metric("m", "element size checked: the lattice spacing, or a 2D sample's particle diameter"),
+    "f_max": Metric("Hz", "highest significant frequency of the input: its amplitude spectrum above "
+                          "run.spectrum_threshold of its peak"),
+    "min_wavelength": Metric("m", "shortest significant wavelength, the slowest wave speed checked over f_max"),
+    "spacing_needed": Metric("m", "the largest spacing Eq. 1 allows, min_wavelength / 10"),
+    "adequate": Metric("", "true when spacing <= spacing_needed"),
+    "override": Metric("", "true when the run went ahead too coarse (run.allow_coarse)"),
+}
 
 
 def velocity(t, ppv: float, frequency: float):

@@ -14,6 +14,8 @@ Rules (stated in metrics.json too):
   that has a way out: it holds a particle of the excavated wall, or touched such an ejected fragment (a chain);
 - energy demand of a stretch: the kinetic energy of the rock ejected from it (by that nearest outline point)
   over the stretch's wall area, length x thickness.
+
+Every key of metrics.json, with its unit and meaning, is declared in rockdyn.analysis.drift_metrics (METRICS).
 """
 from __future__ import annotations
 
@@ -25,8 +27,8 @@ import pandas as pd
 from scipy.spatial import cKDTree
 
 from ..frames import fragments, write_frame, write_pvd
+from .drift_metrics import BREAKS
 
-MODES = {1: "tension", 2: "shear"}
 SECTOR = np.radians(15.0)     # half-angle of the springline / crown sectors
 
 
@@ -89,8 +91,7 @@ def metrics(run_dir, params: dict) -> dict:
 def _by_kind(bonds, mask) -> dict:
     joint = bonds.joint.to_numpy(bool)
     state = bonds.state.to_numpy(int)
-    return {f"{MODES[mode]}_{'joint' if jt else 'intra'}": int(np.sum(mask & (state == mode) & (joint == jt)))
-            for mode in (1, 2) for jt in (True, False)}
+    return {name: int(np.sum(mask & (state == mode) & (joint == jt))) for name, (mode, jt) in BREAKS.items()}
 
 
 def _depth(depth, mask) -> float:

@@ -1,6 +1,7 @@
 """Case kinds: one module per kind, registered once. A kind module owns its schema (SCHEMA), its checks
 across fields (check), its YADE run spec (SCRIPT, spec) and its metrics, and names the files that shape
-its runs (SOURCES, read by the workflow through the engines).
+its runs (SOURCES, read by the workflow through the engines); a kind may declare its metrics.json keys
+(METRICS: key -> rockdyn.metricdoc.Metric, printed by `rockdyn metrics`).
 
 `load_case` reads a case file, applies --set overrides and validates it against its kind's schema; a
 kind is looked up by name, its module imported when first asked for (a 1D run need not load the 2D

@@ -16,6 +16,7 @@ import sys
 import numpy as np
 
 from .. import materials, pulse
+from ..analysis.drift_metrics import METRICS  # noqa: F401  (the kind's metrics.json keys: `rockdyn metrics drift`)
 from ..config import Field, number
 from ..errors import ConfigError
 from ..model import FreeFieldBoundary, Model, PlaneWave, Recorder, Run

@@ -7,12 +7,24 @@ an unknown engine, or for a kind an engine does not model, is a ConfigError nami
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 from ..errors import ConfigError
+from ..metricdoc import Metric, on_engines
 
 MODULES = ("yade", "checker", "lammps")         # the engine modules of this package, imported when first asked for
+
+RUN_METRICS = {         # the keys every engine adds to a kind's metrics.json (an engine module's METRICS: its own)
+    "case": Metric("", "the case's name"),
+    "kind": Metric("", "the case's kind"),
+    "engine": Metric("", "the engine that ran it: yade, lammps or checker"),
+    "wall_time": Metric("s", "wall-clock time of the engine's run"),
+}
+STEPPED = {             # the keys of the time-stepping engines (YADE, LAMMPS)
+    "steps": Metric("", "time steps of the run, all stages"),
+    "simulated_time": Metric("s", "simulated time of the run, all stages"),
+}
 
 
 @dataclass(frozen=True)
@@ -51,6 +63,22 @@ def check_run_time(model, timeout: float, throughput: float, engine: str) -> Non
                                          f"{model.run.dt:.3g} s for {len(model.particles.radius)} particles need about "
                                          f"{estimate:.3g} s of {engine} at {throughput:.2g} particle-steps/s; shorten the "
                                          "run (run.duration, or test.max_strain / test.strain_rate) or raise run.timeout")
+
+
+def metric_table(kind: str) -> dict:
+    """Every metrics.json key of case kind `kind` (key -> Metric): the kind's own (its module's METRICS), RUN_METRICS
+    and the keys of each engine that models the kind (its module's METRICS), marked with the engines that write
+    them where not all of those do."""
+    from .. import cases
+
+    module = cases.get(kind)
+    names = [n for n in MODULES if get(n).models(module)]
+    own = {n: importlib.import_module(f"{__name__}.{n}").METRICS for n in names}
+    table = {**module.METRICS, **RUN_METRICS}
+    for key in dict.fromkeys(k for n in names for k in own[n]):
+        by = [n for n in names if key in own[n]]
+        table[key] = own[by[0]][key] if len(by) == len(names) else replace(own[by[0]][key], when=on_engines(by))
+    return table
 
 
 def get(name: str, kind: str | None = None) -> Engine:

@@ -12,6 +12,7 @@ from .. import checker, rundir
 from . import register
 
 NAME = "checker"
+METRICS = {}            # RUN_METRICS only
 
 
 def run(case, out: Path, threads: int | None = None, echo: bool | None = None, replace: bool = False) -> dict:

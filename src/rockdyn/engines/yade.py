@@ -24,10 +24,13 @@ from pathlib import Path
 from .. import rundir
 from .._paths import data_dir
 from ..errors import RunFailed, YadeNotFound
+from ..metricdoc import Metric
 from ..model import Model
-from . import _process, check_run_time, register
+from . import STEPPED, _process, check_run_time, register
 
 NAME = "yade"
+METRICS = {"yade_version": Metric("", "the YADE version that ran the case (`yade --version`)"), **STEPPED,
+           "threads": Metric("", "YADE's OpenMP threads (run.threads or --threads, 'auto' resolved)")}
 
 # particle-steps per second of a bonded 2D assembly in YADE on one thread of this kind of machine (DESIGN.md:
 # ~2.2 M at 2k-10k particles, 1.3-1.6 M at 50k); benchmarks/ measures it. Used only to refuse a run that could

@@ -17,7 +17,27 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..errors import ConfigError
+from ..metricdoc import Metric
 from . import packing, voronoi
+
+STATS = {               # Sample.stats, as make_sample fills it (metrics.json "sample", sample.json)
+    "particles": Metric("", "particles packed (before any excavation)"),
+    "cells": Metric("", "Voronoi cells (blocks)"),
+    "cells_with_particles": Metric("", "Voronoi cells holding at least one particle"),
+    "mean_edge_length": Metric("m", "mean length of the Voronoi edges inside the sample"),
+    "target_edge_length": Metric("m", "the edge length asked for (sample.edge_length)"),
+    "periodic_y": Metric("", "true when the sample repeats in y (a plane-wave bar)"),
+    "particles_per_cell": Metric("", "particles over the cells holding any"),
+    "bonds": Metric("", "bonds, intact rock and joints"),
+    "bonds_intra": Metric("", "bonds within a cell: intact rock (Table 2)"),
+    "bonds_joint": Metric("", "bonds across a cell face: joints (Table 3)"),
+    "porosity": Metric("", "void fraction of the packing's area reached"),
+    "coordination": Metric("", "mean bonds per particle, 2 bonds / particles"),
+    "packing_sweeps": Metric("", "FIRE iterations of the packing"),
+    "max_overlap": Metric("m", "largest overlap of two discs, or of a disc and a wall, after packing"),
+    "time_packing": Metric("s", "wall time of the packing"),
+    "time_bonding": Metric("s", "wall time of the Voronoi cells and bonds"),
+}
 
 
 @dataclass

@@ -28,10 +28,13 @@ from pathlib import Path
 
 from ... import rundir
 from ...errors import ConfigError, LammpsNotFound, RunFailed
-from .. import _process, check_run_time, register
+from ...metricdoc import Metric
+from .. import STEPPED, _process, check_run_time, register
 from . import plugin
 
 NAME = "lammps"
+METRICS = {"lammps_version": Metric("", "the LAMMPS version that ran the case (`lmp -h`)"), **STEPPED,
+           "ranks": Metric("", "MPI ranks of the run (--ranks; 1: serial)")}
 KINDS = ("wave1d", "static", "bar2d", "drift")          # case kinds with a template module here
 # particle-steps per second of a bonded 2D model on one rank of this kind of machine (DESIGN.md: 1.44 M at 20k);
 # used only to refuse, before anything is written, a run that could not finish within three times its timeout

@@ -1,0 +1,122 @@
+"""The drift's metrics.json keys: unit, meaning and when a run writes each (rockdyn.metricdoc), the one
+declaration of what rockdyn.analysis.drift.metrics computes (README's "Metrics of a drift run", printed by
+`rockdyn metrics drift`; tests/test_drift.py holds it against a real run). The keys the engines add are theirs
+(rockdyn.engines.metric_table). Light on purpose: the kind module imports it without pandas.
+
+Masses and energies are per metre of drift (the model's thickness); energy demand in kJ/m2, as support is
+designed for; stresses compression positive.
+"""
+from __future__ import annotations
+
+from ..materialfile import MICRO_FIELDS
+from ..metricdoc import Metric, When, on_engines
+from ..pulse import ADEQUACY
+from ..samples import STATS
+
+MODES = {1: "tension", 2: "shear"}             # bonds.csv's state of a broken bond
+BREAKS = {f"{MODES[mode]}_{'joint' if joint else 'intra'}": (mode, joint) for mode in MODES for joint in (True, False)}
+
+OPENING = When("with an opening (opening.shape not 'none')", lambda p, engine: p["opening"]["shape"] != "none")
+CIRCLE = When("circular opening (opening.shape = 'circle')", lambda p, engine: p["opening"]["shape"] == "circle")
+WAVE = When("a table with a wave (input.wave 'P' or 'S'), else null", lambda p, engine: p["input"]["wave"] != "none")
+
+
+def _breaks(stage: str) -> dict:
+    return {name: Metric("", f"{stage} breaks in {MODES[mode]} of "
+                             + ("joint bonds (across a block face)" if joint else "intact-rock bonds (inside a block)"))
+            for name, (mode, joint) in BREAKS.items()}
+
+
+NETWORK = {             # rockdyn.cases.drift.network_speeds: static solve of the domain's own bonded network
+    "constrained": Metric("Pa", "constrained (P-wave) modulus M, from uniaxial strain"),
+    "shear": Metric("Pa", "shear modulus G, from simple shear"),
+    "density": Metric("kg/m3", "bulk density, the particles' mass over the domain's volume"),
+    "cp": Metric("m/s", "P-wave speed, sqrt(M / density)"),
+    "cs": Metric("m/s", "S-wave speed, sqrt(G / density)"),
+    "lateral": Metric("", "nu / (1 - nu) = (M - 2 G) / M: sxx / syy of the incident plane wave"),
+    "poisson": Metric("", "Poisson's ratio, (M - 2 G) / (2 (M - G))"),
+    "source": Metric("", "where the moduli come from"),
+}
+
+_CONVERGENCE = ("closure (positive inwards) {when} between the {where}: the change of distance, from excavation, "
+                "between the mean positions of the wall particles within 15 degrees of the axis; null without an opening")
+_PPV = "peak particle velocity, the largest speed of the {what} over the dynamic stage"
+
+METRICS = {
+    "insitu_stress_measured": Metric(doc="mean (Love-Weber) stress of the intact domain inside the boundary bands "
+                                         "at the end of the in-situ stage, compression positive", keys={
+        "sxx": Metric("Pa", "horizontal normal stress"),
+        "syy": Metric("Pa", "vertical normal stress"),
+        "sxy": Metric("Pa", "shear stress")}),
+    "insitu_stress_error": Metric("", "largest deviation of insitu_stress_measured from the request (insitu.sxx, "
+                                      "insitu.syy, sxy 0) over the larger of sxx, syy (Pa where both are 0)"),
+    "insitu_broken_bonds": Metric("", "bonds broken in the in-situ stage"),
+    "static_steps": Metric(doc="time steps each static stage took to reach equilibrium", keys={
+        "insitu_steps": Metric("", "in-situ stage: stress ramp and equilibrium"),
+        "relax_steps": Metric("", "excavation stage: relaxation of the wall's forces and equilibrium", when=OPENING)}),
+    "unbalanced_force": Metric(doc="unbalanced force at the end of each static stage: mean resultant force over the "
+                                   "mean contact force (YADE), over the mean normal bond force (LAMMPS)", keys={
+        "insitu_unbalanced": Metric("", "after the in-situ stage"),
+        "relax_unbalanced": Metric("", "after the excavation stage", when=OPENING)}),
+    "static_broken_bonds": Metric("", "bonds broken before the wave: in-situ and excavation stages"),
+    "static_broken": Metric(doc="static_broken_bonds by mode and bond kind", keys=_breaks("static")),
+    "static_failure_depth": Metric("m", "failure depth after excavation: the largest distance from the opening's "
+                                        "outline of the midpoint of a statically broken bond nearer the opening than "
+                                        "the boundary (positions at excavation; 0 when none broke)"),
+    "dynamic_broken_bonds": Metric("", "bonds broken in the dynamic stage"),
+    "dynamic_broken": Metric(doc="dynamic_broken_bonds by mode and bond kind", keys=_breaks("dynamic")),
+    "dynamic_broken_far_field": Metric("", "of dynamic_broken_bonds, those nearer the boundary than the opening: "
+                                           "the wave breaking the rock mass itself"),
+    "dynamic_failure_depth": Metric("m", "failure depth at the end of the run: as static_failure_depth, over every "
+                                         "bond broken by then"),
+    "failure_depth_rule": Metric("", "the failure depth's rule in words"),
+    "convergence_horizontal": Metric("m", _CONVERGENCE.format(when="at static equilibrium", where="springlines")),
+    "convergence_vertical": Metric("m", _CONVERGENCE.format(when="at static equilibrium", where="back and floor")),
+    "final_convergence_horizontal": Metric("m", _CONVERGENCE.format(when="at the end of the run", where="springlines")),
+    "final_convergence_vertical": Metric("m", _CONVERGENCE.format(when="at the end of the run", where="back and floor")),
+    "ppv_free_field": Metric("m/s", _PPV.format(what="free-field gauge (source side, half-way between the boundary "
+                                                     "and the opening)")),
+    "ppv_center": Metric("m/s", _PPV.format(what="rock at the opening's centre") + "; null when the opening covers the centre"),
+    "ppv_wall_max": Metric("m/s", "the largest speed of any wall particle (the rock bonded to the opening) over the "
+                                  "dynamic stage"),
+    "monitor_stress_change": Metric("", "largest change of the mean stress (sxx + syy) / 2 of the rock within two "
+                                        "blocks of the free-field gauge over the dynamic stage, over its start value "
+                                        "(without a wave: how well the viscous boundaries hold the static stress)"),
+    "springline_hoop_static": Metric("Pa", "hoop stress (syy) at the springlines at the start of the dynamic stage: "
+                                           "the volume-weighted mean of the rock within 15 degrees of the springlines "
+                                           "from the wall to r = 2 a", when=CIRCLE),
+    "springline_hoop_dynamic_peak": Metric("Pa", "the largest change of that hoop stress over the dynamic stage "
+                                                 "(signed): the dynamic stress concentration", when=CIRCLE),
+    "springline_hoop_peak_time": Metric("s", "when that change peaks, from the start of the dynamic stage", when=CIRCLE),
+    "springline_hoop_rule": Metric("", "the springline hoop stress's rule in words", when=CIRCLE),
+    "ejected_mass": Metric("kg/m", "mass of the ejected rock (ejection.csv: the fragments ejection_rule selects)",
+                           when=OPENING),
+    "ejected_fragments": Metric("", "ejected fragments", when=OPENING),
+    "ejection_velocity_max": Metric("m/s", "the largest speed of an ejected fragment (its mass-weighted velocity) at "
+                                           "the end of the run; 0 without ejection", when=OPENING),
+    "ejection_velocity_mean": Metric("m/s", "mass-weighted mean speed of the ejected fragments; 0 without ejection",
+                                     when=OPENING),
+    "ejected_kinetic_energy": Metric("J/m", "kinetic energy of the ejected rock at the end of the run", when=OPENING),
+    "energy_demand_max": Metric("kJ/m2", "support energy demand of the worst wall stretch (stretches.csv): the kinetic "
+                                         "energy of the rock ejected from it over its wall area", when=OPENING),
+    "ejection_rule": Metric("", "the ejection rule in words, with dynamic.ejection_velocity", when=OPENING),
+    "stretch_length": Metric("m", "length of outline of each wall stretch, perimeter / dynamic.stretches", when=OPENING),
+    "perimeter": Metric("m", "length of the opening's outline", when=OPENING),
+    "network": Metric(doc="the domain network's static moduli and the wave speeds they give the boundaries and the "
+                          "incident wave", keys=NETWORK),
+    "adequacy": Metric(doc="the Eq. 1 check of the particle diameter against the input's shortest S wavelength",
+                       when=WAVE, keys=ADEQUACY),
+    "sample": Metric(doc="the Voronoi-clustered sample as built", keys=STATS),
+    "micro": Metric(doc="the bond micro-parameters of the run (material.micro, with material.override)",
+                    keys={k: Metric(f.unit, f.doc) for k, f in MICRO_FIELDS.items()}),
+    "dt": Metric("s", "time step, dt_safety x dt_critical"),
+    "dt_critical": Metric("s", "critical time step of the bonded network (Gershgorin bound over the particles)"),
+    "dt_safety": Metric("", "time step over critical time step (run.dt_safety)"),
+    "particles": Metric("", "particles of the model, the opening's included"),
+    "bonds": Metric("", "bonds of the model"),
+    "excavated": Metric("", "particles removed to excavate the opening"),
+    "loop_wall_time": Metric("s", "wall time of the dynamic stage's stepping (YADE: its loop, records included; "
+                                  "LAMMPS: its runs' Loop time)"),
+    "record_wall_time": Metric("s", "wall time of the dynamic stage's records (histories, frames) within its loop",
+                               when=on_engines(["yade"])),
+}
