@@ -1,4 +1,4 @@
-"""Command line: rockdyn run | check | sweep | sample | calibrate | cases | fields | paper."""
+"""Command line: rockdyn run | check | sweep | sample | calibrate | cases | fields | metrics | paper."""
 from __future__ import annotations
 
 import argparse
@@ -60,6 +60,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="measure the macro properties of fit.start (e.g. at another resolution) beside the targets, no fit")
     sub.add_parser("cases", help="list the paper cases")
     sub.add_parser("fields", help="print every field of every case kind, with units and ranges")
+    p = sub.add_parser("metrics", help="print every metrics.json key of a case kind, with units and meanings")
+    p.add_argument("kind", nargs="?", help="a case kind that declares its metrics (default: every such kind)")
     p = sub.add_parser("paper", help="run the whole paper workflow with Snakemake")
     p.add_argument("targets", nargs="*", help="Snakemake targets (default: the report)")
     p.add_argument("--dry-run", action="store_true", help="print what would run")
@@ -204,6 +206,20 @@ def _fields(args) -> int:
     return 0
 
 
+def _metrics(args) -> int:
+    from . import cases
+    from .engines import metric_table
+    from .metricdoc import reference
+
+    declared = [k for k in cases.kinds() if hasattr(cases.get(k), "METRICS")]
+    if args.kind is not None and args.kind not in declared:
+        raise ConfigError("kind", f"one of {', '.join(repr(k) for k in declared)} (the kinds that declare their metrics), "
+                                  f"got {args.kind!r}")
+    for kind in [args.kind] if args.kind else declared:
+        print(reference(kind, metric_table(kind)))
+    return 0
+
+
 def _paper(args) -> int:
     """Snakemake on workflows/Snakefile. A lock left by a killed run is lifted when no Snakemake runs
     there; after failed jobs (the others went on) the report is still written, marking them FAILED."""
@@ -246,7 +262,7 @@ def _snakemake_running(snakefile: Path) -> bool:
 
 
 _COMMANDS = {"run": _run, "check": _run, "sweep": _sweep, "sample": _sample, "calibrate": _calibrate, "cases": _cases,
-             "fields": _fields, "paper": _paper}
+             "fields": _fields, "metrics": _metrics, "paper": _paper}
 
 if __name__ == "__main__":
     sys.exit(main())
