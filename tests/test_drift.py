@@ -13,6 +13,8 @@ import pytest
 from rockdyn import load_case, run_case
 from rockdyn.analysis import drift as analysis
 from rockdyn.checker import analytic, excavation
+from rockdyn.engines import metric_table
+from rockdyn.metricdoc import differences
 
 pytestmark = pytest.mark.yade
 
@@ -167,6 +169,16 @@ def test_bad_drift_input_is_refused_naming_the_field(sets, field):
     with pytest.raises(RockdynError) as err:
         drift.spec(load_case("drift", sets))
     assert err.value.field == field
+
+
+def test_every_metrics_key_is_declared(elastic):
+    # metrics.json against its declaration (`rockdyn metrics drift`, README "Metrics of a drift run"): every key the
+    # run wrote, a record's recursively, is declared, and every key declared for this case (a circle, no wave, on
+    # YADE) was written
+    table = metric_table("drift")
+    for case, run_dir, m in elastic.values():
+        undeclared, missing = differences(table, json.loads((run_dir / "metrics.json").read_text()), case.params)
+        assert not undeclared and not missing, f"undeclared: {sorted(undeclared)}; declared, not written: {sorted(missing)}"
 
 
 def test_drift_frames_open_in_paraview_without_the_excavated_particles(elastic):

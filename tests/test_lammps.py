@@ -17,6 +17,8 @@ import pytest
 
 from rockdyn import ConfigError, load_case, run_case
 from rockdyn.checker import analytic
+from rockdyn.engines import metric_table
+from rockdyn.metricdoc import differences
 from rockdyn.references import paper
 
 from reference_values import elastic, table5
@@ -243,6 +245,13 @@ def test_drift_on_lammps_agrees_with_yade(drift_pair, key, tol):
     # unbalanced-force measure, a continuous ramp, no relaxation of the wall torques): within a few percent
     y, lm = drift_pair["yade"][key], drift_pair["lammps"][key]
     assert lm == pytest.approx(y, rel=tol)
+
+
+@pytest.mark.parametrize("engine", ["yade", "lammps"])
+def test_drift_metrics_keys_are_declared_on_both_engines(drift_pair, engine):
+    # as tests/test_drift.py's, for a circle struck by a wave: the adequacy record, and each engine's own keys
+    undeclared, missing = differences(metric_table("drift"), drift_pair[engine], load_case("drift", DRIFT).params)
+    assert not undeclared and not missing, f"undeclared: {sorted(undeclared)}; declared, not written: {sorted(missing)}"
 
 
 @pytest.mark.parametrize("args, field", [(["--engine", "lammps", "--ranks", "0"], "--ranks"),
