@@ -119,4 +119,9 @@ METRICS = {
                                   "LAMMPS: its runs' Loop time)"),
     "record_wall_time": Metric("s", "wall time of the dynamic stage's records (histories, frames) within its loop",
                                when=on_engines(["yade"])),
+    "stage_wall_time": Metric(doc="wall time of each stage, from when the engine announced its end (benchmarks/drift.py)",
+                              keys={
+        "insitu": Metric("s", "in-situ stage, the engine's start and reading its input included"),
+        "relax": Metric("s", "excavation stage", when=OPENING),
+        "dynamic": Metric("s", "dynamic stage, writing the outputs included")}),
 }
