@@ -43,15 +43,14 @@ def test_the_affine_start_gives_the_ring_stresses_of_the_ramp_from_rest(tmp_path
 
 @pytest.mark.slow
 def test_the_affine_start_breaks_the_bonds_of_the_ramp_from_rest_within_seed_scatter(tmp_path):
-    # Breakable bonds, two samples (Voronoi and packing seeds 2 and 4). Measured: rest 42 and 26 static broken
-    # bonds, affine 43 and 28.
+    # Breakable bonds, two samples (Voronoi and packing seeds 2 and 1, the default, and 4 and 4).
     broken = {"rest": [], "affine": []}
-    for seed in (2, 4):
+    for voronoi, packing in ((2, 1), (4, 4)):
         for start in broken:
-            case = load_case("drift", SMALL + ["input.wave=none", "dynamic.duration=1e-4", f"sample.voronoi_seed={seed}",
-                                               f"sample.packing_seed={seed}", f"insitu.start={start}",
-                                               f"name={start}-{seed}"])
-            broken[start].append(run_case(case, tmp_path / f"{start}-{seed}")["static_broken_bonds"])
+            case = load_case("drift", SMALL + ["input.wave=none", "dynamic.duration=1e-4", f"sample.voronoi_seed={voronoi}",
+                                               f"sample.packing_seed={packing}", f"insitu.start={start}",
+                                               f"name={start}-{voronoi}"])
+            broken[start].append(run_case(case, tmp_path / f"{start}-{voronoi}")["static_broken_bonds"])
     rest, affine = np.array(broken["rest"]), np.array(broken["affine"])
     scatter = rest.max() - rest.min()
     assert scatter > 0 and np.all(np.abs(affine - rest) <= scatter), broken

@@ -55,7 +55,10 @@ SCHEMA = {
                            "(plane strain, about the centre) and the boundary forces applied at once; rest: the forces "
                            "ramped over ramp_steps from the unstrained packing (the same equilibrium, several times the steps)"),
         "ramp_steps": Field("int", 3000, lo=1, hi=10 ** 7, doc="steps over which the boundary forces reach the in-situ stress (start = rest)"),
-        "relax_steps": Field("int", 3000, lo=1, hi=10 ** 7, doc="steps over which the excavated particles' forces on the wall relax to zero"),
+        "relax_transits": number(8.0, lo=0.1, hi=10 ** 4,
+                                 doc="the excavated particles' forces on the wall relax to zero over this many P-wave "
+                                     "crossings of the opening's width (a time, so that a finer model relaxes as slowly)"),
+        "relax_steps": Field("int", None, lo=1, hi=10 ** 7, doc="steps of that relaxation, instead of relax_transits"),
         "damping": number(0.7, lo=0, hi=1, hi_open=True, doc="YADE local damping of the static stages"),
         "tolerance": number(0.001, lo=0, hi=1, lo_open=True, doc="equilibrium: YADE's unbalanced force (mean resultant / mean contact force) below this"),
         "max_steps": Field("int", 100000, lo=1, hi=10 ** 8, doc="most steps of each static stage; not reaching equilibrium in them fails the run"),
@@ -220,7 +223,9 @@ def _build(case) -> dict:
     groups.update(springline_bins(op, center, xy, sp["mean_radius"], gone))
     frame_times = (np.arange(run["frames"]) + 0.5) * duration / max(1, run["frames"])
     affine = ins["start"] == "affine"
-    extra = {"stages": {"ramp_steps": 0 if affine else ins["ramp_steps"], "relax_steps": ins["relax_steps"],
+    relax_steps = ins["relax_steps"] or max(1, int(math.ceil(ins["relax_transits"] * 2 * opening_extent(op)[0]
+                                                                / speeds["cp"] / dt)))
+    extra = {"stages": {"ramp_steps": 0 if affine else ins["ramp_steps"], "relax_steps": relax_steps,
                         "damping": ins["damping"], "tolerance": ins["tolerance"], "max_steps": ins["max_steps"],
                         "prestrain": insitu_strain(speeds, sxx, syy) if affine else [0.0, 0.0], "center": center.tolist()},
              "insitu": [sxx, syy], "porosity": sample.stats["porosity"]}
