@@ -62,7 +62,8 @@ def elastic_checks(runs, out):
         radius = np.asarray(model["particles"]["radius"])
         center = params["center"]
         st = analysis.stresses(pd.read_csv(d / "static.csv"), radius, model["thickness"], m["sample"]["porosity"], center)
-        ref = lambda r, th: analytic.kirsch(sxx, syy, a, r, th)[:2]  # noqa: E731
+        b = float(np.sqrt(p["sample"]["width"] * p["sample"]["height"] / np.pi))     # the disc of the square's area
+        ref = lambda r, th: analytic.kirsch_disc(sxx, syy, a, b, r, th)[:2]  # noqa: E731
         far = analysis.ring_profiles(st, a + 2 * cell, 3 * a, cell, reference=ref)
         err = max((far.stt / far.stt_ref - 1).abs().max(), (far.srr / far.srr_ref - 1).abs().max())
         sol = excavation.drift_equilibrium(model)
@@ -75,7 +76,7 @@ def elastic_checks(runs, out):
         label = f"sxx/syy = {sxx / syy:g}"
         checks += [Check("Drift", f"in-situ mean stress, {label}", m["insitu_stress_error"], 0.0, "", within(INSITU_TOL),
                          m["insitu_stress_error"] <= INSITU_TOL),
-                   Check("Drift", f"rings vs Kirsch (a + 2 cells <= r <= 3 a), {label}", err, 0.0, "", within(KIRSCH_TOL), err <= KIRSCH_TOL),
+                   Check("Drift", f"rings vs Kirsch in the disc of the square's area (a + 2 cells <= r <= 3 a), {label}", err, 0.0, "", within(KIRSCH_TOL), err <= KIRSCH_TOL),
                    Check("Drift", f"hoop stress YADE vs checker, {label}", diff, 0.0, "", within(CHECKER_TOL), diff <= CHECKER_TOL)]
         wall = analysis.springline_hoop(st, a, a + 2 * radius.mean(), 2 * a, 2 * radius.mean())
         effect = boundary_effect(sxx / syy)
@@ -86,7 +87,7 @@ def elastic_checks(runs, out):
             y, c = ring_y[ring_y.axis == axis], ring_c[ring_c.axis == axis]
             ax.plot(y.r / a, y.stt / 1e6, marker, mfc="none", label=f"YADE hoop, {axis} axis")
             ax.plot(c.r / a, c.stt / 1e6, "+", ms=9, label=f"checker hoop, {axis} axis")
-            ax.plot(y.r / a, y.stt_ref / 1e6, "-", lw=1, label=f"Kirsch hoop, {axis} axis")
+            ax.plot(y.r / a, y.stt_ref / 1e6, "-", lw=1, label=f"Kirsch (disc of the square's area) hoop, {axis} axis")
             ax.plot(y.r / a, y.srr / 1e6, marker, ms=4, label=f"YADE radial, {axis} axis")
             ax.plot(y.r / a, y.srr_ref / 1e6, "--", lw=1)
         ax.axvline(1 + 2 * cell / a, color="grey", lw=0.5)
@@ -261,11 +262,15 @@ def main():
           f"(connected over intact bonds) detached from the boundary and moving into the opening ({b['ejection_rule']}); "
           "energy demand is their kinetic energy over the wall area of the stretch they came from.", "",
           "### Elastic checks (unbreakable bonds, circular opening a = 1 m in 10 m x 10 m)", "",
-          markdown(["far field", "in-situ stress error", "rings vs Kirsch, max (a + 2 cells <= r <= 3 a)", "YADE vs checker hoop, max",
+          markdown(["far field", "in-situ stress error", "rings vs Kirsch in the disc, max (a + 2 cells <= r <= 3 a)", "YADE vs checker hoop, max",
                     "boundary effect, max (checker: the same particles in 10 m vs 15 m)",
                     "springline hoop extrapolated to the wall (Pa)", "Kirsch 3 syy - sxx (Pa)"], elastic), "",
-          "The square's traction boundary raises the stresses near the opening by about a^2 / (R^2 - a^2) = 3 % "
-          "(Lame's thick cylinder with R = 5.64 m, the disc of the same area); it is part of the ring errors. Measured "
+          "The reference is Kirsch's problem in the disc of the square's area (R = 5.64 m; Lame's thick cylinder for the "
+          "mean stress and Michell's cos 2 theta solution for the deviator, references/analytic.md): the square's "
+          "traction boundary raises the stresses near the opening by about a^2 / (R^2 - a^2) = 3 %, which infinite "
+          "Kirsch leaves out (against it the largest ring error was 7.2 % at sxx = syy, and 26.6 % for a = 1.5 m at "
+          "sxx = syy / 2, where the disc gives 9.0 %: tests/test_drift.py). What the disc leaves, the square's corners, "
+          "shows in the outermost rings of a large opening. Measured "
           "(column 'boundary effect'): the checker's solve of a 15 m square against the same particles and bonds cut to "
           "its central 10 m, each loaded on its own boundary, compared ring by ring out to 3 a. "
           "The springline value extrapolated to the wall is not resolved at a = 10 particle diameters and 2.5 "

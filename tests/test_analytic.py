@@ -1,6 +1,7 @@
 """Closed forms against the paper's printed values and against each other (no YADE)."""
 import math
 
+import numpy as np
 import pytest
 
 from rockdyn.checker import analytic
@@ -83,3 +84,18 @@ def test_checker_refuses_a_coarse_lattice_as_yade_does():
         run(case)
     ok = run(load_case("table5", ["bar.spacing=0.5", "input.frequency=500", "run.allow_coarse=true"]))
     assert ok.metrics["adequacy"]["override"] and not ok.metrics["adequacy"]["adequate"]
+
+
+def test_kirsch_in_a_disc_meets_its_boundary_conditions_and_tends_to_kirsch():
+    # analytic.kirsch_disc: free hole (s_rr = s_rt = 0 at r = a), the far field's tractions on the rim (s_rr = p + q
+    # cos 2t, s_rt = -q sin 2t at r = b, compression positive), Kirsch as b -> infinity, Lame's factor b^2/(b^2 - a^2)
+    # at the wall under a hydrostatic field (references/analytic.md).
+    sxx, syy, a, b = 20e6, 10e6, 1.0, 5.0
+    t = np.linspace(0.0, np.pi, 13)
+    srr, _, srt = analytic.kirsch_disc(sxx, syy, a, b, a, t)
+    assert np.allclose(srr, 0.0, atol=1e-6 * sxx) and np.allclose(srt, 0.0, atol=1e-6 * sxx)
+    srr, _, srt = analytic.kirsch_disc(sxx, syy, a, b, b, t)
+    assert np.allclose(srr, 15e6 + 5e6 * np.cos(2 * t)) and np.allclose(srt, -5e6 * np.sin(2 * t))
+    r = np.linspace(1.0, 3.0, 9)
+    assert np.allclose(analytic.kirsch_disc(sxx, syy, a, 1e4, r, 0.4), analytic.kirsch(sxx, syy, a, r, 0.4), rtol=1e-6)
+    assert analytic.kirsch_disc(1e7, 1e7, a, b, a, 0.0)[1] == pytest.approx(2e7 * b * b / (b * b - a * a), rel=1e-12)

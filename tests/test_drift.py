@@ -1,6 +1,7 @@
 """The drift case kind in the real YADE, against theory and the independent checker (issue: the drift).
 
-Reference values: Kirsch (1898) via rockdyn.checker.analytic.kirsch (references/analytic.md); the incident
+Reference values: Kirsch (1898) in the disc of the square's area via rockdyn.checker.analytic.kirsch_disc
+(Michell's solution, references/analytic.md); the incident
 plane wave's stresses sigma_yy = rho Cp v, sigma_xx = nu/(1 - nu) sigma_yy (plane strain) with the model
 network's own Cp and nu (its static solve, metrics "network"); the input PPV of the case.
 """
@@ -40,24 +41,46 @@ def _stresses(run_dir, m, static=None):
     return analysis.stresses(static, r, 1.0, m["sample"]["porosity"], (5.0, 5.0))
 
 
+def _kirsch_rings(case, run_dir, m):
+    """Rings one Voronoi cell deep within 30 degrees of each axis, from a + 2 cells to 3 a, against Kirsch in the
+    disc of the square's area (analytic.kirsch_disc, b = sqrt(W H / pi)) averaged over the same particles with the
+    same weights."""
+    p, s = case.params, case.params["sample"]
+    a, cell = p["opening"]["radius"], s["edge_length"]
+    b = float(np.sqrt(s["width"] * s["height"] / np.pi))
+    static = pd.read_csv(run_dir / "static.csv")
+    st = analysis.stresses(static, pd.read_csv(run_dir / "final.csv").r.to_numpy(), 1.0, m["sample"]["porosity"],
+                           (s["width"] / 2, s["height"] / 2))
+    return analysis.ring_profiles(st, a + 2 * cell, 3 * a, cell, reference=lambda r, th: analytic.kirsch_disc(
+        p["insitu"]["sxx"], p["insitu"]["syy"], a, b, r, th)[:2])
+
+
 @pytest.mark.parametrize("ratio", [1, 2])
 def test_ring_stresses_follow_kirsch(elastic, ratio):
-    # Rings one Voronoi cell (0.4 m) deep within 30 degrees of each axis, from a + 2 cells to 3 a (the opening's
-    # zone; beyond it the far field, where the square's boundary shows: +10.5 % in the hoop stress at 3.6 a on the
-    # x axis at sxx = 2 syy, 1.4 m from the boundary) against Kirsch averaged over the same particles with the same
-    # weights: within 10 % (the issue's tolerance). The square's traction boundary raises the stresses by about
-    # a^2 / (R^2 - a^2) = 3 % (Lame, R = 5.64 m the disc of the same area), which this includes.
+    # Within 10 % (the issue's tolerance). The reference is the finite domain's: the square's traction boundary
+    # raises the stresses near the opening by about a^2 / (b^2 - a^2) (3 % here, a = 1 m, b = 5.64 m), which infinite
+    # Kirsch leaves out (measured against it: 7.2 % at sxx = syy, and 26.6 % at a = 1.5 m, sxx = syy / 2).
     case, run_dir, m = elastic[ratio]
     assert m["insitu_stress_error"] < 0.02
-    st = _stresses(run_dir, m)
-    p = case.params["insitu"]
-    ring = analysis.ring_profiles(st, 1.0 + 2 * 0.4, 3.0, 0.4,
-                                  reference=lambda r, th: analytic.kirsch(p["sxx"], p["syy"], 1.0, r, th)[:2])
+    ring = _kirsch_rings(case, run_dir, m)
     assert len(ring) >= 6
-    err_tt = (ring.stt / ring.stt_ref - 1).abs()
-    err_rr = (ring.srr / ring.srr_ref - 1).abs()
-    assert err_tt.max() < 0.10, ring.to_string()
-    assert err_rr.max() < 0.10, ring.to_string()
+    assert (ring.stt / ring.stt_ref - 1).abs().max() < 0.10, ring.to_string()
+    assert (ring.srr / ring.srr_ref - 1).abs().max() < 0.10, ring.to_string()
+
+
+# Openings a new user might try: other samples, radii and stress ratios than drift-elastic's (measured against
+# Kirsch in the disc: largest ring error 4.5 % and 9.0 %; against infinite Kirsch 7.2 % and 26.6 %).
+NEW_USER = {"a0.8-k2": ["opening.radius=0.8", "insitu.sxx=20e6", "sample.packing_seed=5", "sample.voronoi_seed=6"],
+            "a1.5-k0.5": ["opening.radius=1.5", "insitu.sxx=5e6", "sample.packing_seed=3", "sample.voronoi_seed=4"]}
+
+
+@pytest.mark.parametrize("name", ["a0.8-k2", pytest.param("a1.5-k0.5", marks=pytest.mark.slow)])
+def test_ring_stresses_follow_kirsch_for_other_samples_radii_and_ratios(name, tmp_path):
+    case = load_case("drift-elastic", NEW_USER[name] + ["run.frames=0", f"name=elastic-{name.replace('.', 'p')}"])
+    m = run_case(case, tmp_path / "run")
+    ring = _kirsch_rings(case, tmp_path / "run", m)
+    assert (ring.stt / ring.stt_ref - 1).abs().max() < 0.10, ring.to_string()
+    assert (ring.srr / ring.srr_ref - 1).abs().max() < 0.10, ring.to_string()
 
 
 def test_checker_hoop_stresses_match_yade(elastic):

@@ -153,6 +153,43 @@ def ejection(frequency: float, ppv: float, tensile_strength: float, block_mass: 
             "failure_time": (math.pi + math.asin(s)) / (2 * math.pi * frequency)}
 
 
+def kirsch_disc(sxx, syy, a, b, r, theta):
+    """Kirsch's problem in a finite disc: stresses (s_rr, s_tt, s_rt) in Pa, compression positive, around a
+    traction-free hole of radius a (m) at the centre of a disc of radius b > a (m) whose rim carries the tractions of
+    the uniform stress sxx, syy (sigma.n), at a <= r <= b (m) and angle theta (rad) from the x axis; plane strain and
+    plane stress alike. The mean part p = (sxx + syy)/2 is Lame's thick cylinder,
+
+        s_rr = p b^2/(b^2 - a^2) (1 - a^2/r^2),   s_tt = p b^2/(b^2 - a^2) (1 + a^2/r^2);
+
+    the deviatoric part q = (sxx - syy)/2 comes from Michell's cos 2 theta Airy function phi = (A r^2 + B r^4 +
+    C/r^2 + D) cos 2 theta (tension positive):
+
+        s_rr = -(2 A + 6 C/r^4 + 4 D/r^2) cos 2t,  s_tt = (2 A + 12 B r^2 + 6 C/r^4) cos 2t,
+        s_rt = (2 A + 6 B r^2 - 6 C/r^4 - 2 D/r^2) sin 2t,
+
+    with A, B, C, D from s_rr = s_rt = 0 at r = a and s_rr = -q cos 2t, s_rt = q sin 2t at r = b (a 4 x 4 linear
+    system). As b -> infinity it is `kirsch`. A square domain of side W is near the disc of the same area, b = W /
+    sqrt(pi): the reference of a finite model's rings (its boundary raises the wall stresses by about a^2/(b^2 - a^2)).
+    Timoshenko & Goodier (1970), Theory of Elasticity, 3rd ed., sec. 35 and 43 (Michell's general solution).
+    Scalars or numpy arrays (broadcast) for r and theta.
+    """
+    p, q = (sxx + syy) / 2, (sxx - syy) / 2
+    r = np.asarray(r, float)
+    c, s = np.cos(2 * np.asarray(theta, float)), np.sin(2 * np.asarray(theta, float))
+    lame = p * b * b / (b * b - a * a)
+    qt = -q                                      # tension positive from here
+
+    def rows(x):                                 # s_rr and s_rt coefficients of (A, B, C, D) at radius x
+        return [[-2.0, 0.0, -6 / x ** 4, -4 / x ** 2], [2.0, 6 * x * x, -6 / x ** 4, -2 / x ** 2]]
+
+    A, B, C, D = np.linalg.solve(np.array(rows(a) + rows(b)), np.array([0.0, 0.0, qt, -qt]))
+    srr = -(2 * A + 6 * C / r ** 4 + 4 * D / r ** 2)
+    stt = 2 * A + 12 * B * r * r + 6 * C / r ** 4
+    srt = 2 * A + 6 * B * r * r - 6 * C / r ** 4 - 2 * D / r ** 2
+    a2 = a * a / (r * r)
+    return lame * (1 - a2) - srr * c, lame * (1 + a2) - stt * c, -srt * s
+
+
 def kirsch(sxx, syy, a, r, theta):
     """Stresses (s_rr, s_tt, s_rt) in Pa, compression positive, around a traction-free circular hole of
     radius a (m) in an infinite elastic plate under the far field sxx (along x) and syy (along y), at
