@@ -10,6 +10,9 @@ named after the wheel's version and refuses, when loaded, any LAMMPS whose versi
 one it was compiled for; `path()` refuses (before any run) a missing build or one for another wheel.
 
     python -m rockdyn.engines.lammps.plugin      # build (make setup does it); prints the path
+
+$ROCKDYN_LAMMPS_PLUGIN names another place for the build (both the build and the runs use it): a second
+checkout sharing the venv builds and runs its own plugin without replacing the venv's.
 """
 from __future__ import annotations
 
@@ -47,7 +50,10 @@ def _lammps_dir() -> Path:
 
 
 def target() -> Path:
-    """Where the build for the installed wheel lives: <prefix>/lib/rockdyn/rockdyn_lammps-<wheel>.so."""
+    """Where the build for the installed wheel lives: $ROCKDYN_LAMMPS_PLUGIN, else
+    <prefix>/lib/rockdyn/rockdyn_lammps-<wheel>.so."""
+    if os.environ.get("ROCKDYN_LAMMPS_PLUGIN"):
+        return Path(os.environ["ROCKDYN_LAMMPS_PLUGIN"])
     return Path(sys.prefix) / "lib" / "rockdyn" / f"rockdyn_lammps-{wheel_version()}.so"
 
 
