@@ -1,17 +1,17 @@
 """The drift kind on LAMMPS: an opening in the Voronoi rock under in-situ stress, struck by a plane wave, as
 yade_scripts/drift2d.py, in one in.lmp with the same three stages:
 
-1. in-situ: each boundary particle's share of the in-situ traction (fix addforce of per-particle values
-   read from data.lmp) ramped over ramp_steps, local damping (fix damping/cundall), until the unbalanced
-   force is below insitu.tolerance and the stress region's Love-Weber stress (compute stress/atom, pair
-   and bond parts) is within 2 % of the request;
+1. in-situ: each boundary particle's share of the in-situ traction (per-particle values read from
+   data.lmp) ramped over ramp_steps (the plugin's fix rockdyn/ramp), local damping (fix damping/cundall),
+   until the unbalanced force is below insitu.tolerance and the stress region's Love-Weber stress (compute
+   stress/atom, pair and bond parts) is within 2 % of the request;
 2. excavation: the opening's particles deleted with their bonds; the forces and torques they exerted on
-   the wall (each wall particle's force and torque before minus after, damping off; torques by the
-   plugin's fix rockdyn/torque) relaxed to zero over relax_steps, then to equilibrium again;
-3. dynamic: the free-field viscous boundary of rockdyn.model.FreeFieldBoundary as one atom-style force per
-   boundary particle: static force + the plane wave's traction + normal and shear Lysmer dashpots on the
-   velocity relative to the free field (a corner particle's two sides summed: sum of L n, and
-   C = sum Cn n n + Cs s s), local damping pi D when D > 0.
+   the wall (each wall particle's force and torque before minus after, damping off) relaxed to zero over
+   relax_steps (fix rockdyn/ramp), then to equilibrium again;
+3. dynamic: the free-field viscous boundary of rockdyn.model.FreeFieldBoundary, the plugin's fix
+   rockdyn/freefield on the boundary's particles: static force + the plane wave's traction + normal and
+   shear Lysmer dashpots on the velocity relative to the free field (a corner particle's two sides summed:
+   sum of L n, and C = sum Cn n n + Cs s s), local damping pi D when D > 0.
 
 Differences from the YADE script, stated: the unbalanced force is the mean |f| over the mean |normal
 bond force| (YADE: over the mean |contact force|), with f after the local damping; the ramp is continuous
@@ -72,30 +72,22 @@ def _volume(model, ids) -> float:
 
 
 def _wave_force(model, wave) -> list[str]:
-    """Atom-style variables of the dynamic boundary force (fx_ff, fy_ff) of the free-field boundary."""
+    """The free-field boundary's dynamic force: the plugin's fix rockdyn/freefield (rockdyn_bond.cpp) on the
+    boundary's particles, the static force + the plane wave's traction -sigma.n L T (sigma = rho c v A,
+    compression positive) + the dashpots C (vin pol - v), with tau = t - t0 - (k . x0 - origin) / c and vin the
+    pulse at tau (Eq. 10's single 1 - cos pulse, or `cycles` sine cycles). The fix computes it as the atom-style
+    variables it replaces did (fix addforce of fx_ff, fy_ff), to the last bit, on the boundary's particles only."""
     T = model.thickness
     k, pol = np.asarray(wave.direction, float), np.asarray(wave.polarisation, float)
     if wave.wave == "P":
         A = wave.lateral * np.eye(2) + (1 - wave.lateral) * np.outer(k, k)
     else:
         A = np.outer(k, pol) + np.outer(pol, k)
-    f, ppv = wave.frequency, wave.ppv
-    if wave.cycles == 0:
-        shape = f"0.5*{num(ppv)}*(1-cos(2*PI*{num(f)}*v_tau))*(v_tau>=0)*(v_tau<={num(1 / f)})"
-    else:
-        shape = f"{num(ppv)}*sin(2*PI*{num(f)}*v_tau)*(v_tau>=0)*(v_tau<={num(wave.cycles / f)})"
     zc = wave.density * wave.speed
-    return [
-        f"variable        tau atom time-v_t0-((d_x0*{num(k[0])}+d_y0*{num(k[1])})-{num(wave.origin)})/{num(wave.speed)}",
-        f"variable        vin atom {shape}",
-        f"variable        rx atom v_vin*{num(pol[0])}-vx     # velocity relative to the free field (m/s)",
-        f"variable        ry atom v_vin*{num(pol[1])}-vy",
-        # traction -sigma.n per unit area times the share L T: sigma = rho c v A (compression positive)
-        f"variable        fx_ff atom d_fsx-{num(zc * T)}*v_vin*({num(A[0, 0])}*d_lnx+{num(A[0, 1])}*d_lny)"
-        "+d_cxx*v_rx+d_cxy*v_ry",
-        f"variable        fy_ff atom d_fsy-{num(zc * T)}*v_vin*({num(A[1, 0])}*d_lnx+{num(A[1, 1])}*d_lny)"
-        "+d_cxy*v_rx+d_cyy*v_ry",
-    ]
+    values = [k[0], k[1], pol[0], pol[1], wave.speed, wave.origin, wave.ppv, wave.frequency, wave.cycles, zc * T,
+              A[0, 0], A[0, 1], A[1, 0], A[1, 1]]
+    return ["# free field: t0 kx ky polx poly speed (m/s) origin (m) ppv (m/s) frequency (Hz) cycles rho*c*T A00 A01 A10 A11",
+            "fix             free_field boundary rockdyn/freefield v_t0 " + " ".join(num(v) for v in values)]
 
 
 def _groups(model) -> list[str]:
@@ -169,10 +161,8 @@ def write(model, params, run_dir) -> None:
           "thermo_style    custom step time ke v_unbalanced v_insitu_error c_breaks[1] c_breaks[2]",
           "thermo_modify   norm no flush yes", "",
           "# ---- stage 1: in-situ stress, ramped over ramp_steps, local damping, to equilibrium",
-          f"variable        ramp equal ternary(step-1<{int(S['ramp_steps'])},(step-1)/{int(S['ramp_steps'])},1.0)",
-          "variable        fx_static atom v_ramp*d_fsx",
-          "variable        fy_static atom v_ramp*d_fsy",
-          "fix             insitu boundary addforce v_fx_static v_fy_static 0.0",
+          "# the boundary's static force ramped up: (step - 1) / ramp_steps of d_fsx, d_fsy, then all of it",
+          f"fix             insitu boundary rockdyn/ramp up 1 {int(S['ramp_steps'])} d_fsx d_fsy NULL",
           f"fix             local all damping/cundall {num(S['damping'])} {num(S['damping'])}"]
     L += _stage_loop("insitu", model, f"${{insitu_done}} >= {int(S['ramp_steps'])} && ${{unbalanced}} < "
                                       f"{S['tolerance']!r} && ${{insitu_error}} < 0.02")
@@ -190,16 +180,12 @@ def write(model, params, run_dir) -> None:
               "run             0 post no",
               "fix             after wall store/state 0 fx fy tqz",
               "variable        excavated_at equal $(step)",
-              f"variable        left equal ternary(step-v_excavated_at<{int(S['relax_steps'])},"
-              f"1.0-(step-v_excavated_at)/{int(S['relax_steps'])},0.0)",
-              "variable        fx_relax atom v_left*(f_before[1]-f_after[1])",
-              "variable        fy_relax atom v_left*(f_before[2]-f_after[2])",
-              "variable        tz_relax atom v_left*(f_before[3]-f_after[3])",
-              "fix             relax wall addforce v_fx_relax v_fy_relax 0.0",
-              "fix             relax_torque wall rockdyn/torque NULL NULL v_tz_relax",
+              "# the wall's lost forces and torques, 1 - (step - excavated_at) / relax_steps of them, then none",
+              f"fix             relax wall rockdyn/ramp down ${{excavated_at}} {int(S['relax_steps'])} "
+              "f_before[1]-f_after[1] f_before[2]-f_after[2] f_before[3]-f_after[3]",
               f"fix             local all damping/cundall {num(S['damping'])} {num(S['damping'])}"]
         L += _stage_loop("relax", model, f"${{relax_done}} >= {int(S['relax_steps'])} && ${{unbalanced}} < {S['tolerance']!r}")
-        L += ["unfix           relax", "unfix           relax_torque"]
+        L += ["unfix           relax"]
     L += ["write_dump      all custom frames_raw/s_static.dump id xu yu zu vx vy vz fx fy fz mass c_moment[1] c_moment[2] "
           "c_moment[4] modify sort id format float %.17g",
           "rockdyn_write_bonds frames_raw/s_static-bonds.txt",
@@ -211,9 +197,8 @@ def write(model, params, run_dir) -> None:
           'print           "rockdyn-dynamic-t0 ${t0}" append stages.txt screen no']
     if wave is not None:
         L += _wave_force(model, wave)
-    else:
-        L += ["variable        fx_ff atom d_fsx-d_cxx*vx-d_cxy*vy", "variable        fy_ff atom d_fsy-d_cxy*vx-d_cyy*vy"]
-    L.append("fix             free_field boundary addforce v_fx_ff v_fy_ff 0.0")
+    else:                                   # the static force and the dashpots: fs - C v
+        L.append("fix             free_field boundary rockdyn/freefield")
     if model.run.damping:
         L.append(f"fix             material all damping/cundall {num(model.run.damping)} {num(model.run.damping)}")
     # histories: as YADE's recorders see a step (leapfrog velocities half a step on)

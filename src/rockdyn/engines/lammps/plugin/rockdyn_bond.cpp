@@ -13,6 +13,27 @@
 //   fix ID group rockdyn/torque tx ty tz     per-particle torques (N m) from atom-style variables or NULL
 //   rockdyn_write_bonds FILE                  every bond ever made: tag1 tag2 state time (state 0 intact,
 //                                             1 broken in tension, 2 broken in shear; time of the break, s)
+//   fix ID group rockdyn/freefield [t0 kx ky polx poly speed origin ppv frequency cycles zcT A00 A01 A10 A11]
+//                                             the free-field viscous boundary's force on each particle of the
+//                                             group (N), from its per-particle values d_fsx d_fsy (static force,
+//                                             N), d_lnx d_lny (sum of L n, m), d_cxx d_cxy d_cyy (dashpots, N s/m),
+//                                             d_x0 d_y0 (initial position, m); with no arguments the static force
+//                                             and the dashpots on the particle's velocity, fs - C v; with them a
+//                                             plane wave as well: t0 (s, a number or v_name of an equal-style
+//                                             variable, read to 15 digits), unit direction k and polarisation,
+//                                             speed c (m/s), origin (m, along k), peak particle velocity (m/s),
+//                                             frequency (Hz), cycles (0: one 1 - cos pulse, else that many sine
+//                                             cycles), rho c T (kg/m s) and the stress per unit velocity A (row-major):
+//                                               tau = t - t0 - (k . x0 - origin) / c
+//                                               vin = 0.5 ppv (1 - cos 2 pi f tau) on [0, 1/f], or
+//                                                     ppv sin 2 pi f tau on [0, cycles/f]; 0 elsewhere
+//                                               f = fs - rho c T vin A (lnx, lny) + C (vin pol - v)
+//   fix ID group rockdyn/ramp up|down start steps fx fy tz
+//                                             a ramped force (N) and torque about z (N m) on each particle of the
+//                                             group: the factor s/steps (up; 1 past the ramp) or 1 - s/steps
+//                                             (down; 0 past it), s = step - start, to 15 digits; each value is
+//                                             d_name (a per-particle property), f_A[k]-f_B[k] (the difference of
+//                                             two per-atom fix arrays' columns, e.g. fix store/state) or NULL
 //
 // The law, per bond between particles 1 (lower id) and 2, n the unit vector from 1 to 2, d their distance:
 //   Fn = kn (d0 - d)           compression positive; d0 the distance when the bond was first computed
@@ -31,6 +52,7 @@
 #include "comm.h"
 #include "compute.h"
 #include "command.h"
+#include "domain.h"
 #include "error.h"
 #include "fix.h"
 #include "force.h"
@@ -46,6 +68,7 @@
 #include <mpi.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -71,6 +94,7 @@ namespace {
 enum { H_PARTNER, H_D0, H_FS, H_NPREV = H_FS + 3, H_STATE = H_NPREV + 3, H_TIME, NDATA };
 enum { INTACT = 0, TENSION = 1, SHEAR = 2 };
 const char *HISTORY = "rockdyn_bond";
+const double PI = 3.14159265358979323846;    // the variable parser's PI (LAMMPS math_const.h, MY_PI)
 
 struct Broken {    // a removed bond, logged on the rank that owned its lower-id particle
   double tag1, tag2, state, time;
@@ -483,7 +507,215 @@ class FixTorque : public Fix {
   std::vector<double> values;
 };
 
+// An equal-style variable's value as a formula that names it (v_name) reads it: printed with %.15g and read
+// back (variable.cpp, Variable::retrieve and the v_name branch of Variable::evaluate), i.e. to 15 digits.
+double as_referenced(double value)
+{
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.15g", value);
+  return std::atof(text);
+}
+
+// A per-particle double property (fix property/atom d_name) by name; its vector is looked up again each step:
+// atom->dvector[index] moves when the per-atom arrays grow (atom.h: find_custom returns the index, flag 1 for
+// doubles and cols 0 for a vector).
+int custom_vector(LAMMPS *lmp, const char *who, const std::string &name)
+{
+  int flag = -1, cols = -1;
+  const int index = lmp->atom->find_custom(name.c_str(), flag, cols);
+  if (index < 0 || flag != 1 || cols != 0)
+    lmp->error->all(FLERR, "{}: needs the per-particle value d_{} (fix property/atom d_{})", who, name, name);
+  return index;
+}
+
+// fix ID group rockdyn/freefield [wave ...]: the force fix addforce adds from the atom-style variables of
+// rockdyn's free-field boundary (rockdyn.engines.lammps.drift), computed on the group's particles only (LAMMPS
+// evaluates an atom-style variable on every local atom, and a nested v_name once per reference: fix_addforce.cpp,
+// variable.cpp).  Every value is computed with the operations of those formulas in their order (the variable
+// parser evaluates a binary operator's operands left to right, * and / before + and -, each in double
+// precision, and a comparison as 1.0 or 0.0), so the force is the same to the last bit; fz += 0.0 as addforce's
+// third value 0.0.  Applied in post_force (and setup), as fix addforce.
+class FixFreeField : public Fix {
+ public:
+  FixFreeField(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+  {
+    if (narg != 3 && narg != 18)
+      error->all(FLERR, "fix rockdyn/freefield: no arguments, or t0 kx ky polx poly speed origin ppv frequency "
+                        "cycles zcT A00 A01 A10 A11");
+    wave = narg == 18;
+    if (wave) {
+      std::string a = arg[3];
+      if (a.rfind("v_", 0) == 0)
+        t0_name = a.substr(2);
+      else
+        t0 = utils::numeric(FLERR, a, false, lmp);
+      double *dst[] = {&kx, &ky, &polx, &poly, &speed, &origin, &ppv, &frequency, &cycles, &zcT,
+                       &A[0], &A[1], &A[2], &A[3]};
+      for (int k = 0; k < 14; k++) *dst[k] = utils::numeric(FLERR, arg[4 + k], false, lmp);
+      if (speed <= 0.0 || frequency <= 0.0 || cycles < 0.0)
+        error->all(FLERR, "fix rockdyn/freefield: speed > 0, frequency > 0, cycles >= 0");
+      // the window's end as drift.py wrote it: 1/f or cycles/f, rounded once
+      end = cycles == 0.0 ? 1.0 / frequency : cycles / frequency;
+    }
+  }
+  int setmask() override { return FixConst::POST_FORCE; }
+  void init() override
+  {
+    for (int k = 0; k < NPROP; k++) prop[k] = custom_vector(lmp, "fix rockdyn/freefield", NAMES[k]);
+    if (!t0_name.empty()) {    // an equal-style variable (variable t0 equal $(time)): read at each run's start
+      const int ivar = input->variable->find(t0_name.c_str());
+      if (ivar < 0 || !input->variable->equalstyle(ivar))
+        error->all(FLERR, "fix rockdyn/freefield: {} is not an equal-style variable", t0_name);
+      t0 = as_referenced(input->variable->compute_equal(ivar));
+    }
+  }
+  void setup(int vflag) override { post_force(vflag); }
+  void post_force(int) override
+  {
+    double **f = atom->f, **v = atom->v;
+    const int *mask = atom->mask;
+    const int nlocal = atom->nlocal;
+    double *const *d = atom->dvector;
+    const double *fsx = d[prop[0]], *fsy = d[prop[1]], *lnx = d[prop[2]], *lny = d[prop[3]], *cxx = d[prop[4]],
+                 *cxy = d[prop[5]], *cyy = d[prop[6]], *x0 = d[prop[7]], *y0 = d[prop[8]];
+    // the thermo keyword `time` (thermo.cpp, compute_time)
+    const double now = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      double fx, fy;
+      if (!wave) {    // d_fsx-d_cxx*vx-d_cxy*vy, d_fsy-d_cxy*vx-d_cyy*vy
+        fx = fsx[i] - cxx[i] * v[i][0] - cxy[i] * v[i][1];
+        fy = fsy[i] - cxy[i] * v[i][0] - cyy[i] * v[i][1];
+      } else {
+        const double tau = now - t0 - ((x0[i] * kx + y0[i] * ky) - origin) / speed;
+        const double vin = pulse(tau);
+        const double rx = vin * polx - v[i][0], ry = vin * poly - v[i][1];
+        fx = fsx[i] - zcT * vin * (A[0] * lnx[i] + A[1] * lny[i]) + cxx[i] * rx + cxy[i] * ry;
+        fy = fsy[i] - zcT * vin * (A[2] * lnx[i] + A[3] * lny[i]) + cxy[i] * rx + cyy[i] * ry;
+      }
+      f[i][0] += fx;
+      f[i][1] += fy;
+      f[i][2] += 0.0;
+    }
+  }
+
+ private:
+  enum { NPROP = 9 };
+  const char *NAMES[NPROP] = {"fsx", "fsy", "lnx", "lny", "cxx", "cxy", "cyy", "x0", "y0"};
+  int prop[NPROP] = {-1, -1, -1, -1, -1, -1, -1, -1, -1};
+  bool wave = false;
+  std::string t0_name;
+  double t0 = 0.0, kx = 0.0, ky = 0.0, polx = 0.0, poly = 0.0, speed = 1.0, origin = 0.0, ppv = 0.0,
+         frequency = 1.0, cycles = 0.0, zcT = 0.0, end = 0.0;
+  double A[4] = {0.0, 0.0, 0.0, 0.0};
+
+  // the incident particle velocity (m/s) at delay tau (s); the window's bounds multiply as 1.0 or 0.0, as the
+  // formula's (v_tau>=0)*(v_tau<=end) do (a zero keeps the sign the product gives it)
+  double pulse(double tau) const
+  {
+    const double in = tau >= 0.0 ? 1.0 : 0.0, before_end = tau <= end ? 1.0 : 0.0;
+    if (cycles == 0.0) return 0.5 * ppv * (1.0 - std::cos(2.0 * PI * frequency * tau)) * in * before_end;
+    return ppv * std::sin(2.0 * PI * frequency * tau) * in * before_end;
+  }
+};
+
+// fix ID group rockdyn/ramp up|down start steps fx fy tz: the ramped static forces of the drift's static stages
+// (in-situ: fix addforce of v_ramp*d_fsx; excavation: of v_left*(f_before[1]-f_after[1]) and fix rockdyn/torque
+// of the torque), on the group only and computed as those formulas are (factor first, then times the value);
+// fz += 0.0 as addforce's third value.  The equal-style ramp ternary(step-start<steps,(step-start)/steps,1.0)
+// reads the thermo keyword `step` as a double (thermo.cpp: bigint -> double).
+class FixRamp : public Fix {
+ public:
+  FixRamp(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+  {
+    if (narg != 9) error->all(FLERR, "fix rockdyn/ramp: up|down start steps fx fy tz");
+    if (std::strcmp(arg[3], "up") == 0)
+      up = true;
+    else if (std::strcmp(arg[3], "down") != 0)
+      error->all(FLERR, "fix rockdyn/ramp: up or down, not {}", arg[3]);
+    start = utils::numeric(FLERR, arg[4], false, lmp);
+    steps = utils::numeric(FLERR, arg[5], false, lmp);
+    for (int k = 0; k < 3; k++) {
+      const std::string a = arg[6 + k];
+      if (a == "NULL") continue;
+      if (a.rfind("d_", 0) == 0) {
+        value[k].name = a.substr(2);
+        continue;
+      }
+      const auto minus = a.find("-f_");
+      if (a.rfind("f_", 0) != 0 || minus == std::string::npos)
+        error->all(FLERR, "fix rockdyn/ramp: {} is not d_name, f_A[k]-f_B[k] or NULL", a);
+      parse_column(a.substr(0, minus), value[k].fix[0], value[k].col[0]);
+      parse_column(a.substr(minus + 1), value[k].fix[1], value[k].col[1]);
+    }
+  }
+  int setmask() override { return FixConst::POST_FORCE; }
+  void init() override
+  {
+    if (!value[2].empty() && !atom->torque_flag) error->all(FLERR, "fix rockdyn/ramp: tz needs particles with torque");
+    for (auto &val : value) {
+      if (!val.name.empty()) val.index = custom_vector(lmp, "fix rockdyn/ramp", val.name);
+      for (int j = 0; j < 2 && !val.fix[0].empty(); j++) {
+        Fix *fix = modify->get_fix_by_id(val.fix[j]);
+        if (!fix || !fix->peratom_flag || fix->size_peratom_cols < val.col[j])
+          error->all(FLERR, "fix rockdyn/ramp: f_{}[{}] is not a per-atom array's column", val.fix[j], val.col[j]);
+        val.source[j] = fix;
+      }
+    }
+  }
+  void setup(int vflag) override { post_force(vflag); }
+  void post_force(int) override
+  {
+    const double s = (double) update->ntimestep - start;
+    // the factor was an equal-style variable (v_ramp, v_left) in the force's formula: 15 digits of it
+    const double factor = as_referenced(up ? (s < steps ? s / steps : 1.0) : (s < steps ? 1.0 - s / steps : 0.0));
+    const int *mask = atom->mask;
+    const int nlocal = atom->nlocal;
+    double **f = atom->f, **torque = atom->torque;
+    for (int k = 0; k < 3; k++) {
+      if (value[k].empty()) continue;
+      const Value &val = value[k];
+      const double *d = val.index >= 0 ? atom->dvector[val.index] : nullptr;
+      double **a = d ? nullptr : val.source[0]->array_atom, **b = d ? nullptr : val.source[1]->array_atom;
+      const int ca = val.col[0] - 1, cb = val.col[1] - 1;
+      for (int i = 0; i < nlocal; i++) {
+        if (!(mask[i] & groupbit)) continue;
+        const double add = factor * (d ? d[i] : a[i][ca] - b[i][cb]);
+        if (k < 2)
+          f[i][k] += add;
+        else
+          torque[i][2] += add;
+      }
+    }
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) f[i][2] += 0.0;
+  }
+
+ private:
+  struct Value {
+    std::string name, fix[2];
+    int index = -1, col[2] = {0, 0};
+    Fix *source[2] = {nullptr, nullptr};
+    bool empty() const { return name.empty() && fix[0].empty(); }
+  };
+  bool up = false;
+  double start = 0.0, steps = 1.0;
+  Value value[3];
+
+  void parse_column(const std::string &a, std::string &fix, int &col)    // f_ID[k] -> ID, k (from 1)
+  {
+    const auto open = a.find('['), close = a.find(']');
+    if (a.rfind("f_", 0) != 0 || open == std::string::npos || close != a.size() - 1)
+      error->all(FLERR, "fix rockdyn/ramp: {} is not f_ID[k]", a);
+    fix = a.substr(2, open - 2);
+    col = utils::inumeric(FLERR, a.substr(open + 1, close - open - 1), false, lmp);
+    if (col < 1) error->all(FLERR, "fix rockdyn/ramp: {}: columns count from 1", a);
+  }
+};
+
 Fix *make_torque(LAMMPS *lmp, int narg, char **arg) { return new FixTorque(lmp, narg, arg); }
+Fix *make_freefield(LAMMPS *lmp, int narg, char **arg) { return new FixFreeField(lmp, narg, arg); }
+Fix *make_ramp(LAMMPS *lmp, int narg, char **arg) { return new FixRamp(lmp, narg, arg); }
 Bond *make_bond(LAMMPS *lmp) { return new BondCohFrict(lmp); }
 Compute *make_breaks(LAMMPS *lmp, int narg, char **arg) { return new ComputeBreaks(lmp, narg, arg); }
 Command *make_write_bonds(LAMMPS *lmp) { return new WriteBonds(lmp); }
@@ -525,4 +757,6 @@ extern "C" void lammpsplugin_init(void *ptr, void *handle, void *regfunc)
   add("compute", "rockdyn/breaks", "bonds broken by mode", nullptr, (creator2) &make_breaks);
   add("command", "rockdyn_write_bonds", "every bond's state", (creator1) &make_write_bonds, nullptr);
   add("fix", "rockdyn/torque", "per-particle torques", nullptr, (creator2) &make_torque);
+  add("fix", "rockdyn/freefield", "the free-field boundary's force", nullptr, (creator2) &make_freefield);
+  add("fix", "rockdyn/ramp", "ramped static forces and torques", nullptr, (creator2) &make_ramp);
 }
