@@ -83,7 +83,11 @@ def build(lmp: str, quiet: bool = False, version: str | None = None, out: Path |
     out = Path(out) if out else target()
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".so.tmp")
-    cmd = [cxx, "-std=c++17", "-O2", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG", f'-DROCKDYN_LAMMPS_VERSION="{version}"',
+    # -O3 without -march: the build runs on the machine that runs it, but a machine-tuned one (-march=native)
+    # would let g++ fuse a*b+c into FMAs where the CPU has them, and the last digits of a run would depend on the
+    # machine; -ffp-contract=off keeps every product and sum rounded as written on any target (the plugin's fixes
+    # repeat LAMMPS's variable formulas to the bit), and -O3 keeps IEEE arithmetic (no -ffast-math)
+    cmd = [cxx, "-std=c++17", "-O3", "-ffp-contract=off", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG", f'-DROCKDYN_LAMMPS_VERSION="{version}"',
            f"-I{include}", f"-I{mpi_include}", str(SOURCE), "-o", str(tmp)]
     done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode != 0:

@@ -183,14 +183,18 @@ class BondCohFrict : public Bond {
     const int nlocal = atom->nlocal;
     const double dt = update->dt, now = update->atime + (update->ntimestep - update->atimestep) * dt;
     int **bondlist = neighbor->bondlist;
+    if (slots.size() < 2 * (size_t) neighbor->nbondlist) slots.resize(2 * (size_t) neighbor->nbondlist, 0);
 
-    for (int n = 0; n < neighbor->nbondlist; n++) {
+    const int nbond = neighbor->nbondlist;
+    for (int n = 0; n < nbond; n++) {
+      if (n + AHEAD < nbond) prefetch_bond(bondlist[n + AHEAD], &slots[2 * (n + AHEAD)], nlocal);
       const int type = bondlist[n][2];
       if (type <= 0) continue;
       int a = bondlist[n][0], b = bondlist[n][1];
       if (tag[a] > tag[b]) std::swap(a, b);    // 1 = lower id: both ranks of a split bond compute alike
-      double *ha = a < nlocal ? history(a, tag[b]) : nullptr;
-      double *hb = b < nlocal ? history(b, tag[a]) : nullptr;
+      int &slot_a = slots[2 * n], &slot_b = slots[2 * n + 1];
+      double *ha = a < nlocal ? history(a, tag[b], slot_a) : nullptr;
+      double *hb = b < nlocal ? history(b, tag[a], slot_b) : nullptr;
       double *h = ha ? ha : hb;
 
       double del[3] = {x[b][0] - x[a][0], x[b][1] - x[a][1], x[b][2] - x[a][2]};
@@ -254,8 +258,8 @@ class BondCohFrict : public Bond {
         fs = limit;
         if (Fn < 0.0) fnormal = 0.0;
       }
-      if (a < nlocal) store(ha ? ha : claim(a, tag[b]), H, tag[b]);
-      if (b < nlocal) store(hb ? hb : claim(b, tag[a]), H, tag[a]);
+      if (a < nlocal) store(ha ? ha : claim(a, tag[b], slot_a), H, tag[b]);
+      if (b < nlocal) store(hb ? hb : claim(b, tag[a], slot_b), H, tag[a]);
 
       // forces (on 2; minus on 1) at the contact point, and their torques
       const double F[3] = {fnormal * nrm[0] + Fs[0], fnormal * nrm[1] + Fs[1], fnormal * nrm[2] + Fs[2]};
@@ -308,7 +312,62 @@ class BondCohFrict : public Bond {
     return nullptr;
   }
 
+  // the same, first trying the slot `slot` (where this bond list entry found it last step) and keeping where it
+  // was found there: a particle's slots hold distinct partners (a slot is claimed only for a partner none
+  // holds), so a match at `slot` is the one the search would find; a new bond list (LAMMPS rebuilds it on
+  // reneighboring and setup: neighbor.cpp, ntopo_bond_*.cpp), a migrated or re-sorted particle, only miss once
+  double *history(int i, tagint partner, int &slot)
+  {
+    double *row = atom->darray[index][i];
+    if (row[slot * NDATA + H_PARTNER] == (double) partner) return row + slot * NDATA;
+    for (int s = 0; s < atom->bond_per_atom; s++)
+      if (row[s * NDATA + H_PARTNER] == (double) partner) {
+        slot = s;
+        return row + s * NDATA;
+      }
+    return nullptr;
+  }
+
  private:
+  std::vector<int> slots;    // per bond list entry: the history slot of its lower-id particle, of the other
+  // The bond list walks the particles in order, their partners scattered: a partner's history (bond_per_atom
+  // x NDATA doubles per particle, beyond the caches for a large model) and its x, v, omega, f, torque are a
+  // memory access away, which the long loop body cannot overlap with the next bond's.  They are fetched AHEAD
+  // bonds early, the history where the slots found last step say it is (a hint only: a wrong slot costs a
+  // wasted fetch, never a different result).  LAMMPS's per-atom arrays are one block each (memory.h, create
+  // and grow of a double **), so particle i's row is at [0][3 i].
+  static constexpr int AHEAD = 8;
+  void prefetch_bond(const int *entry, const int *slot, int nlocal) const
+  {
+    int a = entry[0], b = entry[1];
+    const tagint *tag = atom->tag;
+    if (tag[a] > tag[b]) std::swap(a, b);
+    double **hist = atom->darray[index];
+    for (int k = 0; k < 2; k++) {
+      const int i = k ? b : a;
+      if (i >= nlocal) continue;
+      prefetch(&atom->x[0][3 * i]);
+      prefetch(&atom->v[0][3 * i]);
+      prefetch(&atom->omega[0][3 * i]);
+      prefetch(&atom->f[0][3 * i]);
+      prefetch(&atom->torque[0][3 * i]);
+      const char *h = reinterpret_cast<const char *>(hist[i] + slot[k] * NDATA);
+      prefetch(h);    // a slot's NDATA doubles span up to three cache lines
+      prefetch(h + 64);
+      prefetch(h + NDATA * sizeof(double) - 1);
+    }
+  }
+  // a cache-line fetch into all levels; on x86 as the instruction itself: g++ 12 -O2 dropped __builtin_prefetch
+  // from this loop (objdump showed no prefetcht0)
+  static void prefetch(const void *p)
+  {
+#if defined(__x86_64__) || defined(__i386__)
+    asm volatile("prefetcht0 %0" : : "m"(*static_cast<const char *>(p)));
+#else
+    __builtin_prefetch(p);
+#endif
+  }
+
   double *kn = nullptr, *ks = nullptr, *tensile = nullptr, *cohesion = nullptr, *tanphi = nullptr;
   int *fragile = nullptr;
   bool avoid_ratcheting = true;
@@ -341,14 +400,18 @@ class BondCohFrict : public Bond {
     vr[2] += arm * (w[0] * nrm[1] - w[1] * nrm[0]);
   }
 
-  double *claim(int i, tagint partner)    // a free slot: unused, or left by a bond no longer in the list
+  // a free slot (its index in `slot`): unused, or left by a bond no longer in the list
+  double *claim(int i, tagint partner, int &slot)
   {
     double *row = atom->darray[index][i];
     for (int s = 0; s < atom->bond_per_atom; s++) {
       const double p = row[s * NDATA + H_PARTNER];
       bool listed = false;
       for (int m = 0; m < atom->num_bond[i] && p != 0.0; m++) listed |= (double) atom->bond_atom[i][m] == p;
-      if (!listed) return row + s * NDATA;
+      if (!listed) {
+        slot = s;
+        return row + s * NDATA;
+      }
     }
     error->one(FLERR, "rockdyn/cohfrict: no free history slot for the bond {}-{}", atom->tag[i], partner);
     return nullptr;
