@@ -304,8 +304,6 @@ def record():
     state["record_wall"] += time.time() - started
 
 
-
-
 def strain_affinely():
     """The affine start: one step at the velocity field that strains the packing about the centre by the
     in-situ strains (prestrain, shortening positive), then all at rest. The bonds, made force-free at the
