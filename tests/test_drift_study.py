@@ -1,0 +1,52 @@
+"""postprocess/drift_study.py's statistics on tables of known numbers (no engine: the runs' metrics are its input).
+
+Reference values: means and sample standard deviations (ddof 1) computed by hand below; the settling rule of the
+convergence study (the coarsest resolution from which the mean moves to every finer one by less than the larger
+seed standard deviation of the two).
+"""
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("drift_study", ROOT / "postprocess" / "drift_study.py")
+study = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(study)
+
+
+def _table(values: dict) -> pd.DataFrame:
+    """Rows (diameters, seed, value of every metric) from {diameters: [one value per seed]}."""
+    rows = []
+    for d, per_seed in values.items():
+        for seed, v in enumerate(per_seed, start=1):
+            rows.append({"cell": "base", "diameters": d, "domain": 15.5, "seed": seed,
+                         **{k: v for k, _, _ in study.METRICS}})
+    return pd.DataFrame(rows)
+
+
+def test_summary_gives_mean_standard_deviation_and_seed_count():
+    s = study.summary(_table({4: [10.0, 12.0, 14.0]}), ["cell"])
+    row = s.iloc[0]
+    assert row["ejected_mass_mean"] == pytest.approx(12.0)
+    assert row["ejected_mass_std"] == pytest.approx(2.0)          # sqrt(((-2)^2 + 0 + 2^2) / 2)
+    assert row["seeds"] == 3
+
+
+@pytest.mark.parametrize("values, settled", [
+    ({4: [10.0, 12.0, 14.0], 6: [11.0, 13.0, 15.0], 8: [11.5, 12.5, 13.5]}, 4),     # moves by 1 and 0.5 < std 2
+    ({4: [10.0, 10.2, 10.4], 6: [15.0, 15.2, 15.4], 8: [15.1, 15.3, 15.5]}, 6),     # 4 -> 6 moves 5 >> std 0.2
+    ({4: [10.0, 10.1, 10.2], 6: [15.0, 15.1, 15.2], 8: [20.0, 20.1, 20.2]}, None),  # never settles
+])
+def test_the_resolution_a_metric_settles_from(values, settled):
+    s = study.summary(_table(values), ["diameters", "domain"])
+    assert study.settled_from(s, "ejected_mass") == settled
+
+
+def test_one_seed_per_resolution_never_counts_as_settled():
+    # no seed scatter to compare with: the rule cannot say the metric stopped moving
+    s = study.summary(_table({4: [10.0], 6: [10.0], 8: [10.0]}), ["diameters", "domain"])
+    assert np.isnan(s.ejected_mass_std).all()
+    assert study.settled_from(s, "ejected_mass") is None
