@@ -19,12 +19,12 @@ once per engine, one after the other, and writes one row per engine run:
 import argparse
 import os
 import time
-import tomllib
 from pathlib import Path
 
 import pandas as pd
 
 from rockdyn import load_case
+from rockdyn.calibration import fidelity_sets
 from rockdyn.cases import drift
 from rockdyn.engines import lammps, yade
 
@@ -33,12 +33,6 @@ WORK = ROOT / "runs" / "bench-drift"
 OUT = ROOT / "results" / "bench_drift.csv"
 ENGINES = {"yade_j1": ("yade", 1), "yade_j2": ("yade", 2), "lammps_r1": ("lammps", 1), "lammps_r2": ("lammps", 2)}
 STAGES = ("insitu", "relax", "dynamic")
-
-
-def overrides(fidelity: str, sets: list[str]) -> list[str]:
-    """The fidelity's drift overrides (workflows/fidelity/<fidelity>.toml [drift]) as KEY=VALUE, then `sets`."""
-    table = tomllib.loads((ROOT / "workflows" / "fidelity" / f"{fidelity}.toml").read_text()).get("drift", {})
-    return [f"{k}={v!r}" if isinstance(v, str) else f"{k}={v}" for k, v in table.items()] + list(sets)
 
 
 def run_one(name: str, sets: list[str], tag: str) -> dict:
@@ -79,7 +73,7 @@ def main(argv=None) -> None:
     if unknown:
         ap.error(f"--engines: {', '.join(unknown)} not one of {', '.join(ENGINES)}")
     tag = args.tag or args.fidelity
-    sets = overrides(args.fidelity, args.sets)
+    sets = fidelity_sets(args.fidelity, "drift") + args.sets     # the fidelity's [drift] overrides, then --set
     rows = []
     for name in names:
         print(f"bench-drift: {name} ({tag})", flush=True)

@@ -146,7 +146,7 @@ def read_spec(targets_file, overrides=(), fidelity: str | None = None) -> dict:
         raise ConfigError("overrides", f"must be a list of 'key=value' strings, got {spec['overrides']!r}")
     sets = list(spec["overrides"])
     if fidelity not in (None, "default"):
-        sets = _fidelity_sets(fidelity, spec["cases"]["tension"]) + sets
+        sets = fidelity_sets(fidelity, spec["cases"]["tension"], "sample.") + sets
     sets += list(overrides)
     spec["targets"] = targets
     spec["tolerances"] = {k: tolerances.get(k, TOLERANCE[k]) for k in targets}
@@ -160,15 +160,16 @@ def _number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _fidelity_sets(fidelity: str, case: str) -> list:
-    """The --set options of workflows/fidelity/<fidelity>.toml for `case` (its sample.* keys: the resolution)."""
+def fidelity_sets(fidelity: str, case: str, prefix: str = "") -> list:
+    """The overrides of workflows/fidelity/<fidelity>.toml for `case` as KEY=VALUE (--set) strings, those whose key
+    starts with `prefix` ("sample.": the resolution alone)."""
     folder = data_dir("fidelity")
     file = folder / f"{fidelity}.toml"
     if not file.is_file():
         known = ", ".join(sorted(p.stem for p in folder.glob("*.toml")))
         raise ConfigError("--fidelity", f"one of {known} (workflows/fidelity/*.toml), got {fidelity!r}")
     table = read_toml(file, "--fidelity").get(Path(case).stem, {})
-    return [f"{k}={toml_value(v)}" for k, v in table.items() if k.startswith("sample.")]
+    return [f"{k}={toml_value(v)}" for k, v in table.items() if k.startswith(prefix)]
 
 
 def knobs_of(micro: dict, start: dict) -> dict:
