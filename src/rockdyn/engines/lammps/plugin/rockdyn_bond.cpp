@@ -10,7 +10,6 @@
 //                                             and a per-atom history array: fix ... property/atom d2_rockdyn_bond N)
 //   bond_coeff T kn ks tensile cohesion tan_friction fragile     (N/m, N/m, N, N, -, 1 brittle / 0 plastic)
 //   compute ID all rockdyn/breaks             global vector: bonds broken in tension, in shear (since the start)
-//   fix ID group rockdyn/torque tx ty tz     per-particle torques (N m) from atom-style variables or NULL
 //   rockdyn_write_bonds FILE                  every bond ever made: tag1 tag2 state time (state 0 intact,
 //                                             1 broken in tension, 2 broken in shear; time of the break, s)
 //   fix ID group rockdyn/freefield [t0 kx ky polx poly speed origin ppv frequency cycles zcT A00 A01 A10 A11]
@@ -526,50 +525,6 @@ class WriteBonds : public Command {
   }
 };
 
-// fix ID group rockdyn/torque tx ty tz: a torque on each particle of the group (N m), each component an
-// atom-style variable (v_name) or NULL (the excavation relaxes the removed particles' torques on the wall)
-class FixTorque : public Fix {
- public:
-  FixTorque(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
-  {
-    if (narg != 6) error->all(FLERR, "fix rockdyn/torque: tx ty tz (v_name or NULL)");
-    for (int k = 0; k < 3; k++) {
-      std::string a = arg[3 + k];
-      if (a == "NULL") continue;
-      if (a.rfind("v_", 0) != 0) error->all(FLERR, "fix rockdyn/torque: {} is not v_name or NULL", a);
-      names[k] = a.substr(2);
-    }
-  }
-  int setmask() override { return FixConst::POST_FORCE; }
-  void init() override
-  {
-    if (!atom->torque_flag) error->all(FLERR, "fix rockdyn/torque needs particles with torque");
-    for (int k = 0; k < 3; k++) {
-      if (names[k].empty()) continue;
-      ivar[k] = input->variable->find(names[k].c_str());
-      if (ivar[k] < 0 || !input->variable->atomstyle(ivar[k]))
-        error->all(FLERR, "fix rockdyn/torque: {} is not an atom-style variable", names[k]);
-    }
-  }
-  void setup(int vflag) override { post_force(vflag); }
-  void post_force(int) override
-  {
-    const int nlocal = atom->nlocal;
-    values.resize(nlocal > 0 ? nlocal : 1);
-    for (int k = 0; k < 3; k++) {
-      if (ivar[k] < 0) continue;
-      input->variable->compute_atom(ivar[k], igroup, values.data(), 1, 0);
-      for (int i = 0; i < nlocal; i++)
-        if (atom->mask[i] & groupbit) atom->torque[i][k] += values[i];
-    }
-  }
-
- private:
-  std::string names[3];
-  int ivar[3] = {-1, -1, -1};
-  std::vector<double> values;
-};
-
 // An equal-style variable's value as a formula that names it (v_name) reads it: printed with %.15g and read
 // back (variable.cpp, Variable::retrieve and the v_name branch of Variable::evaluate), i.e. to 15 digits.
 double as_referenced(double value)
@@ -683,8 +638,8 @@ class FixFreeField : public Fix {
 };
 
 // fix ID group rockdyn/ramp up|down start steps fx fy tz: the ramped static forces of the drift's static stages
-// (in-situ: fix addforce of v_ramp*d_fsx; excavation: of v_left*(f_before[1]-f_after[1]) and fix rockdyn/torque
-// of the torque), on the group only and computed as those formulas are (factor first, then times the value);
+// (in-situ: fix addforce of v_ramp*d_fsx; excavation: of v_left*(f_before[1]-f_after[1]) and a torque fix of
+// v_left*(f_before[3]-f_after[3])), on the group only and computed as those formulas are (factor first, then times the value);
 // fz += 0.0 as addforce's third value.  The equal-style ramp ternary(step-start<steps,(step-start)/steps,1.0)
 // reads the thermo keyword `step` as a double (thermo.cpp: bigint -> double).
 class FixRamp : public Fix {
@@ -776,7 +731,6 @@ class FixRamp : public Fix {
   }
 };
 
-Fix *make_torque(LAMMPS *lmp, int narg, char **arg) { return new FixTorque(lmp, narg, arg); }
 Fix *make_freefield(LAMMPS *lmp, int narg, char **arg) { return new FixFreeField(lmp, narg, arg); }
 Fix *make_ramp(LAMMPS *lmp, int narg, char **arg) { return new FixRamp(lmp, narg, arg); }
 Bond *make_bond(LAMMPS *lmp) { return new BondCohFrict(lmp); }
@@ -819,7 +773,6 @@ extern "C" void lammpsplugin_init(void *ptr, void *handle, void *regfunc)
       (creator1) &make_bond, nullptr);
   add("compute", "rockdyn/breaks", "bonds broken by mode", nullptr, (creator2) &make_breaks);
   add("command", "rockdyn_write_bonds", "every bond's state", (creator1) &make_write_bonds, nullptr);
-  add("fix", "rockdyn/torque", "per-particle torques", nullptr, (creator2) &make_torque);
   add("fix", "rockdyn/freefield", "the free-field boundary's force", nullptr, (creator2) &make_freefield);
   add("fix", "rockdyn/ramp", "ramped static forces and torques", nullptr, (creator2) &make_ramp);
 }
