@@ -147,16 +147,24 @@ def main(argv=None) -> None:
              "and along the drift, from the crown to 130 degrees either side; masses in t per m of drift, energies per "
              "m of drift, mean ± standard deviation over seeds.", ""]
     lines += table(t) + [""] + retained_share(t) + [""]
-    caps, mesh_stored = {}, float("nan")
+    caps, mesh_stored, net = {}, float("nan"), None
     for system in ("rebar", "yielding"):
         sel = t[t.system == system]
         if len(sel):
             spec = json.loads((args.runs / engine / "drift-support" / sel.tag.iloc[0] / "params.json").read_text())
             caps[system] = spec["model"]["extra"]["support"]["capacity"]
             mesh_stored = spec["model"]["extra"]["support"]["mesh_capacity"]
-    lines += ["The study's assumptions, stated: the grout (resin) k_b = 100 MN/m per m and s_b = 200 kN/m, and the mesh "
-              "(50 kN/m at 10 % elongation, 4 kg/m2) are not sourced values (no per-metre mesh data was found: "
-              "references/support.toml says what was looked for). "
+            net = spec["case"]["support"]["mesh_properties"]
+    woven, wire = ref["double_twist_mesh"], ref["double_twist_wire"]
+    if net is not None:
+        lines += [f"The mesh: {net['strength'] / 1e3:g} kN/m at {net['elongation']:.0%} elongation, {net['mass']:g} kg/m2. Its "
+                  f"strength is the specified minimum of a woven double-twist steel mesh ({woven['strength'] / 1e3:g} kN/m, "
+                  "ASTM A975; a rockfall and soil mesh, not an underground one: no per-metre strength of welded or "
+                  "chain-link mine mesh was found, references/support.toml says what was looked for); its elongation "
+                  f"is assumed, above the wire's specified minimum ({wire['elongation']:.0%}, EN 10223-3) because a "
+                  "woven panel's twists open before its wire parts; its mass is assumed."]
+    lines += ["The study's other assumptions, stated: the grout (resin) k_b = 100 MN/m per m and s_b = 200 kN/m are not "
+              "sourced values. "
               + "".join(f"The modelled {SYSTEMS[k].split(' +')[0]}: {c['force'] / 1e3:.0f} kN, {c['displacement'] * 1e3:.0f} mm, "
                         f"{c['energy'] / 1e3:.1f} kJ to rupture (rockdyn.support.bolt_capacity). " for k, c in caps.items())
               + f"Drop tests of 20 mm threadbar dissipated {ref['threadbar_20mm_drop']['energy_low'] / 1e3:g}-"

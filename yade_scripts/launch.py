@@ -11,9 +11,11 @@ yadeimport import *` with yadeimport.py a link to the yade executable) the same 
 and starts neither server. This file does that import without the link, then runs the script as
 `__main__`, as `yade -x` does: an uncaught exception prints its traceback and exits 1.
 """
+import atexit
 import importlib.machinery
 import importlib.util
 import os
+import shutil
 import sys
 
 
@@ -29,6 +31,8 @@ def main(argv):
     loader.exec_module(module)
     if "yade.remote" in sys.modules:                 # a launcher that serves even when imported: refuse to run
         sys.exit("launch.py: this YADE started its remote servers while imported; refusing to run")
+    # YADE's temporary directory (yade-XXXXXX under $TMPDIR), which its launcher removes only when run as a program
+    atexit.register(shutil.rmtree, os.path.dirname(sys.modules["yade"].Omega().tmpFilename()), True)
     sys.argv = argv[3:]
     sys.path.insert(0, os.getcwd())
     scope = sys.modules["__main__"].__dict__        # as `yade -x`: the script runs in __main__, where YADE puts

@@ -19,6 +19,7 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 from .. import rundir
@@ -169,10 +170,13 @@ def execute(run_dir: Path, threads: int = 1, timeout: float = 1800.0, echo: bool
     """
     run_dir = Path(run_dir)
     echo = sys.stderr.isatty() if echo is None else echo
-    env = dict(os.environ, OMP_NUM_THREADS=str(threads), PYTHONDONTWRITEBYTECODE="1")
     cmd = command(threads)
     (run_dir / "command.txt").write_text(f"cd {run_dir} && OMP_NUM_THREADS={int(threads)} {' '.join(cmd)}\n")
-    code = _process.run_logged(cmd, run_dir, env, run_dir / "yade.log", timeout, echo, "YADE")
+    # YADE makes a yade-XXXXXX directory under $TMPDIR and, imported as a module, never removes it: it gets one of
+    # its own, removed with it after the run, whatever the run's end
+    with tempfile.TemporaryDirectory(prefix="rockdyn-yade-") as tmp:
+        env = dict(os.environ, OMP_NUM_THREADS=str(threads), PYTHONDONTWRITEBYTECODE="1", TMPDIR=tmp)
+        code = _process.run_logged(cmd, run_dir, env, run_dir / "yade.log", timeout, echo, "YADE")
     done = run_dir / "done.json"
     if code != 0 or not done.exists():
         why = f"exit code {code}" + ("" if done.exists() else ", no done.json")
