@@ -246,8 +246,89 @@ def test_plastic_length_of_a_grouted_bar_and_capacities():
       "support.bolt.anchor_length=3"], "support.bolt.anchor_length"),
     (["support.bolts=rebar", "support.spacing=0.1"], "support.spacing"),
     (["support.bolts=rebar", "support.bolt.pretension=200e3"], "support.bolt.pretension"),     # above fy A = 157 kN
+    (["support.shotcrete=true"], "support.shotcrete"),                                # shotcrete needs bolts
+    (["support.bolts=rebar", "support.mesh=true", "support.shotcrete=true"], "support.shotcrete"),   # one or the other
+    (["support.bolts=rebar", "support.shotcrete=true", "support.shotcrete_properties.poisson=0.5"],
+     "support.shotcrete_properties.poisson"),
 ])
 def test_bad_support_input_is_refused_naming_the_field(sets, field):
     with pytest.raises(ConfigError) as err:
         drift.spec(load_case("drift", SMALL + sets))
     assert err.value.field == field
+
+
+# ---------------------------------------------------------------------------------------------------- shotcrete
+SHOTCRETE = SMALL + ["support.bolts=rebar", "support.shotcrete=true", "name=shotcrete"]
+
+
+def test_shotcrete_layout_bonds_each_node_to_the_rock_and_no_neighbours_overlap():
+    # rockdyn.support.shotcrete_segment / adhesion_link: a segment E t w / d (d as laid), cracking at ft t w; each
+    # layer node (not the plates) bonded to one rock particle, at the adhesion strength times its share of wall
+    sp = drift.spec(load_case("drift", SHOTCRETE))
+    su, model = sp["model"].extra["support"], sp["model"]
+    layer = load_case("drift", SHOTCRETE).params["support"]["shotcrete_properties"]
+    n_rock, T = len(model.particles.radius), model.thickness
+    kind, radius = np.array(su["nodes"]["kind"]), np.array(su["nodes"]["radius"])
+    pos = np.array(su["nodes"]["positions"])
+    B = {k: np.array(v) for k, v in su["bonds"].items()}
+    seg = B["kind"] == support.BOND_SHOTCRETE
+    i, j = B["i"][seg] - n_rock, B["j"][seg] - n_rock
+    d = np.hypot(*(pos[i] - pos[j]).T)
+    assert np.all(radius[i] + radius[j] <= 0.9 * d * (1 + 1e-12))
+    assert np.allclose(B["kn"][seg], layer["young"] * layer["thickness"] * T / d, rtol=1e-12)
+    assert np.allclose(B["tensile"][seg], layer["tensile_strength"] * layer["thickness"] * T)
+    glue = B["kind"] == support.BOND_ADHESION
+    layer_nodes = np.nonzero(kind == support.NODE_SHOTCRETE)[0] + n_rock
+    assert sorted(B["i"][glue]) == sorted(layer_nodes) and B["j"][glue].max() < n_rock
+    assert not np.isin(B["j"][glue], model.groups["opening"]).any()
+    assert np.allclose(B["tensile"][glue], layer["adhesion"] * su["shotcrete_segment"] * T)
+    # the row runs plate to plate: one segment more than its nodes on each span
+    assert seg.sum() == len(layer_nodes) + len(su["bolts"]) - 1
+
+
+@pytest.fixture(scope="module", params=ENGINES)
+def shotcreted(request, tmp_path_factory):
+    case = load_case("drift", SHOTCRETE)
+    out = tmp_path_factory.mktemp("shotcrete") / request.param
+    return case, out, run_case(case, out, engine=request.param)
+
+
+@pytest.mark.yade
+def test_shotcrete_is_installed_force_free_and_cracks_within_its_layer(shotcreted):
+    case, out, m = shotcreted
+    su = drift.spec(case)["model"].extra["support"]
+    assert m["shotcrete_segments"] == sum(1 for k in su["bonds"]["kind"] if k == support.BOND_SHOTCRETE)
+    assert 0 <= m["shotcrete_cracked"] <= m["shotcrete_segments"] and 0 <= m["shotcrete_detached"] <= 1
+    bonds = pd.read_csv(out / "support_bonds.csv")
+    assert m["shotcrete_cracked"] == int(bonds[bonds.kind == support.BOND_SHOTCRETE].state.sum())
+    st = pd.read_csv(out / "stretches.csv")
+    assert st.shotcrete_cracked.sum() == m["shotcrete_cracked"]
+    # force-free at installation: the static stage leaves the layer (and the bolts) next to nothing
+    assert 0 <= m["support_energy_static"] < 1e-3
+    # ParaView: bars and layer segments as lines between the support's own nodes (the adhesion to the rock not drawn)
+    import meshio
+
+    frame = meshio.read(out / "frames" / "support_f001.vtu")
+    lines = frame.cells_dict["line"]
+    assert lines.min() >= 0 and lines.max() < len(frame.points) == len(su["nodes"]["kind"])
+    assert set(frame.cell_data["kind"][0]) == {support.BOND_BAR, support.BOND_SHOTCRETE}
+
+
+@pytest.mark.yade
+def test_energy_balance_of_a_shotcreted_drift_leaves_at_least_the_broken_bonds_energy(shotcreted):
+    # the residual holds the elastic energy of the rock and layer bonds that broke: never below 0.5 T^2 / kn of those
+    # broken in tension (a layer laid with overlapping nodes made energy when it cracked: -84 kJ/m here)
+    e = shotcreted[2]["energy_balance"]
+    assert e["residual"] > e["broken_tension_min"] - BALANCE * e["incident"], e
+
+
+@pytest.mark.yade
+@pytest.mark.parametrize("engine", ENGINES)
+def test_energy_balance_of_an_unbreakable_shotcreted_drift_closes(tmp_path, engine):
+    # rock and layer that never break: boundary work = kinetic + strain + friction + support to the balance's resolution
+    case = load_case("drift", SHOTCRETE + ["bonds.breakable=false", "support.shotcrete_properties.tensile_strength=1e12",
+                                           "support.shotcrete_properties.adhesion=1e12", "input.ppv=3", "run.frames=0",
+                                           "name=balance"])
+    e = run_case(case, tmp_path / "balance", engine=engine)["energy_balance"]
+    assert e["incident"] > 0
+    assert abs(e["residual"]) < BALANCE * e["incident"], e

@@ -395,7 +395,7 @@ class Grout:
 
 
 class Support:
-    """Bolts and mesh of a drift (params.json model.extra.support: rockdyn.cases._drift_support.layout), in YADE's
+    """Bolts and mesh (or shotcrete) of a drift (params.json model.extra.support: rockdyn.cases._drift_support.layout), in YADE's
     CohFrictPhys law like the rock. The nodes are added after the rock (ids n_rock..) inert: parked beside the
     domain, no contact (mask 0), fixed. `install` moves each with the rock particle it follows since the start,
     clears the heads and mesh nodes off the rock along the wall's inward normal, frees them in the plane (no spin),
@@ -405,7 +405,7 @@ class Support:
     and peak tension."""
 
     BOLT_NODE = 0
-    BAR, GROUT, MESH = 0, 1, 2
+    BAR, GROUT, MESH = 0, 1, 2              # bond kinds (3 shotcrete, 4 its adhesion to the rock: bonds like the mesh's)
 
     def __init__(self, spec, n_rock, friction_angle, park):
         self.spec, self.n_rock = spec, n_rock
@@ -566,7 +566,7 @@ class Support:
                 continue
             if B["kind"][k] == self.BAR:
                 force[B["bolt"][k]] = max(force[B["bolt"][k]], self._tension(inter))
-            else:
+            elif B["kind"][k] == self.MESH:
                 mesh = max(mesh, self._tension(inter))
         self.hist["t"].append(t)
         for q, bolt in enumerate(self.spec["bolts"]):

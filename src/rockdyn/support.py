@@ -17,6 +17,12 @@ A bolt is a row of steel nodes bonded end to end, one segment per pair of neighb
 - a **mesh segment** is a membrane: elastic to its strength (N per m of width) at its elongation at failure, then
   broken; no transverse stiffness (in compression the row of nodes stays elastic: it does not buckle).
 
+- a **shotcrete segment** is a brittle strip of the layer: E t w / l along the wall, G t w / l across, cracking
+  at ft t w in tension and in shear (no friction); its **adhesion** ties a node of the layer to the rock particle
+  behind it over the node's share l of wall, a bond of the rock's own form (area l w; length t / 2 of shotcrete in
+  series with the particle's radius of rock), parting at the adhesion strength times l w in tension or shear. No
+  bending: the model's layer is a chain of nodes, an arch and a membrane, not a plate.
+
 Element forces are per element; `per` (the number of elements the model's row stands for) scales stiffness,
 strength and mass alike. In plane strain a row of bolts at out-of-plane spacing s in a model of thickness T stands
 for T / s bolts (`per = T / s`); mesh of width T stands for T metres of mesh.
@@ -29,6 +35,10 @@ import math
 
 from .config import Field, number
 from .errors import ConfigError
+
+# the kinds of a supported drift's bonds and nodes (support_bonds.csv, support_nodes.csv `kind`)
+BOND_BAR, BOND_GROUT, BOND_MESH, BOND_SHOTCRETE, BOND_ADHESION = 0, 1, 2, 3, 4
+NODE_BOLT, NODE_HEAD, NODE_MESH, NODE_SHOTCRETE = 0, 1, 2, 3
 
 STEEL_POISSON = 0.3
 NECK = 0.02      # in a free length the segments beside the neck yield this share higher (free_bar)
@@ -59,6 +69,16 @@ MESH = {
     "strength": number(50e3, **POSITIVE, unit="N/m", doc="tensile strength per metre of width"),
     "elongation": number(0.1, **POSITIVE, hi=1, doc="strain at that strength (elastic to failure)"),
     "mass": number(4.0, **POSITIVE, unit="kg/m2", doc="mass per square metre of mesh"),
+}
+
+SHOTCRETE = {
+    "thickness": number(0.075, **POSITIVE, hi=1, unit="m", doc="layer thickness"),
+    "young": number(25e9, **POSITIVE, unit="Pa", doc="Young's modulus of the shotcrete"),
+    "poisson": number(0.2, lo=0, hi=0.5, hi_open=True, doc="Poisson's ratio of the shotcrete"),
+    "tensile_strength": number(3e6, **POSITIVE, unit="Pa", doc="tensile (and shear) strength at which a segment cracks"),
+    "adhesion": number(1.0e6, **POSITIVE, unit="Pa",
+                       doc="bond strength to the rock, in tension and shear (NIOSH measured 0.44-1.58 MPa from 1 to 90 days: references/support.toml)"),
+    "density": number(2300.0, **POSITIVE, unit="kg/m3", doc="density of the shotcrete"),
 }
 
 
@@ -128,6 +148,33 @@ def mesh_segment(mesh: dict, length: float, width: float = 1.0) -> dict:
     # no transverse stiffness: MESH_SHEAR of the axial, so that YADE's shear energy (0.5 Fs^2 / ks) stays defined
     return {"kn": kn, "ks": MESH_SHEAR * kn, "tensile": strength, "cohesion": math.inf,
             "tan_friction": 0.0, "fragile": True, "rupture": math.inf}
+
+
+def shotcrete_segment(layer: dict, length: float, width: float = 1.0) -> dict:
+    """A segment of `length` (m) of a shotcrete layer `width` (m) wide (thickness t, young E, poisson, tensile
+    strength ft): kn = E t w / l, ks = kn / (2 (1 + nu)), brittle at ft t w in tension and in shear."""
+    area = layer["thickness"] * width
+    kn = layer["young"] * area / length
+    return {"kn": kn, "ks": kn / (2 * (1 + layer["poisson"])), "tensile": layer["tensile_strength"] * area,
+            "cohesion": layer["tensile_strength"] * area, "tan_friction": 0.0, "fragile": True, "rupture": math.inf}
+
+
+def adhesion_link(layer: dict, length: float, width: float, rock_radius: float, rock_young: float) -> dict:
+    """The bond of `length` (m) of layer, `width` (m) wide, to the rock particle of `rock_radius` (m) behind it,
+    whose bonds have the modulus `rock_young` (Pa; rockdyn.materials.bond_table's E_b): area A = l w, stiffness A /
+    (t / (2 E) + r / E_b) (half the layer's thickness of shotcrete in series with the particle's radius of rock, as
+    the rock's bonds are E_b A / (r_i + r_j)), ks = kn / (2 (1 + nu)); brittle at the adhesion strength times A in
+    tension and in shear."""
+    area = length * width
+    kn = area / (layer["thickness"] / (2 * layer["young"]) + rock_radius / rock_young)
+    strength = layer["adhesion"] * area
+    return {"kn": kn, "ks": kn / (2 * (1 + layer["poisson"])), "tensile": strength, "cohesion": strength,
+            "tan_friction": 0.0, "fragile": True, "rupture": math.inf}
+
+
+def shotcrete_mass(layer: dict, length: float, width: float = 1.0) -> float:
+    """Mass (kg) of `length` (m) of the layer `width` (m) wide."""
+    return layer["density"] * layer["thickness"] * length * width
 
 
 def node_mass(bolt: dict, length: float, per: float = 1.0) -> float:

@@ -379,14 +379,31 @@ def ejection(run_dir, p, model, final, bonds, xy0, alive, line, T):
 
 
 def held_by_support(run_dir, model, final, frag, alive) -> set:
-    """The fragments touching a plate or the mesh at the end (a particle within a tenth of its radius of a head or
-    mesh node, support_nodes.csv): the support holds them, moving or not, and the rock behind them has no way out
-    through them."""
+    """The fragments touching a plate or the mesh (or shotcrete) at the end (a particle within a tenth of its radius
+    of a head, or of a mesh or shotcrete node still tied to a head over intact segments: support_nodes.csv,
+    support_bonds.csv): the support holds them, moving or not, and the rock behind them has no way out through them."""
     nodes = pd.read_csv(Path(run_dir) / "support_nodes.csv")
-    touching = nodes[nodes.kind.to_numpy(int) != 0]
+    touching = nodes[_tied_to_a_plate(Path(run_dir), nodes, len(model.particles.radius))]
     d, k = cKDTree(touching[["x", "y"]].to_numpy()).query(final[["x", "y"]].to_numpy())
     near = alive & (d < 1.1 * final.r.to_numpy() + touching.r.to_numpy()[k])
     return {int(f) for f in np.unique(frag[near])}
+
+
+def _tied_to_a_plate(run_dir, nodes: pd.DataFrame, n_rock: int) -> np.ndarray:
+    """Per support node: a head (plate), or a mesh or shotcrete node joined to one by intact mesh or shotcrete
+    segments (support_bonds.csv kinds 2 and 3, state 0): what is left of the surface that the bolts hold."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    from ..support import BOND_MESH, BOND_SHOTCRETE, NODE_HEAD
+
+    bonds = pd.read_csv(run_dir / "support_bonds.csv")
+    kind = nodes.kind.to_numpy(int)
+    keep = bonds.kind.isin([BOND_MESH, BOND_SHOTCRETE]).to_numpy() & (bonds.state.to_numpy(int) == 0)
+    i, j = bonds.i.to_numpy(int)[keep] - n_rock, bonds.j.to_numpy(int)[keep] - n_rock
+    n = len(nodes)
+    _, label = connected_components(coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)), directed=False)
+    return np.isin(label, label[kind == NODE_HEAD])
 
 
 def through_the_opening(moving: dict, frag, pairs, wall) -> set:
@@ -441,15 +458,18 @@ def frames(run_dir, model, alive) -> Path:
 
 
 def support_frames(run_dir: Path, model, tags, times) -> Path | None:
-    """frames_raw/<tag>-support*.csv -> frames/support_<tag>.vtu and support.pvd: the bolts' and mesh's nodes
-    (point data: kind 0 bolt, 1 plate, 2 mesh; velocity) and their bars and mesh segments as lines (cell data: kind
-    0 bar, 2 mesh; state 0 intact, 1 parted; tension, N; yielded 1 once plastic). Grout is not drawn."""
+    """frames_raw/<tag>-support*.csv -> frames/support_<tag>.vtu and support.pvd: the bolts' and mesh's (or
+    shotcrete's) nodes (point data: kind 0 bolt, 1 plate, 2 mesh, 3 shotcrete; velocity) and their bars and mesh or
+    shotcrete segments as lines (cell data: kind 0 bar, 2 mesh, 3 shotcrete; state 0 intact, 1 parted; tension, N;
+    yielded 1 once plastic). Grout and adhesion, node to rock, are not drawn."""
     import meshio
+
+    from ..support import BOND_ADHESION, BOND_GROUT
 
     spec = model.extra["support"]
     n_rock = len(model.particles.radius)
     kind = np.asarray(spec["bonds"]["kind"], int)
-    lines = kind != 1
+    lines = ~np.isin(kind, [BOND_GROUT, BOND_ADHESION])
     pairs = np.column_stack([spec["bonds"]["i"], spec["bonds"]["j"]])[lines] - n_rock
     listed = []
     for tag in tags:

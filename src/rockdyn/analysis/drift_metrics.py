@@ -23,6 +23,8 @@ DAMPED = When("a wave and material damping (input.wave not 'none', dynamic.dampi
               lambda p, engine: p["input"]["wave"] != "none" and p["dynamic"]["damping"] > 0)
 SUPPORTED = When("with bolts (support.bolts not 'none'; rockdyn.analysis.drift_support)",
                  lambda p, engine: p["support"]["bolts"] != "none")
+SHOTCRETED = When("with shotcrete (support.shotcrete)",
+                  lambda p, engine: p["support"]["bolts"] != "none" and p["support"]["shotcrete"])
 
 
 def _breaks(stage: str) -> dict:
@@ -125,7 +127,7 @@ METRICS = {
     "ejection_rule": Metric("", "the ejection rule in words, with dynamic.ejection_velocity", when=OPENING),
     "stretch_length": Metric("m", "length of outline of each wall stretch, perimeter / dynamic.stretches", when=OPENING),
     "perimeter": Metric("m", "length of the opening's outline", when=OPENING),
-    "support_energy_absorbed": Metric("kJ/m", "energy the bolts, grout and mesh hold at the end, per metre of drift: "
+    "support_energy_absorbed": Metric("kJ/m", "energy the bolts, grout, mesh and shotcrete hold at the end, per metre of drift: "
                                               "elastic energy held plus what plastic flow and slip dissipated (a parted "
                                               "segment keeps its plastic work, gives its elastic energy back)",
                                       when=SUPPORTED),
@@ -141,8 +143,13 @@ METRICS = {
                                          "installation", when=SUPPORTED),
     "mesh_broken": Metric("", "whether a mesh segment parted (false without mesh)", when=SUPPORTED),
     "mesh_broken_at": Metric("", "the stretches (stretches.csv) where a mesh segment parted", when=SUPPORTED),
-    "retained_mass": Metric("kg/m", "detached rock touching the mesh or a plate at the end, moving or not: the "
-                                    "support holds it (it and the rock behind it are not ejected)", when=SUPPORTED),
+    "shotcrete_cracked": Metric("", "shotcrete segments cracked (brittle, at the layer's tensile strength)", when=SHOTCRETED),
+    "shotcrete_segments": Metric("", "shotcrete segments in the layer", when=SHOTCRETED),
+    "shotcrete_detached": Metric("", "share of the layer's adhesion bonds to the rock broken", when=SHOTCRETED),
+    "shotcrete_cracked_at": Metric("", "the stretches (stretches.csv) where a shotcrete segment cracked", when=SHOTCRETED),
+    "retained_mass": Metric("kg/m", "detached rock touching a plate, or the mesh or shotcrete still tied to a plate, "
+                                    "at the end, moving or not: the support holds it (it and the rock behind it are "
+                                    "not ejected)", when=SUPPORTED),
     "fs_energy_min": Metric("", "the smallest factor of safety on energy of a supported stretch (capacity remaining "
                                 "/ the wave's demand); null when no stretch had a demand", when=SUPPORTED),
     "fs_displacement_min": Metric("", "the smallest factor of safety on displacement (a bolt's displacement capacity "

@@ -1,6 +1,6 @@
 """A supported drift's answers (issue 23): per bolt, per stretch of wall and in total, demand against capacity.
 
-Reads support_bonds.csv (per support bond: kind 0 bar, 1 grout, 2 mesh; state 1 parted; peak tension, N; plastic
+Reads support_bonds.csv (per support bond: kind 0 bar, 1 grout, 2 mesh, 3 shotcrete, 4 its adhesion; state 1 parted; peak tension, N; plastic
 elongation, m; energy it took, J: elastic held plus plastic work, and that energy at the start of the dynamic
 stage), support_nodes.csv (final positions) and support_histories.csv (each bolt's largest bar tension and the plate's travel from the toe); writes
 bolts.csv (one row per bolt, as a designer counts them: forces and energies per bolt, divided back by the model's
@@ -18,6 +18,10 @@ bolts per row, `per`) and adds the support's columns to stretches.csv.
   bolts that share the stretch;
 - verdict of a stretch: unsupported (no bolt, no mesh), fails (a bolt ruptured, the mesh broke, or an FS below 1),
   marginal (an FS below support.design_factor), holds;
+- shotcrete: its segments cracked and the share of its adhesion to the rock broken, per stretch (by the middle of a
+  segment, the layer's node of an adhesion bond) and in total, beside the verdict and not in it: plain shotcrete is
+  brittle, its energy to cracking (ft^2 t / 2 E per m2) is a few tens of J/m2, and its part in a burst is holding
+  the surface, which the retained mass measures; its energy absorbed is in support_energy;
 - retained: detached rock (not connected to the boundary over intact bonds) touching the mesh or a plate at the
   end, within a tenth of its radius of a head or mesh node, moving or not: the ejection rule leaves it, and the rock
   behind it, out of the ejected mass (analysis.drift.held_by_support).
@@ -30,9 +34,9 @@ import numpy as np
 import pandas as pd
 from scipy.spatial import cKDTree
 
+from ..support import BOND_ADHESION, BOND_BAR, BOND_MESH, BOND_SHOTCRETE
 from .outline import outline_arcs, stretch_index
 
-BAR, GROUT, MESH = 0, 1, 2
 VERDICTS = ("holds", "marginal", "fails", "unsupported")
 
 
@@ -56,8 +60,8 @@ def metrics(run_dir: Path, model, line: np.ndarray, stretches: pd.DataFrame, fin
     tensile_of = np.asarray(spec["bonds"]["tensile"])
     rows = []
     for k, bolt in enumerate(spec["bolts"]):
-        own = bonds[(bonds.bolt == k) & (bonds.kind != MESH)]
-        bars = own[own.kind == BAR]
+        own = bonds[(bonds.bolt == k) & (bonds.kind != BOND_MESH)]
+        bars = own[own.kind == BOND_BAR]
         tensile = tensile_of[bars.index]
         u = hist[f"bolt{k}_u"].to_numpy()
         ruptured = bool(bars.state.any())
@@ -72,33 +76,40 @@ def metrics(run_dir: Path, model, line: np.ndarray, stretches: pd.DataFrame, fin
     bolts = pd.DataFrame(rows)
     bolts.to_csv(run_dir / "bolts.csv", index=False)
 
-    mesh = bonds[bonds.kind == MESH]
+    mesh = bonds[bonds.kind == BOND_MESH]
     xy = nodes[["x", "y"]].to_numpy()
-    if len(mesh):
-        mid = 0.5 * (xy[mesh.i.to_numpy() - n_rock] + xy[mesh.j.to_numpy() - n_rock])
-        mesh_stretch = stretch_of(mid)
-        meshed = np.bincount(mesh_stretch, minlength=n_str) * spec["mesh_segment"]     # m of mesh as laid
-    else:
-        mesh_stretch, meshed = np.zeros(0, int), np.zeros(n_str)
+
+    def where(rows):
+        """The stretch of each surface bond: its middle, or its node's place for an adhesion bond (j: the rock)."""
+        if not len(rows):
+            return np.zeros(0, int)
+        i, j = rows.i.to_numpy() - n_rock, rows.j.to_numpy() - n_rock
+        return stretch_of(np.where((j >= 0)[:, None], 0.5 * (xy[i] + xy[np.maximum(j, 0)]), xy[i]))
+
+    mesh_stretch = where(mesh)
+    meshed = np.bincount(mesh_stretch, minlength=n_str) * (spec["mesh_segment"] or 0.0)     # m of mesh as laid
+    layer = bonds[bonds.kind.isin([BOND_SHOTCRETE, BOND_ADHESION])]
+    layer_stretch = where(layer)
     length = stretches.s_end.iloc[0] - stretches.s_start.iloc[0]        # m of wall per stretch (x T: its area)
     share = tributary(s_line[tree.query(bolts[["x", "y"]].to_numpy())[1]], spec["spacing"], length, n_str, perimeter)
     out = stretches.copy()
     cols = {c: [] for c in ("bolts", "bolts_yielded", "bolts_ruptured", "bolt_displacement_max", "mesh_broken",
-                            "support_energy", "support_energy_dynamic", "capacity", "demand", "fs_energy",
+                            "shotcrete_cracked", "shotcrete_detached", "support_energy", "support_energy_dynamic", "capacity", "demand", "fs_energy",
                             "fs_displacement", "verdict")}
     area = length * T
     for s in range(n_str):
         w = share[:, s]
         on = w > 0
         b = bolts[on]
-        m = mesh[mesh_stretch == s]
+        m = pd.concat([mesh[mesh_stretch == s], layer[layer_stretch == s]])
+        adhesion = m[m.kind == BOND_ADHESION]
         absorbed = (w @ bolts.energy.to_numpy() * per * 1e3 + m.work.sum()) / area / 1e3            # kJ/m2
         static = (w @ bolts.energy_static.to_numpy() * per * 1e3 + m.work_static.sum()) / area / 1e3
         capacity = (w.sum() * cap["energy"] * per + spec["mesh_capacity"] * meshed[s] * T) / area / 1e3
         demand = absorbed - static + out.energy_demand.iloc[s]
         fs_e = (capacity - static) / demand if demand > 0 else np.inf
         fs_u = cap["displacement"] / b.displacement.max() if len(b) and b.displacement.max() > 0 else np.inf
-        broken = bool(m.state.any())
+        broken = bool(m[m.kind == BOND_MESH].state.any())
         if not len(b) and not meshed[s]:
             verdict, fs_e, fs_u = "unsupported", np.nan, np.nan
         elif (b.state == "ruptured").any() or broken or min(fs_e, fs_u) < 1:
@@ -110,6 +121,8 @@ def metrics(run_dir: Path, model, line: np.ndarray, stretches: pd.DataFrame, fin
         for c, v in (("bolts", float(w.sum())), ("bolts_yielded", int((b.state != "elastic").sum())),
                      ("bolts_ruptured", int((b.state == "ruptured").sum())),
                      ("bolt_displacement_max", float(b.displacement.max()) if len(b) else 0.0), ("mesh_broken", broken),
+                     ("shotcrete_cracked", int(m[m.kind == BOND_SHOTCRETE].state.sum())),
+                     ("shotcrete_detached", float(adhesion.state.mean()) if len(adhesion) else 0.0),
                      ("support_energy", absorbed), ("support_energy_dynamic", absorbed - static), ("capacity", capacity),
                      ("demand", demand), ("fs_energy", fs_e), ("fs_displacement", fs_u), ("verdict", verdict)):
             cols[c].append(v)
@@ -128,9 +141,21 @@ def metrics(run_dir: Path, model, line: np.ndarray, stretches: pd.DataFrame, fin
             "bolt_load_max": float(bolts.peak_load.max()), "bolt_displacement_max": float(bolts.displacement.max()),
             "mesh_broken": bool(mesh.state.any()),
             "mesh_broken_at": sorted({int(s) for s in mesh_stretch[mesh.state.to_numpy() > 0]}),
+            **_shotcrete(spec, layer, layer_stretch),
             "retained_mass": held_mass,
             "fs_energy_min": _finite_min(supported.fs_energy), "fs_displacement_min": _finite_min(supported.fs_displacement),
             "verdict": worst, "design_factor": spec["design_factor"]}
+
+
+def _shotcrete(spec, layer: pd.DataFrame, at: np.ndarray) -> dict:
+    """The layer's totals (none without shotcrete): segments cracked, share of its adhesion broken, where."""
+    if not spec.get("has_shotcrete"):
+        return {}
+    cracked = (layer.kind == BOND_SHOTCRETE).to_numpy() & (layer.state.to_numpy() > 0)
+    adhesion = layer[layer.kind == BOND_ADHESION]
+    return {"shotcrete_cracked": int(cracked.sum()), "shotcrete_segments": int((layer.kind == BOND_SHOTCRETE).sum()),
+            "shotcrete_detached": float(adhesion.state.mean()) if len(adhesion) else 0.0,
+            "shotcrete_cracked_at": sorted({int(s) for s in at[cracked]})}
 
 
 def tributary(arcs, spacing: float, length: float, n: int, perimeter: float) -> np.ndarray:

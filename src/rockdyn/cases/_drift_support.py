@@ -6,7 +6,10 @@ row of steel nodes, one node per particle diameter, from a head (the faceplate, 
 toe: a rebar grouted over its length, a yielding bolt free along its length with a grouted toe anchor
 (anchor_length) and its slider beside the anchor. Mesh, if any, is a row of nodes along the wall from the first
 bolt to the last, each span a whole number of segments about a particle diameter long, bonded to the bolt heads
-(the plates): the fragments between bolts load it through their contacts with its nodes.
+(the plates): the fragments between bolts load it through their contacts with its nodes. Shotcrete, instead of mesh,
+is the same row with the layer's brittle segments (rockdyn.support.shotcrete_segment), each of its nodes (not the
+plates, which bear on it) bonded to the rock particle it touches (adhesion_link): one surface element or the other,
+since a pair of nodes carries one bond (mesh-reinforced shotcrete would need two laws on one pair).
 
 Plane strain: the model's thickness T stands for T / row_spacing bolts (per = T / row_spacing scales every bolt
 element's stiffness, strength and mass) and for T metres of mesh; a bolt's answers are divided back by `per`.
@@ -23,21 +26,24 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .. import support
+from ..support import (BOND_ADHESION, BOND_BAR, BOND_GROUT, BOND_MESH, BOND_SHOTCRETE, NODE_BOLT, NODE_HEAD,
+                       NODE_MESH, NODE_SHOTCRETE)
 from ..config import Field, number
 from ..errors import ConfigError
 
-BAR, GROUT, MESH = 0, 1, 2                 # bond kinds of the support
-BOLT_NODE, HEAD, MESH_NODE = 0, 1, 2       # node kinds
 LAW_KEYS = ("kn", "ks", "tensile", "cohesion", "tan_friction", "fragile", "rupture")
 # a head's or mesh node's contact with the rock is this much softer than the rock's own (the contact material's
 # Young's modulus over the rock's): a mesh bears on the rock through its wires, and a light node on a stiff contact
 # would set the time step of the whole drift (at 1: 25 % shorter at default fidelity)
 CONTACT_SOFTENING = 0.1
+SHOTCRETE_GAP = 0.9     # neighbours on the shotcrete row keep this share of their distance as the sum of their radii
 
 SCHEMA = Field("table", {}, table={
     "bolts": Field("str", "none", choices=("none", "rebar", "yielding"),
                    doc="none (an unsupported drift), rebar (fully grouted) or yielding (free, a grouted toe anchor and a slider)"),
     "mesh": Field("bool", False, doc="mesh along the bolted wall, tied to the plates (needs bolts)"),
+    "shotcrete": Field("bool", False, doc="a shotcrete layer along the bolted wall instead of mesh, bonded to the rock "
+                                          "and held by the plates (needs bolts)"),
     "spacing": number(1.0, lo=0.2, hi=5, unit="m", doc="bolt spacing along the wall (a bolt at the crown, then every spacing)"),
     "row_spacing": number(1.0, lo=0.2, hi=5, unit="m", doc="bolt spacing along the drift (out of the plane)"),
     "cover": number(120.0, lo=0, hi=180, lo_open=True, unit="deg",
@@ -52,6 +58,7 @@ SCHEMA = Field("table", {}, table={
     }),
     "grout": Field("table", {}, table=support.GROUT),
     "mesh_properties": Field("table", {}, table=support.MESH),
+    "shotcrete_properties": Field("table", {}, table=support.SHOTCRETE),
 })
 
 
@@ -59,9 +66,13 @@ def check(p: dict) -> None:
     """The [support] fields against each other and the drift."""
     s = p["support"]
     if s["bolts"] == "none":
-        if s["mesh"]:
-            raise ConfigError("support.mesh", "needs bolts (support.bolts 'rebar' or 'yielding'): the mesh hangs on their plates")
+        for key in ("mesh", "shotcrete"):
+            if s[key]:
+                raise ConfigError(f"support.{key}", "needs bolts (support.bolts 'rebar' or 'yielding'): its plates hold it")
         return
+    if s["mesh"] and s["shotcrete"]:
+        raise ConfigError("support.shotcrete", "and support.mesh: one surface element or the other (a pair of nodes "
+                                               "carries one bond: the model has no mesh-reinforced shotcrete)")
     if p["opening"]["shape"] == "none":
         raise ConfigError("support.bolts", "needs an opening (opening.shape 'circle' or 'horseshoe')")
     b = bolt_of(s)
@@ -89,7 +100,7 @@ def count(p: dict) -> int:
     r = p["sample"]["mean_radius"]
     w = max(p["opening"]["radius"] * 2, p["opening"]["width"])
     bolts = int(math.pi * w * s["cover"] / 180 / s["spacing"]) + 2
-    return int(bolts * (s["bolt"]["length"] / (2 * r) + 2) + (math.pi * w / (2 * r) if s["mesh"] else 0))
+    return int(bolts * (s["bolt"]["length"] / (2 * r) + 2) + (math.pi * w / (2 * r) if s["mesh"] or s["shotcrete"] else 0))
 
 
 def _along(line: np.ndarray):
@@ -121,7 +132,8 @@ def layout(p: dict, sample, gone: np.ndarray, line: np.ndarray, center, bond_you
     s = p["support"]
     if s["bolts"] == "none":
         return None
-    b, grout, mesh = bolt_of(s), s["grout"], s["mesh_properties"]
+    b, grout, mesh, layer = bolt_of(s), s["grout"], s["mesh_properties"], s["shotcrete_properties"]
+    surface = s["mesh"] or s["shotcrete"]
     T, r_mean = p["sample"]["thickness"], p["sample"]["mean_radius"]
     per = T / s["row_spacing"]
     n_rock = len(sample.r)
@@ -134,16 +146,17 @@ def layout(p: dict, sample, gone: np.ndarray, line: np.ndarray, center, bond_you
     off = np.abs((theta - 90 + 180) % 360 - 180)
     covered = rel[off <= s["cover"]]
     k_lo, k_hi = math.ceil(covered.min() / s["spacing"] - 1e-9), math.floor(covered.max() / s["spacing"] + 1e-9)
-    if s["mesh"] and k_hi - k_lo < 1:
+    if surface and k_hi - k_lo < 1:
         raise ConfigError("support.cover", f"bolts {s['spacing']:g} m apart over {s['cover']:g} degrees make a single "
-                                           "bolt: the mesh needs two plates (widen the cover or close the spacing)")
+                                           f"bolt: the {'mesh' if s['mesh'] else 'shotcrete'} needs two plates (widen "
+                                           "the cover or close the spacing)")
     arcs = [s_pts[crown] + k * s["spacing"] for k in range(k_lo, k_hi + 1)]
 
     pos, rad, mass, kind, follows, normal, owner = [], [], [], [], [], [], []
     bonds = {"i": [], "j": [], "kind": [], "bolt": [], "ea": [], "pretension": [], **{k: [] for k in LAW_KEYS}}
 
     def node(xy, r, m, what, nrm, bolt):
-        if what != BOLT_NODE:                                # a plate or mesh node: on the wall, off the rock
+        if what != NODE_BOLT:                                # a plate or mesh node: on the wall, off the rock
             xy = _clear(xy, nrm, r, tree, rock_ids, sample)
         pos.append(xy)
         rad.append(r)
@@ -167,52 +180,64 @@ def layout(p: dict, sample, gone: np.ndarray, line: np.ndarray, center, bond_you
     segments = max(2, round(b["length"] / (2 * r_mean)))
     seg = b["length"] / segments
     ea = b["young"] * support.bar_area(b) * per
-    mesh_segments = max(1, math.ceil(s["spacing"] / (2 * r_mean))) if s["mesh"] else 0
-    r_mesh = s["spacing"] / mesh_segments / 2 if s["mesh"] else seg / 2
+    mesh_segments = max(1, math.ceil(s["spacing"] / (2 * r_mean))) if surface else 0
+    r_mesh = s["spacing"] / mesh_segments / 2 if surface else seg / 2
     laws = support.drift_bar(b, grout, segments, per)
     anchored = support.grouted_nodes(b, segments)
     bolts, heads = [], []
     for k, arc in enumerate(arcs):
         point, out = at(arc)
         head = node(point - out * r_mesh, r_mesh, s["bolt"]["plate_mass"] * per + support.node_mass(b, seg / 2, per),
-                    HEAD, -out, k)
+                    NODE_HEAD, -out, k)
         ids = [head]
         for q in range(1, segments + 1):
             xy = point + out * (q * seg - r_mesh)
-            ids.append(node(xy, seg / 2, support.node_mass(b, seg if q < segments else seg / 2, per), BOLT_NODE, -out, k))
+            ids.append(node(xy, seg / 2, support.node_mass(b, seg if q < segments else seg / 2, per), NODE_BOLT, -out, k))
         for q, law in enumerate(laws):                       # the free length (to the first grouted node) pretensioned
-            bond(ids[q], ids[q + 1], law, BAR, k, ea, b["pretension"] * per if q < anchored[0] else 0.0)
+            bond(ids[q], ids[q + 1], law, BOND_BAR, k, ea, b["pretension"] * per if q < anchored[0] else 0.0)
         for q in anchored:                                   # grout: node q stands for its length of bolt
             share = seg / 2 if q in (anchored[0], segments) else seg
             xy = np.asarray(pos[ids[q] - n_rock])
-            bond(ids[q], _grout_partner(tree, rock_ids, sample, xy), support.grout_link(grout, share, per), GROUT, k)
+            bond(ids[q], _grout_partner(tree, rock_ids, sample, xy), support.grout_link(grout, share, per), BOND_GROUT, k)
         bolts.append({"head": head, "toe": ids[-1], "axis": out.tolist(), "x": float(point[0]), "y": float(point[1])})
         heads.append(head)
-    if s["mesh"]:
-        width = T                                             # the model's row of mesh is T metres of it
-        law = support.mesh_segment(mesh, s["spacing"] / mesh_segments, width)
-        m_node = mesh["mass"] * 2 * r_mesh * width
+    if surface:
+        width = T                                             # the model's row of mesh (or layer) is T metres of it
+        if s["mesh"]:
+            law, what, kind_node = support.mesh_segment(mesh, 2 * r_mesh, width), BOND_MESH, NODE_MESH
+            m_node, r_node = mesh["mass"] * 2 * r_mesh * width, r_mesh
+        else:
+            law, what, kind_node = support.shotcrete_segment(layer, 2 * r_mesh, width), BOND_SHOTCRETE, NODE_SHOTCRETE
+            m_node, r_node = support.shotcrete_mass(layer, 2 * r_mesh, width), r_mesh
         for a, (h0, h1) in enumerate(zip(heads[:-1], heads[1:])):
             mass[h0 - n_rock] += m_node / 2
             mass[h1 - n_rock] += m_node / 2
             prev = h0
             for q in range(1, mesh_segments):
                 point, out = at(arcs[a] + q * s["spacing"] / mesh_segments)
-                cur = node(point - out * r_mesh, r_mesh, m_node, MESH_NODE, -out, -1)
-                bond(prev, cur, law, MESH, -1)
+                cur = node(point - out * r_node, r_node, m_node, kind_node, -out, -1)
+                bond(prev, cur, law, what, -1)
+                if what == BOND_SHOTCRETE:                    # the layer's node bonded to the rock it lies on
+                    rock = _touching(tree, rock_ids, sample, np.asarray(pos[cur - n_rock]), r_node)
+                    bond(cur, rock, support.adhesion_link(layer, 2 * r_mesh, width, float(sample.r[rock]), bond_young),
+                         BOND_ADHESION, -1)
                 prev = cur
-            bond(prev, h1, law, MESH, -1)
+            bond(prev, h1, law, what, -1)
+    if s["shotcrete"]:
+        _apart(pos, rad, kind, bonds, n_rock, layer["young"] * layer["thickness"] * T)
     contact_young = CONTACT_SOFTENING * bond_young
     dt = _critical_dt(np.array(mass), np.array(rad), np.array(kind), bonds, n_rock, bond_young, contact_young, r_mean)
     return {"nodes": {"positions": np.array(pos).tolist(), "radius": rad, "mass": mass, "kind": kind,
                       "follows": follows, "normal": np.array(normal).tolist(), "bolt": owner},
             "bonds": {k: (np.array(v, float).tolist() if k in LAW_KEYS + ("ea", "pretension") else v) for k, v in bonds.items()},
             "bolts": bolts, "per": per, "segment": seg, "mesh_segment": 2 * r_mesh if s["mesh"] else None,
+            "shotcrete_segment": 2 * r_mesh if s["shotcrete"] else None,
             "capacity": support.bolt_capacity(b, grout), "mesh_capacity": support.mesh_capacity(mesh) if s["mesh"] else 0.0,
             "spacing": s["spacing"], "row_spacing": s["row_spacing"], "design_factor": s["design_factor"],
-            "bolt_type": b["type"], "has_mesh": bool(s["mesh"]), "dt_critical": dt, "contact_young": contact_young,
-            "rock_stiffness": np.bincount(np.array([j for j, kd in zip(bonds["j"], bonds["kind"]) if kd == GROUT], int),
-                                          np.array([kn for kn, kd in zip(bonds["kn"], bonds["kind"]) if kd == GROUT]),
+            "bolt_type": b["type"], "has_mesh": bool(s["mesh"]), "has_shotcrete": bool(s["shotcrete"]),
+            "dt_critical": dt, "contact_young": contact_young,
+            "rock_stiffness": np.bincount(np.array([j for j, kd in zip(bonds["j"], bonds["kind"]) if kd in (BOND_GROUT, BOND_ADHESION)], int),
+                                          np.array([kn for kn, kd in zip(bonds["kn"], bonds["kind"]) if kd in (BOND_GROUT, BOND_ADHESION)]),
                                           minlength=n_rock).tolist()}
 
 
@@ -235,6 +260,30 @@ def _clear(xy, inward, radius, tree, rock_ids, sample) -> np.ndarray:
     return xy
 
 
+def _apart(pos, rad, kind, bonds, n_rock, ea) -> None:
+    """Shrink the shotcrete nodes' radii (in place) until no two neighbours on the row overlap as laid: their radii
+    sum to at most SHOTCRETE_GAP of their distance (a plate keeps its radius). The outline is jagged, so a segment
+    can be shorter than its share of arc length; a cracked segment between overlapping nodes would become a contact
+    holding its overlap's energy at once. A segment's stiffness is then E t w over its length as laid (ea)."""
+    xy = np.asarray(pos)
+    for k, (i, j, what) in enumerate(zip(bonds["i"], bonds["j"], bonds["kind"])):
+        if what != BOND_SHOTCRETE:
+            continue
+        d = float(np.hypot(*(xy[i - n_rock] - xy[j - n_rock])))
+        ends = [q - n_rock for q in (i, j) if kind[q - n_rock] == NODE_SHOTCRETE]
+        room = SHOTCRETE_GAP * d - sum(rad[q - n_rock] for q in (i, j) if kind[q - n_rock] != NODE_SHOTCRETE)
+        for q in ends:
+            rad[q] = min(rad[q], room / len(ends))
+        bonds["ea"][k], bonds["kn"][k] = ea, ea / d
+
+
+def _touching(tree, rock_ids, sample, xy, radius) -> int:
+    """The rock particle nearest to touching the disc of `radius` (m) at xy (m): the smallest gap |xy - x| - r."""
+    d, k = tree.query(xy, k=12)
+    ids = rock_ids[k]
+    return int(ids[np.argmin(d - sample.r[ids])])
+
+
 def _grout_partner(tree, rock_ids, sample, xy) -> int:
     """The rock particle a bolt node is grouted to: the nearest whose disc the node lies outside of by a quarter of
     its radius. The engine gives the node the radius that makes the two touch (YADE's shear kinematics and torques
@@ -255,7 +304,7 @@ def _critical_dt(mass, radius, kind, bonds, n_rock, young, contact_young, r_rock
         for node in (i, j):
             if node >= n_rock:
                 k[node - n_rock] += max(kn, ks)
-    touching = kind != BOLT_NODE
+    touching = kind != NODE_BOLT
     r = radius[touching]
     k[touching] += 2 * 2 * young * r_rock * contact_young * r / (young * r_rock + contact_young * r)
     return float(2 / math.sqrt(np.max(2 * k / mass)))

@@ -1,17 +1,18 @@
-"""A supported drift on LAMMPS (issue 23): the bolts, grout and mesh of rockdyn.cases._drift_support.layout, as
-yade_scripts/drift2d.py installs them (rdyade.Support), in the plugin's bond law.
+"""A supported drift on LAMMPS (issue 23): the bolts, grout and mesh (or shotcrete) of
+rockdyn.cases._drift_support.layout, as yade_scripts/drift2d.py installs them (rdyade.Support), in the plugin's bond
+law.
 
-- The nodes are atoms after the rock's (type 2 a bolt node, 3 a plate or mesh node), in data.lmp from the start
-  at their planned places (layout: plates and mesh cleared off the rock), inert: no time integration, no contact
-  (neigh_modify exclude), no bond.
+- The nodes are atoms after the rock's (type 2 a bolt node, 3 a plate, mesh or shotcrete node), in data.lmp from
+  the start at their planned places (layout: plates and mesh cleared off the rock), inert: no time integration, no
+  contact (neigh_modify exclude), no bond.
 - Installation, at the excavation's equilibrium: each node moves with the rock particle it follows (`set atom`:
   its planned place + that particle's displacement since the start), the plates and mesh touch the rock (type 3;
   bolt nodes never do, type 2: the grout holds them), the bonds are made (create_bonds) force-free at the
   positions of that moment (the plugin's first computation), the nodes are integrated in the plane without spin
   (fix nve; YADE blocks their rotations), and the static stage settles again with them ("support").
-- The law: bars and mesh segments are rockdyn/cohfrict bonds, kn = E A / d at the planned length d (YADE: at the
-  installed length; they differ by the rock's static strain), ks d / (r1 + r2) as YADE's (the anti-ratcheting
-  scale); grout is the plugin's `grout` link (rdyade.Grout's vector spring that slips at its strength).
+- The law: bars, mesh and shotcrete segments and the shotcrete's adhesion are rockdyn/cohfrict bonds, kn = E A / d
+  at the planned length d (YADE: at the installed length; they differ by the rock's static strain), ks d / (r1 + r2)
+  as YADE's (the anti-ratcheting scale); grout is the plugin's `grout` link (rdyade.Grout's vector spring that slips at its strength).
 - Recorded: the bolts' largest bar tension (compute bond/local over each bolt's nodes) and their plate's and
   toe's positions, the mesh's largest tension, with the histories; every bond's peak tension, plastic
   elongation, forces and slip work in the bonds.txt files (rockdyn_write_bonds), read into support_bonds.csv,
@@ -24,12 +25,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ...support import BOND_GROUT, NODE_BOLT
 from . import template
 from .reader import atom_dump, leapfrog_velocity
 from .template import num
 
-BAR, GROUT, MESH = 0, 1, 2                  # bond kinds (cases._drift_support)
-BOLT_NODE = 0                               # node kind; plates and mesh nodes touch the rock
 NODE_TYPE = {True: 2, False: 3}             # LAMMPS atom type of a node: bolt node or not
 ROWS = ["tag1", "tag2", "state", "time", "peak", "plastic", "fn", "fs", "work"]   # rockdyn_write_bonds' columns
 BIG = 1e19                                  # compute reduce min of no value reads 1e20
@@ -39,7 +39,7 @@ def nodes(model) -> dict:
     """The support's nodes as write_data's `nodes` (atom types 2, 3)."""
     N = model.extra["support"]["nodes"]
     return {"positions": N["positions"], "radius": np.asarray(N["radius"], float), "mass": np.asarray(N["mass"], float),
-            "type": [NODE_TYPE[k == BOLT_NODE] for k in N["kind"]]}
+            "type": [NODE_TYPE[k == NODE_BOLT] for k in N["kind"]]}
 
 
 def law(model) -> dict:
@@ -51,7 +51,7 @@ def law(model) -> dict:
     i, j = np.asarray(B["i"], int), np.asarray(B["j"], int)
     d = np.linalg.norm(pos[j] - pos[i], axis=1)
     kind, ea = np.asarray(B["kind"], int), np.asarray(B["ea"], float)
-    grout = kind == GROUT
+    grout = kind == BOND_GROUT
     kn = np.where(ea > 0, ea / d, np.asarray(B["kn"], float))
     ks = np.where(grout, 0.0, np.asarray(B["ks"], float) * d / (radius[i] + radius[j]))
     return {"kn": kn, "ks": ks, **{k: np.asarray(B[k], float) for k in ("tensile", "cohesion", "tan_friction", "rupture")},
@@ -149,14 +149,14 @@ def _energy(rows: pd.DataFrame, model) -> np.ndarray:
     flow = np.where(plastic > 0, tensile * plastic, 0.0)
     elastic = 0.5 * fn * fn / L["kn"] + np.where(L["ks"] > 0, 0.5 * fs * fs / np.where(L["ks"] > 0, L["ks"], 1.0), 0.0)
     work = np.where(parted, flow, elastic + flow)
-    return np.where(kind == GROUT, 0.5 * fn * fn / L["kn"] + rows.work.fillna(0.0).to_numpy(), work)
+    return np.where(kind == BOND_GROUT, 0.5 * fn * fn / L["kn"] + rows.work.fillna(0.0).to_numpy(), work)
 
 
 def _tension(rows: pd.DataFrame, model) -> np.ndarray:
     """Each support bond's tension now (N): a bar's or mesh segment's -Fn, a grout link's |F|; 0 once parted."""
     kind = np.asarray(model.extra["support"]["bonds"]["kind"])
     fn = rows.fn.fillna(0.0).to_numpy()
-    return np.where(rows.state.to_numpy() != 0, 0.0, np.where(kind == GROUT, fn, -fn))
+    return np.where(rows.state.to_numpy() != 0, 0.0, np.where(kind == BOND_GROUT, fn, -fn))
 
 
 def _nodes(dump: pd.DataFrame, model) -> pd.DataFrame:
