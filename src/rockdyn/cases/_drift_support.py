@@ -8,7 +8,8 @@ toe: a rebar grouted over its length, a yielding bolt free along its length with
 bolt to the last, each span a whole number of segments about a particle diameter long, bonded to the bolt heads
 (the plates): the fragments between bolts load it through their contacts with its nodes. Shotcrete, instead of mesh,
 is the same row with the layer's brittle segments (rockdyn.support.shotcrete_segment), each of its nodes (not the
-plates, which bear on it) bonded to the rock particle it touches (adhesion_link): one surface element or the other,
+plates, which bear on it) bonded to the rock particle it touches (adhesion_link), its nodes shrunk until no two
+neighbours overlap as laid (_apart): one surface element or the other,
 since a pair of nodes carries one bond (mesh-reinforced shotcrete would need two laws on one pair).
 
 Plane strain: the model's thickness T stands for T / row_spacing bolts (per = T / row_spacing scales every bolt
@@ -36,7 +37,7 @@ LAW_KEYS = ("kn", "ks", "tensile", "cohesion", "tan_friction", "fragile", "ruptu
 # Young's modulus over the rock's): a mesh bears on the rock through its wires, and a light node on a stiff contact
 # would set the time step of the whole drift (at 1: 25 % shorter at default fidelity)
 CONTACT_SOFTENING = 0.1
-SHOTCRETE_GAP = 0.9     # neighbours on the shotcrete row keep this share of their distance as the sum of their radii
+SHOTCRETE_GAP = 0.9     # neighbours on the shotcrete row keep this share of their distance as their radii's sum
 
 SCHEMA = Field("table", {}, table={
     "bolts": Field("str", "none", choices=("none", "rebar", "yielding"),
@@ -260,11 +261,13 @@ def _clear(xy, inward, radius, tree, rock_ids, sample) -> np.ndarray:
     return xy
 
 
-def _apart(pos, rad, kind, bonds, n_rock, ea) -> None:
+def _apart(pos, rad, kind, bonds, n_rock, ea: float) -> None:
     """Shrink the shotcrete nodes' radii (in place) until no two neighbours on the row overlap as laid: their radii
     sum to at most SHOTCRETE_GAP of their distance (a plate keeps its radius). The outline is jagged, so a segment
-    can be shorter than its share of arc length; a cracked segment between overlapping nodes would become a contact
-    holding its overlap's energy at once. A segment's stiffness is then E t w over its length as laid (ea)."""
+    can be shorter than its share of arc length, and a brittle segment that cracks between overlapping nodes would
+    become a contact holding its overlap's energy at once. A segment's stiffness is then `ea` = E t w (N) over its
+    length as laid out, the same on both engines. (The mesh's nodes overlap as laid too, by up to 0.8 cm in
+    drift.toml: a mesh segment parts in tension, past its elongation, and measured no such energy.)"""
     xy = np.asarray(pos)
     for k, (i, j, what) in enumerate(zip(bonds["i"], bonds["j"], bonds["kind"])):
         if what != BOND_SHOTCRETE:
@@ -274,7 +277,7 @@ def _apart(pos, rad, kind, bonds, n_rock, ea) -> None:
         room = SHOTCRETE_GAP * d - sum(rad[q - n_rock] for q in (i, j) if kind[q - n_rock] != NODE_SHOTCRETE)
         for q in ends:
             rad[q] = min(rad[q], room / len(ends))
-        bonds["ea"][k], bonds["kn"][k] = ea, ea / d
+        bonds["kn"][k] = ea / d                              # as laid, on both engines (ea 0: not recomputed)
 
 
 def _touching(tree, rock_ids, sample, xy, radius) -> int:
