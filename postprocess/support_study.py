@@ -1,4 +1,5 @@
-"""The supported drift study (issue 23, beyond the paper): unsupported, rebar with mesh, yielding bolts with mesh.
+"""The supported drift study (issue 23, beyond the paper): unsupported, rebar with mesh, yielding bolts with mesh,
+rebar with shotcrete.
 
 Usage: python postprocess/support_study.py --runs runs --out results [--engine lammps]
 Reads runs/<engine>/drift-support/<system>-v<PPV>-s<seed>/ (the Snakefile's yade_drift_support or lammps_drift_support: drift.toml at 40 Hz,
@@ -20,15 +21,17 @@ import pandas as pd  # noqa: E402
 
 from rockdyn import references  # noqa: E402
 
-TAG = re.compile(r"^(?P<system>none|rebar|yielding)-v(?P<ppv>[0-9.]+)-s(?P<seed>[0-9]+)$")
-SYSTEMS = {"none": "unsupported", "rebar": "rebar + mesh", "yielding": "yielding bolts + mesh"}
-METRICS = [("ejected_mass", "t/m", "ejected past the support"), ("retained_mass", "t/m", "retained on the mesh"),
+TAG = re.compile(r"^(?P<system>none|rebar|yielding|shotcrete)-v(?P<ppv>[0-9.]+)-s(?P<seed>[0-9]+)$")
+SYSTEMS = {"none": "unsupported", "rebar": "rebar + mesh", "yielding": "yielding bolts + mesh",
+           "shotcrete": "rebar + shotcrete"}
+METRICS = [("ejected_mass", "t/m", "ejected past the support"), ("retained_mass", "t/m", "retained by the support"),
            ("ejected_kinetic_energy", "kJ/m", "kinetic energy ejected"),
            ("ejection_velocity_mean", "m/s", "ejection velocity, mass mean"),
            ("support_energy_absorbed", "kJ/m", "energy the support absorbed"), ("bolts_yielded", "", "bolts yielded"),
            ("bolts_ruptured", "", "bolts ruptured"), ("mesh_broken", "", "mesh broken (share of seeds)"),
            ("bolt_displacement_max", "mm", "largest bolt displacement"), ("fs_energy_min", "", "worst FS on energy"),
-           ("fs_displacement_min", "", "worst FS on displacement"), ("dynamic_broken_bonds", "", "dynamic broken bonds")]
+           ("fs_displacement_min", "", "worst FS on displacement"), ("shotcrete_cracked", "", "shotcrete segments cracked"),
+           ("shotcrete_detached", "", "shotcrete detached (share)"), ("dynamic_broken_bonds", "", "dynamic broken bonds")]
 
 
 def load(runs: Path, engine: str = "yade") -> pd.DataFrame:
@@ -86,7 +89,7 @@ def retained_share(t: pd.DataFrame) -> list[str]:
 def figure(runs: Path, t: pd.DataFrame, out: Path, engine: str = "yade") -> None:
     fig, ax = plt.subplots(1, 3, figsize=(16, 4.6))
     shown = t[(t.system != "none") & (t.seed == t.seed.min())].sort_values(["system", "ppv"])
-    for r, color in zip(shown.itertuples(), ["tab:blue", "tab:cyan", "tab:red", "tab:orange"]):
+    for r, color in zip(shown.itertuples(), ["tab:blue", "tab:cyan", "tab:green", "tab:olive", "tab:red", "tab:orange"]):
         folder = runs / engine / "drift-support" / r.tag
         h = pd.read_csv(folder / "support_histories.csv")
         per = json.loads((folder / "metrics.json").read_text())["bolts_per_row"]
