@@ -146,7 +146,8 @@ def main(argv=None) -> None:
              "drift.toml (3.5 m horseshoe, 10 MPa in situ, P wave from below at 40 Hz) at PPV 2 and 3 m/s, three seeds "
              f"each (packing seed s, Voronoi seed s + 1), on {ENGINES[engine]}: unsupported; 20 mm fully grouted rebar with mesh; "
              f"yielding bolts with mesh (a Roofex: {ref['roofex']['sliding_force'] / 1e3:g} kN over "
-             f"{ref['roofex']['sliding_length'] * 1e3:g} mm, references/support.toml). Bolts 1 m apart along the wall "
+             f"{ref['roofex']['sliding_length'] * 1e3:g} mm, references/support.toml); the rebar with plain shotcrete "
+             "instead of mesh (shotcrete_properties' defaults: 75 mm, 25 GPa, 3 MPa tensile, 1 MPa adhesion). Bolts 1 m apart along the wall "
              "and along the drift, from the crown to 130 degrees either side; masses in t per m of drift, energies per "
              "m of drift, mean ± standard deviation over seeds.", ""]
     lines += table(t) + [""] + retained_share(t) + [""]
@@ -181,8 +182,9 @@ def main(argv=None) -> None:
               "What the plane-strain model cannot say: a row of bolts stands for bolts at the row spacing out of the "
               "plane, smeared (stiffness, strength and mass per metre of drift); the mesh is a line tied to the plates, "
               "so it cannot bag between bolts along the drift, load a bolt eccentrically or tear around a plate; rock "
-              "cannot fall out between rows. The 3D bolt-mesh interaction, and so the mesh's share of the energy, is "
-              "outside what this model answers.", ""]
+              "cannot fall out between rows; the shotcrete is a chain without bending, so its flexural capacity "
+              "between bolts, the main one of a 3D panel, is left out. The 3D bolt-mesh interaction, and so the mesh's "
+              "share of the energy, is outside what this model answers.", ""]
     (args.out / f"support_study{suffix}.md").write_text("\n".join(lines) + "\n")
     figure(args.runs, t, args.out, engine)
 
