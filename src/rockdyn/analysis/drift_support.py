@@ -1,7 +1,7 @@
 """A supported drift's answers (issue 23): per bolt, per stretch of wall and in total, demand against capacity.
 
-Reads support_bonds.csv (per support bond: kind 0 bar, 1 grout, 2 mesh, 3 shotcrete, 4 its adhesion; state 1 parted; peak tension, N; plastic
-elongation, m; energy it took, J: elastic held plus plastic work, and that energy at the start of the dynamic
+Reads support_bonds.csv (per support bond: kind 0 bar, 1 grout, 2 mesh, 3 shotcrete, 4 its adhesion; state 1
+parted; peak tension, N; plastic elongation, m; energy it took, J: elastic held plus plastic work, and that energy at the start of the dynamic
 stage), support_nodes.csv (final positions) and support_histories.csv (each bolt's largest bar tension and the plate's travel from the toe); writes
 bolts.csv (one row per bolt, as a designer counts them: forces and energies per bolt, divided back by the model's
 bolts per row, `per`) and adds the support's columns to stretches.csv.
@@ -94,8 +94,8 @@ def metrics(run_dir: Path, model, line: np.ndarray, stretches: pd.DataFrame, fin
     share = tributary(s_line[tree.query(bolts[["x", "y"]].to_numpy())[1]], spec["spacing"], length, n_str, perimeter)
     out = stretches.copy()
     cols = {c: [] for c in ("bolts", "bolts_yielded", "bolts_ruptured", "bolt_displacement_max", "mesh_broken",
-                            "shotcrete_cracked", "shotcrete_detached", "support_energy", "support_energy_dynamic", "capacity", "demand", "fs_energy",
-                            "fs_displacement", "verdict")}
+                            "shotcrete_cracked", "shotcrete_detached", "support_energy", "support_energy_dynamic",
+                            "capacity", "demand", "fs_energy", "fs_displacement", "verdict")}
     area = length * T
     for s in range(n_str):
         w = share[:, s]

@@ -237,9 +237,15 @@ def layout(p: dict, sample, gone: np.ndarray, line: np.ndarray, center, bond_you
             "spacing": s["spacing"], "row_spacing": s["row_spacing"], "design_factor": s["design_factor"],
             "bolt_type": b["type"], "has_mesh": bool(s["mesh"]), "has_shotcrete": bool(s["shotcrete"]),
             "dt_critical": dt, "contact_young": contact_young,
-            "rock_stiffness": np.bincount(np.array([j for j, kd in zip(bonds["j"], bonds["kind"]) if kd in (BOND_GROUT, BOND_ADHESION)], int),
-                                          np.array([kn for kn, kd in zip(bonds["kn"], bonds["kind"]) if kd in (BOND_GROUT, BOND_ADHESION)]),
-                                          minlength=n_rock).tolist()}
+            "rock_stiffness": _to_rock(bonds, n_rock)}
+
+
+def _to_rock(bonds, n_rock) -> list:
+    """Per rock particle (N/m): the stiffness of the grout and adhesion bonds that tie support nodes to it (its
+    critical time step counts them)."""
+    to_rock = np.isin(bonds["kind"], (BOND_GROUT, BOND_ADHESION))
+    return np.bincount(np.asarray(bonds["j"], int)[to_rock], np.asarray(bonds["kn"], float)[to_rock],
+                       minlength=n_rock).tolist()
 
 
 def _clear(xy, inward, radius, tree, rock_ids, sample) -> np.ndarray:
