@@ -75,11 +75,18 @@ def _start(tmp_path, out, run=LONG_RUN, log="yade.log"):
     proc = subprocess.Popen([sys.executable, "-m", "rockdyn.cli", "run", *run, "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     log = out / log
-    deadline = time.time() + 120
-    while not (log.exists() and "rockdyn-progress" in log.read_text()):
-        assert proc.poll() is None, proc.stderr.read()[-2000:]
-        assert time.time() < deadline, "the engine did not start stepping within 120 s"
-        time.sleep(0.2)
+    # alone the LAMMPS run steps within 20 s; beside the suite's other worker it once took over 120 s
+    deadline = time.time() + 300
+    try:
+        while not (log.exists() and "rockdyn-progress" in log.read_text()):
+            assert proc.poll() is None, proc.stderr.read()[-2000:]
+            assert time.time() < deadline, "the engine did not start stepping within 300 s"
+            time.sleep(0.2)
+    except AssertionError:
+        if proc.poll() is None:                  # rockdyn takes its engine down with it: leave no run behind
+            proc.send_signal(signal.SIGTERM)
+            proc.communicate(timeout=60)
+        raise
     engine = [p for p in _tree(proc.pid) if p != proc.pid]
     assert engine, "no engine process under rockdyn"
     return proc, engine
