@@ -19,6 +19,15 @@ import shutil
 import sys
 
 
+TMP_NOTE = ".yade-tmp"        # in the run directory: the path of YADE's temporary directory
+
+
+def _remove(tmp, note):
+    shutil.rmtree(tmp, True)
+    if os.path.exists(note):
+        os.remove(note)
+
+
 def main(argv):
     if len(argv) < 4 or argv[1] != "-j" or not argv[2].isdigit():
         sys.exit("usage: python3 launch.py YADE_EXECUTABLE -j THREADS SCRIPT.py [SCRIPT ARGUMENTS]")
@@ -31,8 +40,12 @@ def main(argv):
     loader.exec_module(module)
     if "yade.remote" in sys.modules:                 # a launcher that serves even when imported: refuse to run
         sys.exit("launch.py: this YADE started its remote servers while imported; refusing to run")
-    # YADE's temporary directory (yade-XXXXXX under $TMPDIR), which its launcher removes only when run as a program
-    atexit.register(shutil.rmtree, os.path.dirname(sys.modules["yade"].Omega().tmpFilename()), True)
+    # YADE's temporary directory (/tmp/yade-XXXXXX, whatever $TMPDIR says), which its launcher removes only when run
+    # as a program: removed at exit, and named in TMP_NOTE for rockdyn to remove after a run it had to kill
+    tmp = os.path.dirname(sys.modules["yade"].Omega().tmpFilename())
+    with open(TMP_NOTE, "w") as fh:
+        fh.write(tmp)
+    atexit.register(_remove, tmp, os.path.abspath(TMP_NOTE))
     sys.argv = argv[3:]
     sys.path.insert(0, os.getcwd())
     scope = sys.modules["__main__"].__dict__        # as `yade -x`: the script runs in __main__, where YADE puts

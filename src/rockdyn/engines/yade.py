@@ -19,7 +19,6 @@ import re
 import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 from .. import rundir
@@ -172,16 +171,27 @@ def execute(run_dir: Path, threads: int = 1, timeout: float = 1800.0, echo: bool
     echo = sys.stderr.isatty() if echo is None else echo
     cmd = command(threads)
     (run_dir / "command.txt").write_text(f"cd {run_dir} && OMP_NUM_THREADS={int(threads)} {' '.join(cmd)}\n")
-    # YADE makes a yade-XXXXXX directory under $TMPDIR and, imported as a module, never removes it: it gets one of
-    # its own, removed with it after the run, whatever the run's end
-    with tempfile.TemporaryDirectory(prefix="rockdyn-yade-") as tmp:
-        env = dict(os.environ, OMP_NUM_THREADS=str(threads), PYTHONDONTWRITEBYTECODE="1", TMPDIR=tmp)
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), PYTHONDONTWRITEBYTECODE="1")
+    try:
         code = _process.run_logged(cmd, run_dir, env, run_dir / "yade.log", timeout, echo, "YADE")
+    finally:
+        _remove_yade_tmp(run_dir)
     done = run_dir / "done.json"
     if code != 0 or not done.exists():
         why = f"exit code {code}" + ("" if done.exists() else ", no done.json")
         raise RunFailed(_process.failure("YADE", run_dir / "yade.log", why))
     return json.loads(done.read_text())
+
+
+def _remove_yade_tmp(run_dir: Path) -> None:
+    """Remove YADE's /tmp/yade-XXXXXX directory that launch.py named in the run directory (.yade-tmp): launch.py
+    removes it when YADE exits, not when the run is killed (timeout, interruption)."""
+    note = run_dir / ".yade-tmp"
+    if note.exists():
+        tmp = Path(note.read_text().strip())
+        if tmp.name.startswith("yade-") and tmp.is_dir():
+            shutil.rmtree(tmp, ignore_errors=True)
+        note.unlink()
 
 
 def sources(kind) -> list[str]:
