@@ -86,6 +86,18 @@ def retained_share(t: pd.DataFrame) -> list[str]:
     return out
 
 
+def _layer(runs: Path, t: pd.DataFrame) -> str:
+    """The shotcrete system's words for the study's opening sentence, its layer as a run's params.json has it."""
+    sel = t[t.system == "shotcrete"]
+    if sel.empty:
+        return ""
+    c = json.loads((runs / "drift-support" / sel.tag.iloc[0] / "params.json").read_text())["case"]
+    layer = c["support"]["shotcrete_properties"]
+    return (f"; the rebar with plain shotcrete instead of mesh ({layer['thickness'] * 1e3:g} mm, "
+            f"{layer['young'] / 1e9:g} GPa, {layer['tensile_strength'] / 1e6:g} MPa tensile, "
+            f"{layer['adhesion'] / 1e6:g} MPa adhesion)")
+
+
 def figure(runs: Path, t: pd.DataFrame, out: Path, engine: str = "yade") -> None:
     fig, ax = plt.subplots(1, 3, figsize=(16, 4.6))
     shown = t[(t.system != "none") & (t.seed == t.seed.min())].sort_values(["system", "ppv"])
@@ -146,8 +158,8 @@ def main(argv=None) -> None:
              "drift.toml (3.5 m horseshoe, 10 MPa in situ, P wave from below at 40 Hz) at PPV 2 and 3 m/s, three seeds "
              f"each (packing seed s, Voronoi seed s + 1), on {ENGINES[engine]}: unsupported; 20 mm fully grouted rebar with mesh; "
              f"yielding bolts with mesh (a Roofex: {ref['roofex']['sliding_force'] / 1e3:g} kN over "
-             f"{ref['roofex']['sliding_length'] * 1e3:g} mm, references/support.toml); the rebar with plain shotcrete "
-             "instead of mesh (shotcrete_properties' defaults: 75 mm, 25 GPa, 3 MPa tensile, 1 MPa adhesion). Bolts 1 m apart along the wall "
+             f"{ref['roofex']['sliding_length'] * 1e3:g} mm, references/support.toml){_layer(args.runs / engine, t)}. "
+             "Bolts 1 m apart along the wall "
              "and along the drift, from the crown to 130 degrees either side; masses in t per m of drift, energies per "
              "m of drift, mean ± standard deviation over seeds.", ""]
     lines += table(t) + [""] + retained_share(t) + [""]

@@ -206,20 +206,20 @@ def layout(p: dict, sample, gone: np.ndarray, line: np.ndarray, center, bond_you
         width = T                                             # the model's row of mesh (or layer) is T metres of it
         if s["mesh"]:
             law, what, kind_node = support.mesh_segment(mesh, 2 * r_mesh, width), BOND_MESH, NODE_MESH
-            m_node, r_node = mesh["mass"] * 2 * r_mesh * width, r_mesh
+            m_node = mesh["mass"] * 2 * r_mesh * width
         else:
             law, what, kind_node = support.shotcrete_segment(layer, 2 * r_mesh, width), BOND_SHOTCRETE, NODE_SHOTCRETE
-            m_node, r_node = support.shotcrete_mass(layer, 2 * r_mesh, width), r_mesh
+            m_node = support.shotcrete_mass(layer, 2 * r_mesh, width)
         for a, (h0, h1) in enumerate(zip(heads[:-1], heads[1:])):
             mass[h0 - n_rock] += m_node / 2
             mass[h1 - n_rock] += m_node / 2
             prev = h0
             for q in range(1, mesh_segments):
                 point, out = at(arcs[a] + q * s["spacing"] / mesh_segments)
-                cur = node(point - out * r_node, r_node, m_node, kind_node, -out, -1)
+                cur = node(point - out * r_mesh, r_mesh, m_node, kind_node, -out, -1)
                 bond(prev, cur, law, what, -1)
                 if what == BOND_SHOTCRETE:                    # the layer's node bonded to the rock it lies on
-                    rock = _touching(tree, rock_ids, sample, np.asarray(pos[cur - n_rock]), r_node)
+                    rock = _touching(tree, rock_ids, sample, np.asarray(pos[cur - n_rock]))
                     bond(cur, rock, support.adhesion_link(layer, 2 * r_mesh, width, float(sample.r[rock]), bond_young),
                          BOND_ADHESION, -1)
                 prev = cur
@@ -286,8 +286,8 @@ def _apart(pos, rad, kind, bonds, n_rock, ea: float) -> None:
         bonds["kn"][k] = ea / d                              # as laid, on both engines (ea 0: not recomputed)
 
 
-def _touching(tree, rock_ids, sample, xy, radius) -> int:
-    """The rock particle nearest to touching the disc of `radius` (m) at xy (m): the smallest gap |xy - x| - r."""
+def _touching(tree, rock_ids, sample, xy) -> int:
+    """The rock particle nearest to touching a disc at xy (m), whatever its radius: the smallest |xy - x| - r."""
     d, k = tree.query(xy, k=12)
     ids = rock_ids[k]
     return int(ids[np.argmin(d - sample.r[ids])])

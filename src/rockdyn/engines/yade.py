@@ -183,10 +183,13 @@ def execute(run_dir: Path, threads: int = 1, timeout: float = 1800.0, echo: bool
     return json.loads(done.read_text())
 
 
+YADE_TMP_NOTE = ".yade-tmp"     # launch.py's TMP_NOTE (launch.py runs on YADE's Python and imports nothing of rockdyn)
+
+
 def _remove_yade_tmp(run_dir: Path) -> None:
     """Remove YADE's /tmp/yade-XXXXXX directory that launch.py named in the run directory (.yade-tmp): launch.py
     removes it when YADE exits, not when the run is killed (timeout, interruption)."""
-    note = run_dir / ".yade-tmp"
+    note = run_dir / YADE_TMP_NOTE
     if note.exists():
         tmp = Path(note.read_text().strip())
         if tmp.name.startswith("yade-") and tmp.is_dir():
