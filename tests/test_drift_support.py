@@ -276,6 +276,7 @@ def test_shotcrete_layout_bonds_each_node_to_the_rock_and_no_neighbours_overlap(
     d = np.hypot(*(pos[i] - pos[j]).T)
     assert np.all(radius[i] + radius[j] <= 0.9 * d * (1 + 1e-12))
     assert np.allclose(B["kn"][seg], layer["young"] * layer["thickness"] * T / d, rtol=1e-12)
+    assert np.allclose(B["ks"][seg], B["kn"][seg] / (2 * (1 + layer["poisson"])), rtol=1e-12)
     assert np.allclose(B["tensile"][seg], layer["tensile_strength"] * layer["thickness"] * T)
     glue = B["kind"] == support.BOND_ADHESION
     layer_nodes = np.nonzero(kind == support.NODE_SHOTCRETE)[0] + n_rock

@@ -205,11 +205,19 @@ def layout(p: dict, sample, gone: np.ndarray, line: np.ndarray, center, bond_you
     if surface:
         width = T                                             # the model's row of mesh (or layer) is T metres of it
         if s["mesh"]:
-            law, what, kind_node = support.mesh_segment(mesh, 2 * r_mesh, width), BOND_MESH, NODE_MESH
+            what, kind_node = BOND_MESH, NODE_MESH
             m_node = mesh["mass"] * 2 * r_mesh * width
         else:
-            law, what, kind_node = support.shotcrete_segment(layer, 2 * r_mesh, width), BOND_SHOTCRETE, NODE_SHOTCRETE
+            what, kind_node = BOND_SHOTCRETE, NODE_SHOTCRETE
             m_node = support.shotcrete_mass(layer, 2 * r_mesh, width)
+
+        def segment(i, j):
+            """The law of the row's segment from node i to j: the mesh's at its nominal length; a shotcrete
+            segment's at its length as laid out (the outline is jagged), the same on both engines."""
+            if what == BOND_MESH:
+                return support.mesh_segment(mesh, 2 * r_mesh, width)
+            return support.shotcrete_segment(layer, float(np.hypot(*np.subtract(pos[i - n_rock], pos[j - n_rock]))), width)
+
         for a, (h0, h1) in enumerate(zip(heads[:-1], heads[1:])):
             mass[h0 - n_rock] += m_node / 2
             mass[h1 - n_rock] += m_node / 2
@@ -217,15 +225,15 @@ def layout(p: dict, sample, gone: np.ndarray, line: np.ndarray, center, bond_you
             for q in range(1, mesh_segments):
                 point, out = at(arcs[a] + q * s["spacing"] / mesh_segments)
                 cur = node(point - out * r_mesh, r_mesh, m_node, kind_node, -out, -1)
-                bond(prev, cur, law, what, -1)
+                bond(prev, cur, segment(prev, cur), what, -1)
                 if what == BOND_SHOTCRETE:                    # the layer's node bonded to the rock it lies on
                     rock = _touching(tree, rock_ids, sample, np.asarray(pos[cur - n_rock]))
                     bond(cur, rock, support.adhesion_link(layer, 2 * r_mesh, width, float(sample.r[rock]), bond_young),
                          BOND_ADHESION, -1)
                 prev = cur
-            bond(prev, h1, law, what, -1)
+            bond(prev, h1, segment(prev, h1), what, -1)
     if s["shotcrete"]:
-        _apart(pos, rad, kind, bonds, n_rock, layer["young"] * layer["thickness"] * T)
+        _apart(pos, rad, kind, bonds, n_rock)
     contact_young = CONTACT_SOFTENING * bond_young
     dt = _critical_dt(np.array(mass), np.array(rad), np.array(kind), bonds, n_rock, bond_young, contact_young, r_mean)
     return {"nodes": {"positions": np.array(pos).tolist(), "radius": rad, "mass": mass, "kind": kind,
@@ -267,15 +275,15 @@ def _clear(xy, inward, radius, tree, rock_ids, sample) -> np.ndarray:
     return xy
 
 
-def _apart(pos, rad, kind, bonds, n_rock, ea: float) -> None:
+def _apart(pos, rad, kind, bonds, n_rock) -> None:
     """Shrink the shotcrete nodes' radii (in place) until no two neighbours on the row overlap as laid: their radii
     sum to at most SHOTCRETE_GAP of their distance (a plate keeps its radius). The outline is jagged, so a segment
     can be shorter than its share of arc length, and a brittle segment that cracks between overlapping nodes would
-    become a contact holding its overlap's energy at once. A segment's stiffness is then `ea` = E t w (N) over its
-    length as laid out, the same on both engines. (The mesh's nodes overlap as laid too, by up to 0.8 cm in
+    become a contact holding its overlap's energy at once. (The segments' laws are already those of their length as
+    laid out.) (The mesh's nodes overlap as laid too, by up to 0.8 cm in
     drift.toml: a mesh segment parts in tension, past its elongation, and measured no such energy.)"""
     xy = np.asarray(pos)
-    for k, (i, j, what) in enumerate(zip(bonds["i"], bonds["j"], bonds["kind"])):
+    for i, j, what in zip(bonds["i"], bonds["j"], bonds["kind"]):
         if what != BOND_SHOTCRETE:
             continue
         d = float(np.hypot(*(xy[i - n_rock] - xy[j - n_rock])))
@@ -283,7 +291,6 @@ def _apart(pos, rad, kind, bonds, n_rock, ea: float) -> None:
         room = SHOTCRETE_GAP * d - sum(rad[q - n_rock] for q in (i, j) if kind[q - n_rock] != NODE_SHOTCRETE)
         for q in ends:
             rad[q] = min(rad[q], room / len(ends))
-        bonds["kn"][k] = ea / d                              # as laid, on both engines (ea 0: not recomputed)
 
 
 def _touching(tree, rock_ids, sample, xy) -> int:
