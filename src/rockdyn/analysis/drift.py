@@ -27,6 +27,7 @@ import pandas as pd
 from scipy.spatial import cKDTree
 
 from ..frames import fragments, write_frame, write_pvd
+from . import drift_support
 from .outline import outline_arcs, stretch_index
 from .drift_metrics import BREAKS
 
@@ -86,11 +87,11 @@ def metrics(run_dir, params: dict) -> dict:
         m["energy_balance"]["incident"] = incident_energy(p, params["network"], model.size)
     m.update(dynamic_hoop(hist, params, model))
     if len(line):
-        ejected, table, loose = ejection(run_dir, p, model, final, bonds, xy0, alive, line, T)
+        support = drift_support.tables(Path(run_dir)) if "support" in model.extra else None
+        ejected, table, loose = ejection(run_dir, p, model, final, bonds, xy0, alive, line, T, support)
         m.update(ejected)
-        if "support" in model.extra:
-            from . import drift_support
-            m.update(drift_support.metrics(run_dir, model, line, table, final, loose))
+        if support is not None:
+            m.update(drift_support.metrics(Path(run_dir), model, line, table, final, loose, support))
         profiles(static, model, center, p, params).to_csv(run_dir / "profiles.csv", index=False)
     frames(run_dir, model, alive)
     m.update(network=params["network"], adequacy=params["adequacy"], sample=params["sample_stats"], micro=params["micro"],
@@ -320,9 +321,10 @@ def profiles(static, model, center, p, params) -> pd.DataFrame:
     return ring_profiles(st, params["opening_half_width"], half, p["sample"]["edge_length"])
 
 
-def ejection(run_dir, p, model, final, bonds, xy0, alive, line, T):
+def ejection(run_dir, p, model, final, bonds, xy0, alive, line, T, support=None):
     """Ejected fragments, their velocities and kinetic energy, and the energy demand per wall stretch: the metrics,
-    the stretches' table and (fragment of each particle, the detached fragments the support holds)."""
+    the stretches' table and (fragment of each particle, the detached fragments the support holds). `support`: a
+    supported run's (bonds, nodes) tables (analysis.drift_support.tables), or None."""
     n = len(final)
     intact = bonds.state.to_numpy(int) == 0
     pairs = bonds[["i", "j"]].to_numpy(int)
@@ -345,7 +347,7 @@ def ejection(run_dir, p, model, final, bonds, xy0, alive, line, T):
         if inward > p["dynamic"]["ejection_velocity"]:
             moving[int(f)] = (members, mf, vf, origin, k, inward)
     rows = []
-    held = held_by_support(run_dir, model, final, frag, alive) if "support" in model.extra else set()
+    held = held_by_support(support, model, final, frag, alive) if support is not None else set()
     out = through_the_opening({f: m for f, m in moving.items() if f not in held}, frag, pairs, model.groups["wall"])
     loose = (frag, sorted(held - set(anchored.tolist())))   # detached rock resting on the support, moving or not
     for f in sorted(out):
@@ -378,32 +380,16 @@ def ejection(run_dir, p, model, final, bonds, xy0, alive, line, T):
             "stretch_length": length, "perimeter": perimeter}, table, loose)
 
 
-def held_by_support(run_dir, model, final, frag, alive) -> set:
+def held_by_support(support, model, final, frag, alive) -> set:
     """The fragments touching a plate or the mesh (or shotcrete) at the end (a particle within a tenth of its radius
-    of a head, or of a mesh or shotcrete node still tied to a head over intact segments: support_nodes.csv,
-    support_bonds.csv): the support holds them, moving or not, and the rock behind them has no way out through them."""
-    nodes = pd.read_csv(Path(run_dir) / "support_nodes.csv")
-    touching = nodes[_tied_to_a_plate(Path(run_dir), nodes, len(model.particles.radius))]
+    of a head, or of a mesh or shotcrete node still tied to a head over intact segments: `support`, the run's
+    (support_bonds.csv, support_nodes.csv) tables): the support holds them, moving or not, and the rock behind them
+    has no way out through them."""
+    bonds, nodes = support
+    touching = nodes[drift_support.tied_to_a_plate(bonds, nodes, len(model.particles.radius))]
     d, k = cKDTree(touching[["x", "y"]].to_numpy()).query(final[["x", "y"]].to_numpy())
     near = alive & (d < 1.1 * final.r.to_numpy() + touching.r.to_numpy()[k])
     return {int(f) for f in np.unique(frag[near])}
-
-
-def _tied_to_a_plate(run_dir, nodes: pd.DataFrame, n_rock: int) -> np.ndarray:
-    """Per support node: a head (plate), or a mesh or shotcrete node joined to one by intact mesh or shotcrete
-    segments (support_bonds.csv kinds 2 and 3, state 0): what is left of the surface that the bolts hold."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    from ..support import BOND_MESH, BOND_SHOTCRETE, NODE_HEAD
-
-    bonds = pd.read_csv(run_dir / "support_bonds.csv")
-    kind = nodes.kind.to_numpy(int)
-    keep = bonds.kind.isin([BOND_MESH, BOND_SHOTCRETE]).to_numpy() & (bonds.state.to_numpy(int) == 0)
-    i, j = bonds.i.to_numpy(int)[keep] - n_rock, bonds.j.to_numpy(int)[keep] - n_rock
-    n = len(nodes)
-    _, label = connected_components(coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)), directed=False)
-    return np.isin(label, label[kind == NODE_HEAD])
 
 
 def through_the_opening(moving: dict, frag, pairs, wall) -> set:

@@ -34,19 +34,40 @@ import numpy as np
 import pandas as pd
 from scipy.spatial import cKDTree
 
-from ..support import BOND_ADHESION, BOND_BAR, BOND_MESH, BOND_SHOTCRETE
+from ..support import BOND_ADHESION, BOND_BAR, BOND_MESH, BOND_SHOTCRETE, NODE_HEAD
 from .outline import outline_arcs, stretch_index
 
 VERDICTS = ("holds", "marginal", "fails", "unsupported")
 
 
-def metrics(run_dir: Path, model, line: np.ndarray, stretches: pd.DataFrame, final: pd.DataFrame, retained) -> dict:
-    """bolts.csv, the support's columns of stretches.csv (rewritten) and the run's support metrics. `retained`:
-    (fragment label per particle, the detached fragments touching the support: analysis.drift.held_by_support)."""
-    spec = model.extra["support"]
-    T, per = model.thickness, spec["per"]
+def tables(run_dir: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """support_bonds.csv and support_nodes.csv of a supported run, their integer columns typed."""
     bonds = pd.read_csv(run_dir / "support_bonds.csv").astype({"i": int, "j": int, "kind": int, "bolt": int, "state": int})
     nodes = pd.read_csv(run_dir / "support_nodes.csv").astype({"kind": int, "bolt": int})
+    return bonds, nodes
+
+
+def tied_to_a_plate(bonds: pd.DataFrame, nodes: pd.DataFrame, n_rock: int) -> np.ndarray:
+    """Per support node: a head (plate), or a mesh or shotcrete node joined to one by intact mesh or shotcrete
+    segments (support_bonds.csv kinds 2 and 3, state 0): what is left of the surface that the bolts hold."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    keep = bonds.kind.isin([BOND_MESH, BOND_SHOTCRETE]).to_numpy() & (bonds.state.to_numpy() == 0)
+    i, j = bonds.i.to_numpy()[keep] - n_rock, bonds.j.to_numpy()[keep] - n_rock
+    n = len(nodes)
+    _, label = connected_components(coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)), directed=False)
+    return np.isin(label, label[nodes.kind.to_numpy() == NODE_HEAD])
+
+
+def metrics(run_dir: Path, model, line: np.ndarray, stretches: pd.DataFrame, final: pd.DataFrame, retained,
+            support: tuple[pd.DataFrame, pd.DataFrame]) -> dict:
+    """bolts.csv, the support's columns of stretches.csv (rewritten) and the run's support metrics. `retained`:
+    (fragment label per particle, the detached fragments touching the support: analysis.drift.held_by_support);
+    `support`: the run's (bonds, nodes) tables."""
+    spec = model.extra["support"]
+    T, per = model.thickness, spec["per"]
+    bonds, nodes = support
     hist = pd.read_csv(run_dir / "support_histories.csv")
     n_rock = len(model.particles.radius)
     tree = cKDTree(line)
