@@ -79,8 +79,9 @@ def test_stop_after_step_ends_the_run_after_the_whole_step(tmp_path):
 
 
 def test_the_harness_catches_the_race_of_a_pause_inside_the_loop(tmp_path):
-    # The same harness with O.pause(): it must catch the race, or the test above proves nothing.
-    assert _harness(tmp_path, "pause", limit=120) > 0
+    # The same harness with O.pause(): it must catch the race, or the test above proves nothing. A hang counts as
+    # caught; 60 s is over twice what the stop harness's 30 runs take beside the suite's other worker (under 27 s)
+    assert _harness(tmp_path, "pause", limit=60) > 0
 
 
 def test_no_script_ends_a_run_with_pause_inside_the_loop():
