@@ -168,8 +168,11 @@ def convergence(table: pd.DataFrame, out: Path) -> None:
     for ax, (k, unit, label) in zip(axes.ravel(), keys):
         for dom, g in s.groupby("domain"):
             g = g.sort_values("diameters")
-            ax.errorbar(g.diameters, g[f"{k}_mean"], yerr=g[f"{k}_std"].fillna(0), marker="o", capsize=3,
-                        label=f"{dom:g} m square")
+            line = ax.errorbar(g.diameters, g[f"{k}_mean"], yerr=g[f"{k}_std"].fillna(0), marker="o", capsize=3,
+                               label=f"{dom:g} m square, mean")
+            runs = base[base.domain == dom]                 # each seed, beside its resolution's mean
+            ax.plot(runs.diameters + 0.12, runs[k], "o", mfc="none", ms=4, color=line[0].get_color(),
+                    label=f"{dom:g} m square, each seed")
         ax.set(xlabel="particle diameters per block edge", ylabel=f"{label} ({unit})" if unit else label)
     axes[0, 0].legend()
     fig.suptitle("The drift at Table 1's blocks against resolution and domain (mean and standard deviation over seeds)")
