@@ -87,11 +87,11 @@ def metrics(run_dir, params: dict) -> dict:
         m["energy_balance"]["incident"] = incident_energy(p, params["network"], model.size)
     m.update(dynamic_hoop(hist, params, model))
     if len(line):
-        support = drift_support.tables(Path(run_dir)) if "support" in model.extra else None
+        support = drift_support.tables(run_dir) if "support" in model.extra else None
         ejected, table, loose = ejection(run_dir, p, model, final, bonds, xy0, alive, line, T, support)
         m.update(ejected)
         if support is not None:
-            m.update(drift_support.metrics(Path(run_dir), model, line, table, final, loose, support))
+            m.update(drift_support.metrics(run_dir, model, line, table, final, loose, support))
         profiles(static, model, center, p, params).to_csv(run_dir / "profiles.csv", index=False)
     frames(run_dir, model, alive)
     m.update(network=params["network"], adequacy=params["adequacy"], sample=params["sample_stats"], micro=params["micro"],
