@@ -207,6 +207,7 @@ def layout(p: dict, sample, gone: np.ndarray, line: np.ndarray, center, bond_you
         if s["mesh"]:
             what, kind_node = BOND_MESH, NODE_MESH
             m_node = mesh["mass"] * 2 * r_mesh * width
+            mesh_law = support.mesh_segment(mesh, 2 * r_mesh, width)
         else:
             what, kind_node = BOND_SHOTCRETE, NODE_SHOTCRETE
             m_node = support.shotcrete_mass(layer, 2 * r_mesh, width)
@@ -215,7 +216,7 @@ def layout(p: dict, sample, gone: np.ndarray, line: np.ndarray, center, bond_you
             """The law of the row's segment from node i to j: the mesh's at its nominal length; a shotcrete
             segment's at its length as laid out (the outline is jagged), the same on both engines."""
             if what == BOND_MESH:
-                return support.mesh_segment(mesh, 2 * r_mesh, width)
+                return mesh_law
             return support.shotcrete_segment(layer, float(np.hypot(*np.subtract(pos[i - n_rock], pos[j - n_rock]))), width)
 
         for a, (h0, h1) in enumerate(zip(heads[:-1], heads[1:])):
