@@ -41,6 +41,9 @@ METRICS = [("dynamic_broken_bonds", "", "dynamic broken bonds"),
 # A cell where this share of the wave's breaks lies nearer the boundary than the opening: the incident wave breaks the
 # rock mass itself, and what the drift adds is no longer the answer.
 FAR_FIELD_FLAG = 0.25
+# What Sec. 5.4's thesis is restated on: the ejection (mass, speed), the support's energy demand and the damage
+THESIS_KEYS = ("ejected_mass", "ejection_velocity_mean", "energy_demand_max", "dynamic_failure_depth",
+               "dynamic_broken_share")
 
 
 def load(runs: Path, engine: str) -> pd.DataFrame:
@@ -130,10 +133,13 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
           f"deviation over the seeds (packing s, Voronoi s + 1). Cells where more than {FAR_FIELD_FLAG:.0%} of the wave's "
           "breaks lie nearer the boundary than the opening (the wave breaks the rock mass itself, the drift no longer "
           "matters): " + (", ".join(flagged) if flagged else "none") + ".", ""] + markdown_table(s, ["cell"])
-    trend = frequency_trend(s)
-    md += ["", "**Sec. 5.4's thesis at the paper's rock mass** (at one PPV, does a higher frequency eject more?), ejected "
-           "mass in t/m, a step counted only beyond the two cells' combined seed scatter:", ""] + (
-          trend or ["- the PPV x f cells are not all there (run `drift_study`)."])
+    md += ["", "**Sec. 5.4's thesis at the paper's rock mass** (at one PPV, is a higher frequency, with its higher "
+           "acceleration pi f PPV, more damaging to the rock surface?), a step counted only beyond the two cells' "
+           "combined seed scatter:"]
+    trends = [(label, unit, frequency_trend(s, key)) for key, unit, label in METRICS if key in THESIS_KEYS]
+    for label, unit, trend in trends if trends[0][2] else []:
+        md += ["", f"{label}{f' ({unit})' if unit else ''}:", ""] + trend
+    md += [] if trends[0][2] else ["", "- the PPV x f cells are not all there (run `drift_study`)."]
     (out / "drift_study.md").write_text("\n".join(md) + "\n")
 
 
@@ -198,8 +204,8 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
           "(`drift_study`) and the convergence over resolution and domain (`drift_convergence`) are workflow targets for "
           "a cluster (README, \"The drift at the paper's rock mass\"); their sections follow where they have been run. "
           "4 diameters is a time budget's choice, not a converged one: in the convergence runs made so far the failure "
-          "depth has settled there and the ejected mass has not (three 6-diameter seeds ejected about half; README, "
-          "\"Convergence, what has been run\").", ""]
+          "depth has settled there and the ejected mass has not (at 6 diameters, over five seeds, it is less than half of 4's; README, "
+          "\"Convergence with the plugin's contacts\").", ""]
     md += markdown_table(pd.concat([per_seed, s.assign(cell="mean ± std")]), ["cell"])
     first = runs / engine / "drift-paper-rock" / sel.tag.iloc[0]
     case = json.loads((first / "params.json").read_text())["case"]

@@ -73,6 +73,17 @@ def test_sec_5_4_trend_counts_a_step_only_beyond_the_combined_seed_scatter():
     assert lines[1].startswith("- PPV 2 m/s, 20 -> 40 -> 60 Hz: 40 ± 2 -> 20 ± 2 -> 18 ± 2") and lines[1].endswith("(down, then within scatter)")
 
 
+def test_the_study_restates_sec_5_4_on_each_of_its_quantities(tmp_path):
+    # the three PPV 2 cells over two seeds: one trend line per restated quantity, none for the missing PPVs
+    table = _cells({"v2-f20": [3.0, 5.0], "base": [8.0, 10.0], "v2-f60": [20.0, 22.0], "v1-f20": [1.0, 1.0]})
+    study.study(table, tmp_path, diameters=4)
+    md = (tmp_path / "drift_study.md").read_text()
+    assert md.count("- PPV 2 m/s, 20 -> 40 -> 60 Hz: 4 ± 1.4 -> 9 ± 1.4 -> 21 ± 1.4 (up, then up)") == len(study.THESIS_KEYS)
+    assert "PPV 1 m/s" not in md and "not all there" not in md
+    for key, unit, label in study.METRICS:
+        assert (f"\n{label} ({unit}):\n" in md or f"\n{label}:\n" in md) == (key in study.THESIS_KEYS)
+
+
 def test_every_field_reference_names_its_source_and_how_it_was_read():
     from rockdyn import references
     entries = [e for group in references.field().values() for e in group.values()]
