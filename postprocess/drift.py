@@ -283,7 +283,7 @@ def grid(runs, out):
           markdown([c for c in table.columns], table.to_numpy().tolist()), "",
           "**Sec. 5.4's thesis on this grid** (do higher frequencies at the same PPV do more damage at the wall?), one "
           "seed per cell:", "", frequency_thesis(table), "",
-          "Eq. 11 (sigma = rho C PPV) makes the incident stress depend on PPV only; the frequency enters through the "
+          "Eq. 6 (v = C eps, so sigma = rho C PPV) makes the incident stress depend on PPV only; the frequency enters through the "
           "wavelength against the opening (ka = 2 pi f a / Cp = 0.07-0.22 here, nearly quasi-static) and through the "
           "pulse's length. " + (FALLS_NOTE if frequency_falls(table) else "The grid gives no single trend with f."), "",
           "![grid](fig_drift_grid.png)"]

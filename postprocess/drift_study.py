@@ -210,14 +210,14 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
     first = runs / engine / "drift-paper-rock" / sel.tag.iloc[0]
     case = json.loads((first / "params.json").read_text())["case"]
     net = json.loads((first / "metrics.json").read_text())["network"]
-    incident = net["density"] * net["cp"] * case["input"]["ppv"]            # Eq. 11, Pa
+    incident = net["density"] * net["cp"] * case["input"]["ppv"]            # Eq. 6: v = C eps, sigma = rho C v (Pa)
     sv, sh = case["insitu"]["syy"] + incident, case["insitu"]["sxx"] + net["lateral"] * incident
     rock_mass = tomllib.loads((data_dir("materials") / f"{case['material']['micro']}.toml").read_text())["achieved"]
     ucs, demand = rock_mass["ucs"], 3 * sv - sh
     md += ["", ("**The incident wave breaks the rock mass itself.** " if flagged else "") +
            f"{s.far_field_fraction_mean.iloc[0]:.0%} of the bonds the wave breaks lie nearer the boundary than the "
            "opening. The wave is Eq. 10's one-signed pulse: it only compresses, adding rho Cp PPV = "
-           f"{incident / 1e6:.1f} MPa (Eq. 11) vertically and nu/(1 - nu) of it laterally to the in-situ "
+           f"{incident / 1e6:.1f} MPa (Eq. 6, sigma = rho C v) vertically and nu/(1 - nu) of it laterally to the in-situ "
            f"{case['insitu']['syy'] / 1e6:g} MPa. Quasi-statically (ka = 2 pi f a / Cp < 0.3) the springline hoop stress "
            f"of a circle would be 3 sv - sh = {demand / 1e6:.0f} MPa against the rock's UCS of {ucs / 1e6:.1f} MPa "
            f"(workflows/materials/{case['material']['micro']}.toml): the walls fail "
