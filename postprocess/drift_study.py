@@ -66,6 +66,7 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         row.update(ppv_wall_max=m["ppv_wall_max"], ppv_free_field=m["ppv_free_field"])        # for beside_the_field
         row["dynamic_broken_share"] = m["dynamic_broken_bonds"] / max(1, m["bonds"])    # a count grows with resolution
         row["wall_time"] = m.get("wall_time")
+        row["impedance"] = m["network"]["density"] * m["network"]["cp"]       # rho Cp of the rock network, Pa s/m
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -123,6 +124,19 @@ def frequency_trend(s: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
     return lines
 
 
+def incident_pulses(impedance: float) -> list[str]:
+    """Per PPV of the grid, Eq. 10's pulse at 20, 40, 60 Hz: its peak acceleration pi f PPV (Eq. 11) and the energy
+    it carries per unit area of wavefront, the integral of rho Cp v(t)^2 over 0 <= t <= 1/f, 3 rho Cp PPV^2 / (8 f)
+    (impedance rho Cp in Pa s/m)."""
+    lines = []
+    for v in (1.0, 2.0, 3.0):
+        fs = (20.0, 40.0, 60.0)
+        ppa = " -> ".join(f"{np.pi * f * v:.0f}" for f in fs)
+        energy = " -> ".join(f"{3 * impedance * v ** 2 / (8 * f) / 1e3:.0f}" for f in fs)
+        lines.append(f"- PPV {v:g} m/s, 20 -> 40 -> 60 Hz: peak acceleration {ppa} m/s2, energy {energy} kJ/m2")
+    return lines
+
+
 def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     sel = study_runs(table, diameters)
     sel.to_csv(out / "drift_study.csv", index=False)
@@ -140,6 +154,10 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     for label, unit, trend in trends if trends[0][2] else []:
         md += ["", f"{label}{f' ({unit})' if unit else ''}:", ""] + trend
     md += [] if trends[0][2] else ["", "- the PPV x f cells are not all there (run `drift_study`)."]
+    if len(sel) and "impedance" in sel:
+        md += ["", "The incident pulses (Eq. 10): at one PPV the peak acceleration rises with f and the energy the pulse "
+               "carries falls as 1 / f (rho Cp v^2 integrated over the pulse, 3 rho Cp PPV^2 / (8 f); rho Cp = "
+               f"{sel.impedance.mean() / 1e6:.2f} MPa s/m, the rock network's):", ""] + incident_pulses(sel.impedance.mean())
     (out / "drift_study.md").write_text("\n".join(md) + "\n")
 
 

@@ -84,6 +84,18 @@ def test_the_study_restates_sec_5_4_on_each_of_its_quantities(tmp_path):
         assert (f"\n{label} ({unit}):\n" in md or f"\n{label}:\n" in md) == (key in study.THESIS_KEYS)
 
 
+def test_the_incident_pulse_energy_is_the_integral_of_its_power():
+    # Eq. 10's pulse at PPV 2 m/s, 20 Hz: rho Cp v(t)^2 integrated numerically over 0..1/f against the closed form
+    impedance, ppv, f = 8.0e6, 2.0, 20.0
+    t = np.linspace(0.0, 1.0 / f, 20001)
+    v = 0.5 * ppv * (1 - np.cos(2 * np.pi * f * t))
+    energy = np.trapezoid(impedance * v ** 2, t) / 1e3                       # kJ/m2
+    line = study.incident_pulses(impedance)[1]
+    assert line.startswith("- PPV 2 m/s")
+    assert f"peak acceleration {np.pi * f * ppv:.0f} ->" in line          # Eq. 11: PPV pi f
+    assert f"energy {energy:.0f} ->" in line
+
+
 def test_every_field_reference_names_its_source_and_how_it_was_read():
     from rockdyn import references
     entries = [e for group in references.field().values() for e in group.values()]
