@@ -87,9 +87,10 @@ def test_the_study_restates_sec_5_4_on_each_of_its_quantities(tmp_path):
 def test_the_incident_pulse_energy_is_the_integral_of_its_power():
     # Eq. 10's pulse at PPV 2 m/s, 20 Hz: rho Cp v(t)^2 integrated numerically over 0..1/f against the closed form
     impedance, ppv, f = 8.0e6, 2.0, 20.0
-    t = np.linspace(0.0, 1.0 / f, 20001)
+    n = 20000
+    t = np.arange(n) / (n * f)                      # the rectangle rule, exact to rounding for a periodic integrand
     v = 0.5 * ppv * (1 - np.cos(2 * np.pi * f * t))
-    energy = np.trapezoid(impedance * v ** 2, t) / 1e3                       # kJ/m2
+    energy = np.sum(impedance * v ** 2) / (n * f) / 1e3                  # kJ/m2
     line = study.incident_pulses(impedance)[1]
     assert line.startswith("- PPV 2 m/s")
     assert f"peak acceleration {np.pi * f * ppv:.0f} ->" in line          # Eq. 11: PPV pi f
