@@ -30,6 +30,7 @@ import pandas as pd  # noqa: E402
 
 from rockdyn import references  # noqa: E402
 from rockdyn._paths import data_dir  # noqa: E402
+from rockdyn.analysis.drift import wall_distance  # noqa: E402
 
 TAG = re.compile(r"^(?P<cell>.+)-d(?P<diameters>[0-9]+)-w(?P<domain>[0-9]+)-s(?P<seed>[0-9]+)$")
 METRICS = [("dynamic_broken_bonds", "", "dynamic broken bonds"),
@@ -37,13 +38,16 @@ METRICS = [("dynamic_broken_bonds", "", "dynamic broken bonds"),
            ("ejected_mass", "t/m", "ejected mass"), ("ejection_velocity_mean", "m/s", "ejection velocity, mass mean"),
            ("ejection_velocity_max", "m/s", "ejection velocity, max"), ("energy_demand_max", "kJ/m2", "energy demand, max"),
            ("energy_demand_mean", "kJ/m2", "energy demand, mean over the stretches"),
-           ("static_broken_bonds", "", "static broken bonds"), ("far_field_fraction", "", "far-field share of dynamic breaks")]
+           ("static_broken_bonds", "", "static broken bonds"), ("far_field_fraction", "", "far-field share of dynamic breaks"),
+           ("wall_broken_share", "", "share of the wall's bonds the wave broke")]
+# "the wall's bonds": those within this distance (m) of the opening's outline, four of Table 1's block edges
+WALL_SKIN = 1.0
 # A cell where this share of the wave's breaks lies nearer the boundary than the opening: the incident wave breaks the
 # rock mass itself, and what the drift adds is no longer the answer.
 FAR_FIELD_FLAG = 0.25
 # What Sec. 5.4's thesis is restated on: the ejection (mass, speed), the support's energy demand and the damage
-THESIS_KEYS = ("ejected_mass", "ejection_velocity_mean", "energy_demand_max", "dynamic_failure_depth",
-               "dynamic_broken_share")
+THESIS_KEYS = ("ejected_mass", "ejection_velocity_mean", "energy_demand_max", "wall_broken_share",
+               "dynamic_failure_depth", "dynamic_broken_share")
 
 
 def load(runs: Path, engine: str) -> pd.DataFrame:
@@ -67,6 +71,7 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         row["dynamic_broken_share"] = m["dynamic_broken_bonds"] / max(1, m["bonds"])    # a count grows with resolution
         row["wall_time"] = m.get("wall_time")
         row["impedance"] = m["network"]["density"] * m["network"]["cp"]       # rho Cp of the rock network, Pa s/m
+        row["wall_broken_share"] = broken_at_wall(path.parent)
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -256,6 +261,16 @@ def _bonds_by_place(run: Path):
     bonds = pd.read_csv(run / "bonds.csv")
     ij = bonds[["i", "j"]].to_numpy(int)
     return 0.5 * (xy[ij[:, 0]] + xy[ij[:, 1]]), ((bonds.state > 0) & (bonds.stage == 2)).to_numpy()
+
+
+def broken_at_wall(run: Path, skin: float = WALL_SKIN) -> float:
+    """Share of the bonds within `skin` (m) of the opening's outline, intact when the wave arrived, that it broke."""
+    mid, wave = _bonds_by_place(run)
+    bonds = pd.read_csv(run / "bonds.csv", usecols=["state", "stage"])
+    standing = ((bonds.state == 0) | ((bonds.state > 0) & (bonds.stage == 2))).to_numpy()
+    line = np.asarray(json.loads((run / "params.json").read_text())["outline"]).reshape(-1, 2)
+    near = standing & (wall_distance(line, mid) < skin)
+    return float(wave[near].mean()) if near.any() else np.nan
 
 
 def broken_near(run: Path, radius: float) -> float:

@@ -5,6 +5,7 @@ convergence study (the coarsest resolution from which the mean moves to every fi
 seed standard deviation of the two).
 """
 import importlib.util
+import json
 from pathlib import Path
 
 import numpy as np
@@ -95,6 +96,21 @@ def test_the_incident_pulse_energy_is_the_integral_of_its_power():
     assert line.startswith("- PPV 2 m/s")
     assert f"peak acceleration {np.pi * f * ppv:.0f} ->" in line          # Eq. 11: PPV pi f
     assert f"energy {energy:.0f} ->" in line
+
+
+def test_the_wall_share_counts_the_bonds_standing_at_the_wave_near_the_outline(tmp_path):
+    # a unit circle's outline; bonds with midpoints 0.5 m outside it: broken by the wave, intact, broken in the static
+    # stages, excavated (state -1); and one 2 m outside, broken by the wave. Standing near the wall when the wave came:
+    # the first two, one of them broken by it -> 1/2
+    theta = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
+    (tmp_path / "params.json").write_text(json.dumps({"outline": np.column_stack([np.cos(theta), np.sin(theta)]).ravel().tolist()}))
+    mid = [1.5, 1.5, 1.5, 1.5, 3.0]
+    xy = np.array([[x, dy] for x in mid for dy in (-0.01, 0.01)])
+    pd.DataFrame({"x_excavated": xy[:, 0], "y_excavated": xy[:, 1]}).to_csv(tmp_path / "static.csv", index=False)
+    pd.DataFrame({"i": range(0, 10, 2), "j": range(1, 10, 2), "state": [1, 0, 1, -1, 2],
+                  "stage": [2, 0, 1, 0, 2]}).to_csv(tmp_path / "bonds.csv", index=False)
+    assert study.broken_at_wall(tmp_path) == pytest.approx(0.5)
+    assert study.broken_at_wall(tmp_path, skin=3.0) == pytest.approx(2 / 3)
 
 
 def test_every_field_reference_names_its_source_and_how_it_was_read():
