@@ -30,7 +30,7 @@ import pandas as pd  # noqa: E402
 
 from rockdyn import references  # noqa: E402
 from rockdyn._paths import data_dir  # noqa: E402
-from rockdyn.analysis.drift import wall_distance  # noqa: E402
+from rockdyn.analysis.drift import boundary_distance, wall_distance  # noqa: E402
 
 TAG = re.compile(r"^(?P<cell>.+)-d(?P<diameters>[0-9]+)-w(?P<domain>[0-9]+)-s(?P<seed>[0-9]+)$")
 METRICS = [("dynamic_broken_bonds", "", "dynamic broken bonds"),
@@ -71,7 +71,7 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         row["dynamic_broken_share"] = m["dynamic_broken_bonds"] / max(1, m["bonds"])    # a count grows with resolution
         row["wall_time"] = m.get("wall_time")
         row["impedance"] = m["network"]["density"] * m["network"]["cp"]       # rho Cp of the rock network, Pa s/m
-        row["wall_broken_share"] = broken_at_wall(path.parent)
+        row["wall_broken_share"], row["failure_depth_bound"] = wall_damage(path.parent)
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -151,7 +151,8 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
           f"Table 1's 0.25 m blocks, {diameters} particle diameters per block edge, 15.5 m square, on LAMMPS; mean ± standard "
           f"deviation over the seeds (packing s, Voronoi s + 1). Cells where more than {FAR_FIELD_FLAG:.0%} of the wave's "
           "breaks lie nearer the boundary than the opening (the wave breaks the rock mass itself, the drift no longer "
-          "matters): " + (", ".join(flagged) if flagged else "none") + ".", ""] + markdown_table(s, ["cell"])
+          "matters): " + (", ".join(flagged) if flagged else "none") + ".", ""] + markdown_table(s, ["cell"]) + [
+          "", depth_bound_note(sel)]
     md += ["", "**Sec. 5.4's thesis at the paper's rock mass** (at one PPV, is a higher frequency, with its higher "
            "acceleration pi f PPV, more damaging to the rock surface?), a step counted only beyond the two cells' "
            "combined seed scatter:"]
@@ -188,7 +189,8 @@ def convergence(table: pd.DataFrame, out: Path) -> None:
           "macro targets (workflows/materials/drift-paper*.toml), 15.5 m and 25 m squares; mean ± standard deviation over "
           "the seeds.", ""] + markdown_table(s, ["diameters", "domain"]) + [
           "", "Resolution (diameters per edge) from which each metric moves by less than its seed scatter (15.5 m): "
-          + "; ".join(f"{k}: {v if v is not None else 'not settled'}" for k, v in settled.items()) + "."]
+          + "; ".join(f"{k}: {v if v is not None else 'not settled'}" for k, v in settled.items()) + ".", "",
+          depth_bound_note(base)]
     (out / "drift_convergence.md").write_text("\n".join(md) + "\n")
     shown = ("dynamic_broken_share", "dynamic_failure_depth", "ejected_mass", "ejection_velocity_mean",
              "ejection_velocity_max", "energy_demand_max")         # resolution-free quantities (not bond counts)
@@ -263,14 +265,31 @@ def _bonds_by_place(run: Path):
     return 0.5 * (xy[ij[:, 0]] + xy[ij[:, 1]]), ((bonds.state > 0) & (bonds.stage == 2)).to_numpy()
 
 
-def broken_at_wall(run: Path, skin: float = WALL_SKIN) -> float:
-    """Share of the bonds within `skin` (m) of the opening's outline, intact when the wave arrived, that it broke."""
+def wall_damage(run: Path, skin: float = WALL_SKIN) -> tuple[float, float]:
+    """The share of the bonds within `skin` (m) of the opening's outline, standing when the wave arrived, that it
+    broke; and the failure depth's bound in this sample (m): the failure depth rule (metrics.json's
+    failure_depth_rule) applied to every standing bond, the farthest from the outline nearer the opening than the
+    boundary. A failure depth at its bound measures the domain, not the damage."""
     mid, wave = _bonds_by_place(run)
     bonds = pd.read_csv(run / "bonds.csv", usecols=["state", "stage"])
     standing = ((bonds.state == 0) | ((bonds.state > 0) & (bonds.stage == 2))).to_numpy()
-    line = np.asarray(json.loads((run / "params.json").read_text())["outline"]).reshape(-1, 2)
-    near = standing & (wall_distance(line, mid) < skin)
-    return float(wave[near].mean()) if near.any() else np.nan
+    params = json.loads((run / "params.json").read_text())
+    line = np.asarray(params["outline"]).reshape(-1, 2)
+    sample = params["case"]["sample"]
+    depth = wall_distance(line, mid)
+    at_wall = standing & (depth < skin)
+    bound = depth[standing & (depth < boundary_distance(mid, (sample["width"], sample["height"])))]
+    return (float(wave[at_wall].mean()) if at_wall.any() else np.nan), (float(bound.max()) if len(bound) else np.nan)
+
+
+def depth_bound_note(table: pd.DataFrame, within: float = 0.1) -> str:
+    """How many runs' failure depth lies within `within` (m) of its bound (wall_damage)."""
+    at = (table.failure_depth_bound - table.dynamic_failure_depth) < within
+    bounds = ", ".join(f"{b:.2f} m in the {d:g} m square" for d, b in table.groupby("domain").failure_depth_bound.min().items())
+    return (f"The failure depth's bound (its rule applied to every standing bond: the farthest rock nearer the opening "
+            f"than the boundary; at least {bounds}): {int(at.sum())} of {len(table)} runs lie within {within:g} m of "
+            "it" + (", and there the failure depth measures the domain, not the damage (the wall's share above says "
+                    "how hard the rock at the surface was hit)." if at.any() else "."))
 
 
 def broken_near(run: Path, radius: float) -> float:

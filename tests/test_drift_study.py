@@ -58,7 +58,7 @@ def _cells(values: dict) -> pd.DataFrame:
     rows = []
     for cell, per_seed in values.items():
         for seed, v in enumerate(per_seed, start=1):
-            rows.append({"cell": cell, "diameters": 4, "domain": 15.5, "seed": seed,
+            rows.append({"cell": cell, "diameters": 4, "domain": 15.5, "seed": seed, "failure_depth_bound": 4.0,
                          **{k: v for k, _, _ in study.METRICS}})
     return pd.DataFrame(rows)
 
@@ -98,19 +98,33 @@ def test_the_incident_pulse_energy_is_the_integral_of_its_power():
     assert f"energy {energy:.0f} ->" in line
 
 
-def test_the_wall_share_counts_the_bonds_standing_at_the_wave_near_the_outline(tmp_path):
-    # a unit circle's outline; bonds with midpoints 0.5 m outside it: broken by the wave, intact, broken in the static
-    # stages, excavated (state -1); and one 2 m outside, broken by the wave. Standing near the wall when the wave came:
-    # the first two, one of them broken by it -> 1/2
+def test_the_wall_share_and_the_depth_bound_on_a_hand_built_run(tmp_path):
+    # a unit circle's outline at the centre of a 10 m square; bonds with midpoints 0.5 m outside it: broken by the
+    # wave, intact, broken in the static stages, excavated (state -1); one 1.9 m outside, broken by the wave; one
+    # 3.5 m outside (0.5 m from the boundary: nearer the boundary), intact. Standing near the wall when the wave came: the
+    # first two, one of them broken by it -> 1/2 (within 3 m: 2 of 3). The depth bound: the farthest standing bond
+    # nearer the opening than the boundary, the one 1.9 m out
     theta = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
-    (tmp_path / "params.json").write_text(json.dumps({"outline": np.column_stack([np.cos(theta), np.sin(theta)]).ravel().tolist()}))
-    mid = [1.5, 1.5, 1.5, 1.5, 3.0]
-    xy = np.array([[x, dy] for x in mid for dy in (-0.01, 0.01)])
+    line = np.column_stack([5 + np.cos(theta), 5 + np.sin(theta)])
+    (tmp_path / "params.json").write_text(json.dumps({"outline": line.ravel().tolist(),
+                                                      "case": {"sample": {"width": 10.0, "height": 10.0}}}))
+    mid = [6.5, 6.5, 6.5, 6.5, 7.9, 9.5]
+    xy = np.array([[x, 5 + dy] for x in mid for dy in (-0.01, 0.01)])
     pd.DataFrame({"x_excavated": xy[:, 0], "y_excavated": xy[:, 1]}).to_csv(tmp_path / "static.csv", index=False)
-    pd.DataFrame({"i": range(0, 10, 2), "j": range(1, 10, 2), "state": [1, 0, 1, -1, 2],
-                  "stage": [2, 0, 1, 0, 2]}).to_csv(tmp_path / "bonds.csv", index=False)
-    assert study.broken_at_wall(tmp_path) == pytest.approx(0.5)
-    assert study.broken_at_wall(tmp_path, skin=3.0) == pytest.approx(2 / 3)
+    pd.DataFrame({"i": range(0, 12, 2), "j": range(1, 12, 2), "state": [1, 0, 1, -1, 2, 0],
+                  "stage": [2, 0, 1, 0, 2, 0]}).to_csv(tmp_path / "bonds.csv", index=False)
+    share, bound = study.wall_damage(tmp_path)
+    assert share == pytest.approx(0.5)
+    assert bound == pytest.approx(1.9, abs=1e-4)
+    assert study.wall_damage(tmp_path, skin=3.0)[0] == pytest.approx(2 / 3)
+
+
+def test_the_depth_note_counts_the_runs_at_their_bound():
+    table = pd.DataFrame({"domain": [15.5, 15.5, 25.0], "dynamic_failure_depth": [3.75, 2.0, 6.55],
+                          "failure_depth_bound": [3.80, 3.80, 6.59]})
+    note = study.depth_bound_note(table)
+    assert "3.80 m in the 15.5 m square, 6.59 m in the 25 m square" in note
+    assert "2 of 3 runs lie within 0.1 m" in note and "measures the domain" in note
 
 
 def test_every_field_reference_names_its_source_and_how_it_was_read():
