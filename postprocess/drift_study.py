@@ -228,10 +228,10 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
           "the last row their mean ± standard deviation. The PPV x f grid, stress ratios and S wave over three seeds "
           "(`drift_study`) and the convergence over resolution and domain (`drift_convergence`) are workflow targets for "
           "a cluster (README, \"The drift at the paper's rock mass\"); their sections follow where they have been run. "
-          "4 diameters is a time budget's choice, not a converged one: in the convergence runs made so far the failure "
-          "depth has settled there and the ejected mass has not (at 6 diameters, over five seeds, it is less than half of 4's; README, "
+          "4 diameters is a time budget's choice, not a converged one: in the convergence runs the ejected mass has "
+          "not settled there (at 6 diameters, over five seeds, it is less than half of 4's; README, "
           "\"Convergence with the plugin's contacts\").", ""]
-    md += markdown_table(pd.concat([per_seed, s.assign(cell="mean ± std")]), ["cell"])
+    md += markdown_table(pd.concat([per_seed, s.assign(cell="mean ± std")]), ["cell"]) + ["", depth_bound_note(sel)]
     first = runs / engine / "drift-paper-rock" / sel.tag.iloc[0]
     case = json.loads((first / "params.json").read_text())["case"]
     net = json.loads((first / "metrics.json").read_text())["network"]
