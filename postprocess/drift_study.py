@@ -45,9 +45,10 @@ WALL_SKIN = 1.0
 # A cell where this share of the wave's breaks lies nearer the boundary than the opening: the incident wave breaks the
 # rock mass itself, and what the drift adds is no longer the answer.
 FAR_FIELD_FLAG = 0.25
-# What Sec. 5.4's thesis is restated on: the ejection (mass, speed), the support's energy demand and the damage
+# What Sec. 5.4's thesis is restated on: the ejection (mass, speed), the support's energy demand and the damage at
+# the wall and overall (not the failure depth: at the paper's rock mass it sits at its domain's bound, depth_bound_note)
 THESIS_KEYS = ("ejected_mass", "ejection_velocity_mean", "energy_demand_max", "wall_broken_share",
-               "dynamic_failure_depth", "dynamic_broken_share")
+               "dynamic_broken_share")
 
 
 def load(runs: Path, engine: str) -> pd.DataFrame:
