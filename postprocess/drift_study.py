@@ -30,6 +30,7 @@ import pandas as pd  # noqa: E402
 
 from rockdyn import references  # noqa: E402
 from rockdyn._paths import data_dir  # noqa: E402
+from rockdyn.checker import analytic  # noqa: E402
 from rockdyn.analysis.drift import boundary_distance, wall_distance  # noqa: E402
 
 TAG = re.compile(r"^(?P<cell>.+)-d(?P<diameters>[0-9]+)-w(?P<domain>[0-9]+)-s(?P<seed>[0-9]+)$")
@@ -61,7 +62,8 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         m = json.loads(path.read_text())
         stretches = path.parent / "stretches.csv"
         demand = pd.read_csv(stretches) if stretches.exists() else None
-        side = json.loads((path.parent / "params.json").read_text())["case"]["sample"]["width"]
+        case = json.loads((path.parent / "params.json").read_text())["case"]
+        side = case["sample"]["width"]
         row = {"tag": path.parent.name, "cell": match["cell"], "diameters": int(match["diameters"]),
                "domain": float(side), "seed": int(match["seed"])}
         row.update({k: m.get(k) for k, _, _ in METRICS if k in m})
@@ -71,10 +73,18 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         row.update(ppv_wall_max=m["ppv_wall_max"], ppv_free_field=m["ppv_free_field"])        # for beside_the_field
         row["dynamic_broken_share"] = m["dynamic_broken_bonds"] / max(1, m["bonds"])    # a count grows with resolution
         row["wall_time"] = m.get("wall_time")
+        row["density"] = m["network"]["density"]                                 # kg/m3
+        row["edge_length"] = case["sample"]["edge_length"]                        # mean block edge, m
+        row["tensile_strength"] = _rock(case)["tensile_strength"]               # the rock mass's T as calibrated, Pa
         row["impedance"] = m["network"]["density"] * m["network"]["cp"]       # rho Cp of the rock network, Pa s/m
         row["wall_broken_share"], row["failure_depth_bound"] = wall_damage(path.parent)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _rock(case: dict) -> dict:
+    """The macro properties the run's rock achieved in its calibration (workflows/materials/<micro>.toml)."""
+    return tomllib.loads((data_dir("materials") / f"{case['material']['micro']}.toml").read_text())["achieved"]
 
 
 def summary(table: pd.DataFrame, by: list[str]) -> pd.DataFrame:
@@ -130,16 +140,22 @@ def frequency_trend(s: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
     return lines
 
 
-def incident_pulses(impedance: float) -> list[str]:
-    """Per PPV of the grid, Eq. 10's pulse at 20, 40, 60 Hz: its peak acceleration pi f PPV (Eq. 11) and the energy
-    it carries per unit area of wavefront, the integral of rho Cp v(t)^2 over 0 <= t <= 1/f, 3 rho Cp PPV^2 / (8 f)
-    (impedance rho Cp in Pa s/m)."""
+def incident_pulses(impedance: float, density: float, edge: float, tension: float) -> list[str]:
+    """Per PPV of the grid, Eq. 10's pulse at 20, 40, 60 Hz: its peak acceleration pi f PPV (Eq. 11), the energy it
+    carries per unit area of wavefront, the integral of rho Cp v(t)^2 over 0 <= t <= 1/f, 3 rho Cp PPV^2 / (8 f)
+    (impedance rho Cp in Pa s/m), and Sec. 5.4's 1D threshold for a skin one block edge thick (m; density in kg/m3)
+    held at a free face by joints of tensile strength `tension` (Pa): 2 pi f PPV rho L (rockdyn.checker.analytic)."""
     lines = []
+    fs = (20.0, 40.0, 60.0)
     for v in (1.0, 2.0, 3.0):
-        fs = (20.0, 40.0, 60.0)
         ppa = " -> ".join(f"{np.pi * f * v:.0f}" for f in fs)
         energy = " -> ".join(f"{3 * impedance * v ** 2 / (8 * f) / 1e3:.0f}" for f in fs)
-        lines.append(f"- PPV {v:g} m/s, 20 -> 40 -> 60 Hz: peak acceleration {ppa} m/s2, energy {energy} kJ/m2")
+        block = [analytic.ejection(f, v, tension, density * edge, 1.0) for f in fs]
+        ejects = [f"{f:g}" for f, b in zip(fs, block) if b["ejected"]]
+        threshold = " -> ".join(f"{b['threshold'] / 1e3:.0f}" for b in block)
+        lines.append(f"- PPV {v:g} m/s, 20 -> 40 -> 60 Hz: peak acceleration {ppa} m/s2, energy {energy} kJ/m2; a "
+                     f"{edge:g} m skin's threshold {threshold} kPa "
+                     f"against T = {tension / 1e6:.2f} MPa: " + (f"ejects at {', '.join(ejects)} Hz" if ejects else "holds"))
     return lines
 
 
@@ -161,10 +177,13 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     for label, unit, trend in trends if trends[0][2] else []:
         md += ["", f"{label}{f' ({unit})' if unit else ''}:", ""] + trend
     md += [] if trends[0][2] else ["", "- the PPV x f cells are not all there (run `drift_study`)."]
-    if len(sel) and "impedance" in sel:
+    if len(sel):
         md += ["", "The incident pulses (Eq. 10): at one PPV the peak acceleration rises with f and the energy the pulse "
                "carries falls as 1 / f (rho Cp v^2 integrated over the pulse, 3 rho Cp PPV^2 / (8 f); rho Cp = "
-               f"{sel.impedance.mean() / 1e6:.2f} MPa s/m, the rock network's):", ""] + incident_pulses(sel.impedance.mean())
+               f"{sel.impedance.mean() / 1e6:.2f} MPa s/m, the rock network's); Sec. 5.4's 1D law says a skin of one "
+               "block edge at a free face ejects where 2 pi f PPV rho L exceeds the joints' tensile strength T (the "
+               "rock's, as calibrated):", ""] + incident_pulses(
+            sel.impedance.mean(), sel.density.mean(), sel.edge_length.mean(), sel.tensile_strength.mean())
     (out / "drift_study.md").write_text("\n".join(md) + "\n")
 
 
@@ -238,7 +257,7 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
     net = json.loads((first / "metrics.json").read_text())["network"]
     incident = net["density"] * net["cp"] * case["input"]["ppv"]            # Eq. 6: v = C eps, sigma = rho C v (Pa)
     sv, sh = case["insitu"]["syy"] + incident, case["insitu"]["sxx"] + net["lateral"] * incident
-    rock_mass = tomllib.loads((data_dir("materials") / f"{case['material']['micro']}.toml").read_text())["achieved"]
+    rock_mass = _rock(case)
     ucs, demand = rock_mass["ucs"], 3 * sv - sh
     md += ["", ("**The incident wave breaks the rock mass itself.** " if flagged else "") +
            f"{s.far_field_fraction_mean.iloc[0]:.0%} of the bonds the wave breaks lie nearer the boundary than the "

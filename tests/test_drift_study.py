@@ -59,6 +59,7 @@ def _cells(values: dict) -> pd.DataFrame:
     for cell, per_seed in values.items():
         for seed, v in enumerate(per_seed, start=1):
             rows.append({"cell": cell, "diameters": 4, "domain": 15.5, "seed": seed, "failure_depth_bound": 4.0,
+                         "density": 2700.0, "impedance": 8.0e6, "edge_length": 0.25, "tensile_strength": 0.29e6,
                          **{k: v for k, _, _ in study.METRICS}})
     return pd.DataFrame(rows)
 
@@ -80,7 +81,8 @@ def test_the_study_restates_sec_5_4_on_each_of_its_quantities(tmp_path):
     study.study(table, tmp_path, diameters=4)
     md = (tmp_path / "drift_study.md").read_text()
     assert md.count("- PPV 2 m/s, 20 -> 40 -> 60 Hz: 4 ± 1.4 -> 9 ± 1.4 -> 21 ± 1.4 (up, then up)") == len(study.THESIS_KEYS)
-    assert "PPV 1 m/s" not in md and "not all there" not in md
+    assert "not all there" not in md
+    assert [line for line in md.splitlines() if line.startswith("- PPV 1 m/s")] == [study.incident_pulses(8e6, 2700.0, 0.25, 0.29e6)[0]]
     for key, unit, label in study.METRICS:
         assert (f"\n{label} ({unit}):\n" in md or f"\n{label}:\n" in md) == (key in study.THESIS_KEYS)
 
@@ -92,10 +94,12 @@ def test_the_incident_pulse_energy_is_the_integral_of_its_power():
     t = np.arange(n) / (n * f)                      # the rectangle rule, exact to rounding for a periodic integrand
     v = 0.5 * ppv * (1 - np.cos(2 * np.pi * f * t))
     energy = np.sum(impedance * v ** 2) / (n * f) / 1e3                  # kJ/m2
-    line = study.incident_pulses(impedance)[1]
+    line = study.incident_pulses(impedance, 2700.0, 0.25, 0.29e6)[1]
     assert line.startswith("- PPV 2 m/s")
     assert f"peak acceleration {np.pi * f * ppv:.0f} ->" in line          # Eq. 11: PPV pi f
     assert f"energy {energy:.0f} ->" in line
+    # the 1D skin: 2 pi f PPV rho L = 2 pi 20 2 2700 0.25 = 170 kPa < 0.29 MPa at 20 Hz, 339 and 509 above it
+    assert line.endswith("threshold 170 -> 339 -> 509 kPa against T = 0.29 MPa: ejects at 40, 60 Hz")
 
 
 def test_the_wall_share_and_the_depth_bound_on_a_hand_built_run(tmp_path):
