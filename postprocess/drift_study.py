@@ -212,8 +212,8 @@ def convergence(table: pd.DataFrame, out: Path) -> None:
           + "; ".join(f"{k}: {v if v is not None else 'not settled'}" for k, v in settled.items()) + ".", "",
           depth_bound_note(base)]
     (out / "drift_convergence.md").write_text("\n".join(md) + "\n")
-    shown = ("dynamic_broken_share", "dynamic_failure_depth", "ejected_mass", "ejection_velocity_mean",
-             "ejection_velocity_max", "energy_demand_max")         # resolution-free quantities (not bond counts)
+    shown = ("dynamic_broken_share", "wall_broken_share", "ejected_mass", "ejection_velocity_mean",
+             "ejection_velocity_max", "energy_demand_max")  # resolution-free (not bond counts; not the bounded depth)
     keys = [m for m in METRICS if m[0] in shown]
     fig, axes = plt.subplots(2, 3, figsize=(13, 7))
     for ax, (k, unit, label) in zip(axes.ravel(), keys):
@@ -278,11 +278,13 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
 
 
 def _bonds_by_place(run: Path):
-    """Midpoints (m) of every bond at the excavated state, and whether the wave broke it."""
+    """Midpoints (m) of every bond at the excavated state, whether the wave broke it, and whether it stood when the
+    wave arrived (neither excavated, state -1, nor broken in the static stages)."""
     xy = pd.read_csv(run / "static.csv")[["x_excavated", "y_excavated"]].to_numpy()
     bonds = pd.read_csv(run / "bonds.csv")
     ij = bonds[["i", "j"]].to_numpy(int)
-    return 0.5 * (xy[ij[:, 0]] + xy[ij[:, 1]]), ((bonds.state > 0) & (bonds.stage == 2)).to_numpy()
+    wave = ((bonds.state > 0) & (bonds.stage == 2)).to_numpy()
+    return 0.5 * (xy[ij[:, 0]] + xy[ij[:, 1]]), wave, wave | (bonds.state == 0).to_numpy()
 
 
 def wall_damage(run: Path, skin: float = WALL_SKIN) -> tuple[float, float]:
@@ -290,9 +292,7 @@ def wall_damage(run: Path, skin: float = WALL_SKIN) -> tuple[float, float]:
     broke; and the failure depth's bound in this sample (m): the failure depth rule (metrics.json's
     failure_depth_rule) applied to every standing bond, the farthest from the outline nearer the opening than the
     boundary. A failure depth at its bound measures the domain, not the damage."""
-    mid, wave = _bonds_by_place(run)
-    bonds = pd.read_csv(run / "bonds.csv", usecols=["state", "stage"])
-    standing = ((bonds.state == 0) | ((bonds.state > 0) & (bonds.stage == 2))).to_numpy()
+    mid, wave, standing = _bonds_by_place(run)
     params = json.loads((run / "params.json").read_text())
     line = np.asarray(params["outline"]).reshape(-1, 2)
     sample = params["case"]["sample"]
@@ -314,7 +314,7 @@ def depth_bound_note(table: pd.DataFrame, within: float = 0.1) -> str:
 
 def broken_near(run: Path, radius: float) -> float:
     """Share of the bonds within `radius` (m) of the run's free-field gauge that the wave broke."""
-    mid, wave = _bonds_by_place(run)
+    mid, wave, _ = _bonds_by_place(run)
     point = json.loads((run / "params.json").read_text())["free_field_point"]
     near = np.hypot(*(mid - np.asarray(point)).T) < radius
     return float(wave[near].mean())
@@ -370,7 +370,7 @@ def rock_figure(sel: pd.DataFrame, folder: Path, out: Path) -> None:
         d = folder / tag
         if k == 0:
             side = json.loads((d / "params.json").read_text())["case"]["sample"]["width"]
-            mid, wave = _bonds_by_place(d)
+            mid, wave, _ = _bonds_by_place(d)
             span = [[0, side], [0, side]]
             every = np.histogram2d(*mid.T, bins=31, range=span)[0]
             broken = np.histogram2d(*mid[wave].T, bins=31, range=span)[0]
