@@ -140,6 +140,28 @@ def frequency_trend(s: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
     return lines
 
 
+def paired_steps(table: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
+    """The same steps in f paired by seed: a seed's cells share their sample and static state, so per PPV and step
+    the per-seed differences' mean and standard deviation (ddof 1) over the seeds both cells have, "up" or "down"
+    where the mean exceeds that standard deviation, else "within scatter" ("one seed" below two)."""
+    lines = []
+    for v in ("1", "2", "3"):
+        cells = [("base" if (v, f) == ("2", "40") else f"v{v}-f{f}") for f in ("20", "40", "60")]
+        per_seed = [table[table.cell == c].set_index("seed")[key] for c in cells]
+        if any(r.empty for r in per_seed):
+            continue
+        steps = []
+        for i, step in enumerate(("20 -> 40 Hz", "40 -> 60 Hz")):
+            d = (per_seed[i + 1] - per_seed[i]).dropna()
+            sd = float(d.std(ddof=1)) if len(d) > 1 else np.nan
+            verdict = ("one seed" if not np.isfinite(sd) else "up" if d.mean() > sd else "down" if -d.mean() > sd
+                       else "within scatter")
+            steps.append(f"{step} {float(d.mean()):+.3g}" + (f" ± {sd:.2g}" if np.isfinite(sd) else "")
+                         + f" over {len(d)} seed{'s' if len(d) != 1 else ''} ({verdict})")
+        lines.append(f"  - paired by seed at PPV {v} m/s: " + "; ".join(steps))
+    return lines
+
+
 def incident_pulses(impedance: float, density: float, edge: float, tension: float) -> list[str]:
     """Per PPV of the grid, Eq. 10's pulse at 20, 40, 60 Hz: its peak acceleration pi f PPV (Eq. 11), the energy it
     carries per unit area of wavefront, the integral of rho Cp v(t)^2 over 0 <= t <= 1/f, 3 rho Cp PPV^2 / (8 f)
@@ -172,8 +194,9 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
           "", depth_bound_note(sel)]
     md += ["", "**Sec. 5.4's thesis at the paper's rock mass** (at one PPV, is a higher frequency, with its higher "
            "acceleration pi f PPV, more damaging to the rock surface?), a step counted only beyond the two cells' "
-           "combined seed scatter:"]
-    trends = [(label, unit, frequency_trend(s, key)) for key, unit, label in METRICS if key in THESIS_KEYS]
+           "combined seed scatter, and again paired by seed (a seed's cells share their sample and static state):"]
+    trends = [(label, unit, frequency_trend(s, key) + paired_steps(sel, key)) for key, unit, label in METRICS
+              if key in THESIS_KEYS]
     for label, unit, trend in trends if trends[0][2] else []:
         md += ["", f"{label}{f' ({unit})' if unit else ''}:", ""] + trend
     md += [] if trends[0][2] else ["", "- the PPV x f cells are not all there (run `drift_study`)."]

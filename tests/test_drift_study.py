@@ -75,6 +75,16 @@ def test_sec_5_4_trend_counts_a_step_only_beyond_the_combined_seed_scatter():
     assert lines[1].startswith("- PPV 2 m/s, 20 -> 40 -> 60 Hz: 40 ± 2 -> 20 ± 2 -> 18 ± 2") and lines[1].endswith("(down, then within scatter)")
 
 
+def test_the_steps_paired_by_seed_see_a_shift_the_seed_scatter_hides():
+    # every seed's 60 Hz cell is its 40 Hz cell + 3: unpaired, a step of 3 inside the cells' scatter of 10; paired,
+    # differences 3, 3, 3 (std 0): "up". 20 -> 40: differences +10, -10 (seed 3 missing at 20 Hz): mean 0, "within scatter"
+    table = _cells({"v2-f20": [0.0, 30.0], "base": [10.0, 20.0, 30.0], "v2-f60": [13.0, 23.0, 33.0]})
+    s = study.summary(table, ["cell"])
+    assert study.frequency_trend(s)[0].endswith("(within scatter, then within scatter)")
+    assert study.paired_steps(table) == ["  - paired by seed at PPV 2 m/s: 20 -> 40 Hz +0 ± 14 over 2 seeds (within "
+                                         "scatter); 40 -> 60 Hz +3 ± 0 over 3 seeds (up)"]
+
+
 def test_the_study_restates_sec_5_4_on_each_of_its_quantities(tmp_path):
     # the three PPV 2 cells over two seeds: one trend line per restated quantity, none for the missing PPVs
     table = _cells({"v2-f20": [3.0, 5.0], "base": [8.0, 10.0], "v2-f60": [20.0, 22.0], "v1-f20": [1.0, 1.0]})
