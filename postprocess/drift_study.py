@@ -13,7 +13,8 @@ lammps_drift_paper_rock; tags there) and writes
                 deviation over seeds, and for each metric the coarsest resolution from which it moves by less than
                 its seed scatter.
   study also restates Sec. 5.4's thesis (at one PPV, more damage at a higher frequency?) on the cells' means, a
-  difference counting only where it exceeds the two cells' combined seed scatter.
+  difference counting only where it exceeds the two cells' combined seed scatter, and paired by seed; every table
+  carries the share of the wall's bonds the wave broke and says how many failure depths sit at their domain's bound.
 Runs that are missing are listed, not invented: the tables say how many seeds each value is over.
 """
 import argparse
