@@ -119,23 +119,29 @@ def flagged_cells(s: pd.DataFrame) -> list[str]:
     return s[s.far_field_fraction_mean > FAR_FIELD_FLAG].cell.tolist()
 
 
+def _frequency_cells(v: str) -> list[str]:
+    """The PPV x f grid's cells at PPV v (m/s) for 20, 40, 60 Hz; v2-f40 is drift.toml's base."""
+    return [("base" if (v, f) == ("2", "40") else f"v{v}-f{f}") for f in ("20", "40", "60")]
+
+
+def _verdict(step: float, band: float) -> str:
+    """"up" or "down" where a step exceeds its band of scatter, else "within scatter"; "one seed" without a band."""
+    return ("one seed" if not np.isfinite(band) else "up" if step > band else "down" if -step > band
+            else "within scatter")
+
+
 def frequency_trend(s: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
     """Sec. 5.4's thesis on the study's means: per PPV, the metric at 20 -> 40 -> 60 Hz and each step's verdict,
     "up" or "down" where the step exceeds the combined standard deviation sqrt(s1^2 + s2^2) of the two cells, else
-    "within scatter" (and "one seed" where a cell has fewer than two). Cell v2-f40 is drift.toml's base."""
+    "within scatter" (and "one seed" where a cell has fewer than two)."""
     lines = []
     for v in ("1", "2", "3"):
-        cells = [("base" if (v, f) == ("2", "40") else f"v{v}-f{f}") for f in ("20", "40", "60")]
-        rows = [s[s.cell == c] for c in cells]
+        rows = [s[s.cell == c] for c in _frequency_cells(v)]
         if any(r.empty for r in rows):
             continue
         m = [float(r[f"{key}_mean"].iloc[0]) for r in rows]
         sd = [float(r[f"{key}_std"].iloc[0]) for r in rows]
-        steps = []
-        for i in range(2):
-            band = np.hypot(sd[i], sd[i + 1])
-            steps.append("one seed" if not np.isfinite(band) else "up" if m[i + 1] - m[i] > band
-                         else "down" if m[i] - m[i + 1] > band else "within scatter")
+        steps = [_verdict(m[i + 1] - m[i], np.hypot(sd[i], sd[i + 1])) for i in range(2)]
         lines.append(f"- PPV {v} m/s, 20 -> 40 -> 60 Hz: " + " -> ".join(_cell(a, b) for a, b in zip(m, sd))
                      + f" ({steps[0]}, then {steps[1]})")
     return lines
@@ -147,18 +153,15 @@ def paired_steps(table: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
     where the mean exceeds that standard deviation, else "within scatter" ("one seed" below two)."""
     lines = []
     for v in ("1", "2", "3"):
-        cells = [("base" if (v, f) == ("2", "40") else f"v{v}-f{f}") for f in ("20", "40", "60")]
-        per_seed = [table[table.cell == c].set_index("seed")[key] for c in cells]
+        per_seed = [table[table.cell == c].set_index("seed")[key] for c in _frequency_cells(v)]
         if any(r.empty for r in per_seed):
             continue
         steps = []
         for i, step in enumerate(("20 -> 40 Hz", "40 -> 60 Hz")):
             d = (per_seed[i + 1] - per_seed[i]).dropna()
             sd = float(d.std(ddof=1)) if len(d) > 1 else np.nan
-            verdict = ("one seed" if not np.isfinite(sd) else "up" if d.mean() > sd else "down" if -d.mean() > sd
-                       else "within scatter")
             steps.append(f"{step} {float(d.mean()):+.3g}" + (f" ± {sd:.2g}" if np.isfinite(sd) else "")
-                         + f" over {len(d)} seed{'s' if len(d) != 1 else ''} ({verdict})")
+                         + f" over {len(d)} seed{'s' if len(d) != 1 else ''} ({_verdict(float(d.mean()), sd)})")
         lines.append(f"  - paired by seed at PPV {v} m/s: " + "; ".join(steps))
     return lines
 
