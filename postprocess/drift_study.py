@@ -13,7 +13,8 @@ lammps_drift_paper_rock; tags there) and writes
                 deviation over seeds, and for each metric the coarsest resolution from which it moves by less than
                 its seed scatter.
   study also restates Sec. 5.4's thesis (at one PPV, more damage at a higher frequency?) on the cells' means, a
-  difference counting only where it exceeds the two cells' combined seed scatter, and paired by seed; every table
+  difference counting only where it exceeds the two cells' combined seed scatter, and paired by seed, and the same
+  quantities against PPV at one frequency; every table
   carries the share of the wall's bonds the wave broke and says how many failure depths sit at their domain's bound.
 Runs that are missing are listed, not invented: the tables say how many seeds each value is over.
 """
@@ -119,9 +120,17 @@ def flagged_cells(s: pd.DataFrame) -> list[str]:
     return s[s.far_field_fraction_mean > FAR_FIELD_FLAG].cell.tolist()
 
 
-def _frequency_cells(v: str) -> list[str]:
-    """The PPV x f grid's cells at PPV v (m/s) for 20, 40, 60 Hz; v2-f40 is drift.toml's base."""
-    return [("base" if (v, f) == ("2", "40") else f"v{v}-f{f}") for f in ("20", "40", "60")]
+def _grid_cell(v: str, f: str) -> str:
+    """The PPV x f grid's cell at PPV v (m/s) and f (Hz); v2-f40 is drift.toml's base."""
+    return "base" if (v, f) == ("2", "40") else f"v{v}-f{f}"
+
+
+# the grid's rows walked in one direction: per PPV the cells at 20, 40, 60 Hz (Sec. 5.4's steps in f), or per f the
+# cells at PPV 1, 2, 3 m/s; each row (label, cells, names of the two steps)
+_FREQUENCY_ROWS = [(f"PPV {v} m/s, 20 -> 40 -> 60 Hz", [_grid_cell(v, f) for f in ("20", "40", "60")],
+                    (f"PPV {v} m/s", "20 -> 40 Hz", "40 -> 60 Hz")) for v in ("1", "2", "3")]
+_PPV_ROWS = [(f"{f} Hz, PPV 1 -> 2 -> 3 m/s", [_grid_cell(v, f) for v in ("1", "2", "3")],
+              (f"{f} Hz", "1 -> 2 m/s", "2 -> 3 m/s")) for f in ("20", "40", "60")]
 
 
 def _verdict(step: float, band: float) -> str:
@@ -130,40 +139,57 @@ def _verdict(step: float, band: float) -> str:
             else "within scatter")
 
 
+def _trend(s: pd.DataFrame, rows: list, key: str) -> list[str]:
+    lines = []
+    for label, cells, _ in rows:
+        found = [s[s.cell == c] for c in cells]
+        if any(r.empty for r in found):
+            continue
+        m = [float(r[f"{key}_mean"].iloc[0]) for r in found]
+        sd = [float(r[f"{key}_std"].iloc[0]) for r in found]
+        steps = [_verdict(m[i + 1] - m[i], np.hypot(sd[i], sd[i + 1])) for i in range(2)]
+        lines.append(f"- {label}: " + " -> ".join(_cell(a, b) for a, b in zip(m, sd)) + f" ({steps[0]}, then {steps[1]})")
+    return lines
+
+
+def _paired(table: pd.DataFrame, rows: list, key: str) -> list[str]:
+    lines = []
+    for _, cells, (where, *names) in rows:
+        per_seed = [table[table.cell == c].set_index("seed")[key] for c in cells]
+        if any(r.empty for r in per_seed):
+            continue
+        steps = []
+        for i, step in enumerate(names):
+            d = (per_seed[i + 1] - per_seed[i]).dropna()
+            sd = float(d.std(ddof=1)) if len(d) > 1 else np.nan
+            steps.append(f"{step} {float(d.mean()):+.3g}" + (f" ± {sd:.2g}" if np.isfinite(sd) else "")
+                         + f" over {len(d)} seed{'s' if len(d) != 1 else ''} ({_verdict(float(d.mean()), sd)})")
+        lines.append(f"  - paired by seed at {where}: " + "; ".join(steps))
+    return lines
+
+
 def frequency_trend(s: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
     """Sec. 5.4's thesis on the study's means: per PPV, the metric at 20 -> 40 -> 60 Hz and each step's verdict,
     "up" or "down" where the step exceeds the combined standard deviation sqrt(s1^2 + s2^2) of the two cells, else
     "within scatter" (and "one seed" where a cell has fewer than two)."""
-    lines = []
-    for v in ("1", "2", "3"):
-        rows = [s[s.cell == c] for c in _frequency_cells(v)]
-        if any(r.empty for r in rows):
-            continue
-        m = [float(r[f"{key}_mean"].iloc[0]) for r in rows]
-        sd = [float(r[f"{key}_std"].iloc[0]) for r in rows]
-        steps = [_verdict(m[i + 1] - m[i], np.hypot(sd[i], sd[i + 1])) for i in range(2)]
-        lines.append(f"- PPV {v} m/s, 20 -> 40 -> 60 Hz: " + " -> ".join(_cell(a, b) for a, b in zip(m, sd))
-                     + f" ({steps[0]}, then {steps[1]})")
-    return lines
+    return _trend(s, _FREQUENCY_ROWS, key)
 
 
 def paired_steps(table: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
     """The same steps in f paired by seed: a seed's cells share their sample and static state, so per PPV and step
     the per-seed differences' mean and standard deviation (ddof 1) over the seeds both cells have, "up" or "down"
     where the mean exceeds that standard deviation, else "within scatter" ("one seed" below two)."""
-    lines = []
-    for v in ("1", "2", "3"):
-        per_seed = [table[table.cell == c].set_index("seed")[key] for c in _frequency_cells(v)]
-        if any(r.empty for r in per_seed):
-            continue
-        steps = []
-        for i, step in enumerate(("20 -> 40 Hz", "40 -> 60 Hz")):
-            d = (per_seed[i + 1] - per_seed[i]).dropna()
-            sd = float(d.std(ddof=1)) if len(d) > 1 else np.nan
-            steps.append(f"{step} {float(d.mean()):+.3g}" + (f" ± {sd:.2g}" if np.isfinite(sd) else "")
-                         + f" over {len(d)} seed{'s' if len(d) != 1 else ''} ({_verdict(float(d.mean()), sd)})")
-        lines.append(f"  - paired by seed at PPV {v} m/s: " + "; ".join(steps))
-    return lines
+    return _paired(table, _FREQUENCY_ROWS, key)
+
+
+def ppv_trend(s: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
+    """The other direction of the grid: per f, the metric at PPV 1 -> 2 -> 3 m/s, judged as frequency_trend."""
+    return _trend(s, _PPV_ROWS, key)
+
+
+def ppv_paired_steps(table: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
+    """The steps in PPV paired by seed, judged as paired_steps."""
+    return _paired(table, _PPV_ROWS, key)
 
 
 def incident_pulses(impedance: float, density: float, edge: float, tension: float) -> list[str]:
@@ -204,6 +230,13 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     for label, unit, trend in trends if trends[0][2] else []:
         md += ["", f"{label}{f' ({unit})' if unit else ''}:", ""] + trend
     md += [] if trends[0][2] else ["", "- the PPV x f cells are not all there (run `drift_study`)."]
+    by_ppv = [(label, unit, ppv_trend(s, key) + ppv_paired_steps(sel, key)) for key, unit, label in METRICS
+              if key in THESIS_KEYS]
+    if by_ppv[0][2]:
+        md += ["", "**The same quantities against PPV at one frequency** (the incident stress rho Cp PPV, Eq. 6, and "
+               "the pulse's energy grow with PPV), judged the same way:"]
+        for label, unit, trend in by_ppv:
+            md += ["", f"{label}{f' ({unit})' if unit else ''}:", ""] + trend
     if len(sel):
         md += ["", "The incident pulses (Eq. 10): at one PPV the peak acceleration rises with f and the energy the pulse "
                "carries falls as 1 / f (rho Cp v^2 integrated over the pulse, 3 rho Cp PPV^2 / (8 f); rho Cp = "

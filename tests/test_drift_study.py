@@ -85,6 +85,17 @@ def test_the_steps_paired_by_seed_see_a_shift_the_seed_scatter_hides():
                                          "scatter); 40 -> 60 Hz +3 ± 0 over 3 seeds (up)"]
 
 
+def test_the_ppv_steps_walk_the_grid_at_one_frequency():
+    # 40 Hz: PPV 1 -> 2 (base) -> 3 rises by 10 then 1 (std 1 each, band 1.41): "up", then "within scatter"; paired,
+    # seed by seed +10, +10 and +1, +1 (std 0): "up", "up"; 20 and 60 Hz lack cells: no line
+    table = _cells({"v1-f40": [5.0, 7.0], "base": [15.0, 17.0], "v3-f40": [16.0, 18.0], "v1-f20": [1.0, 1.0]})
+    s = study.summary(table, ["cell"])
+    assert study.ppv_trend(s) == ["- 40 Hz, PPV 1 -> 2 -> 3 m/s: 6 ± 1.4 -> 16 ± 1.4 -> 17 ± 1.4 (up, then within scatter)"]
+    assert study.ppv_paired_steps(table) == ["  - paired by seed at 40 Hz: 1 -> 2 m/s +10 ± 0 over 2 seeds (up); "
+                                             "2 -> 3 m/s +1 ± 0 over 2 seeds (up)"]
+    assert study.frequency_trend(s) == []
+
+
 def test_the_study_restates_sec_5_4_on_each_of_its_quantities(tmp_path):
     # the three PPV 2 cells over two seeds: one trend line per restated quantity, none for the missing PPVs
     table = _cells({"v2-f20": [3.0, 5.0], "base": [8.0, 10.0], "v2-f60": [20.0, 22.0], "v1-f20": [1.0, 1.0]})
