@@ -140,31 +140,38 @@ def _verdict(step: float, band: float) -> str:
 
 
 def _trend(s: pd.DataFrame, rows: list, key: str) -> list[str]:
+    """A line per row with two or more of its cells; a missing cell is "-", a step to or from it "no cell"."""
     lines = []
     for label, cells, _ in rows:
         found = [s[s.cell == c] for c in cells]
-        if any(r.empty for r in found):
+        if sum(not r.empty for r in found) < 2:
             continue
-        m = [float(r[f"{key}_mean"].iloc[0]) for r in found]
-        sd = [float(r[f"{key}_std"].iloc[0]) for r in found]
-        steps = [_verdict(m[i + 1] - m[i], np.hypot(sd[i], sd[i + 1])) for i in range(2)]
-        lines.append(f"- {label}: " + " -> ".join(_cell(a, b) for a, b in zip(m, sd)) + f" ({steps[0]}, then {steps[1]})")
+        m = [np.nan if r.empty else float(r[f"{key}_mean"].iloc[0]) for r in found]
+        sd = [np.nan if r.empty else float(r[f"{key}_std"].iloc[0]) for r in found]
+        steps = [("no cell" if found[i].empty or found[i + 1].empty
+                  else _verdict(m[i + 1] - m[i], np.hypot(sd[i], sd[i + 1]))) for i in range(2)]
+        lines.append(f"- {label}: " + " -> ".join("-" if r.empty else _cell(a, b) for r, a, b in zip(found, m, sd))
+                     + f" ({steps[0]}, then {steps[1]})")
     return lines
 
 
 def _paired(table: pd.DataFrame, rows: list, key: str) -> list[str]:
+    """Per row with two or more of its cells, each step between two present cells paired by seed."""
     lines = []
     for _, cells, (where, *names) in rows:
         per_seed = [table[table.cell == c].set_index("seed")[key] for c in cells]
-        if any(r.empty for r in per_seed):
+        if sum(not r.empty for r in per_seed) < 2:
             continue
         steps = []
         for i, step in enumerate(names):
+            if per_seed[i].empty or per_seed[i + 1].empty:
+                continue
             d = (per_seed[i + 1] - per_seed[i]).dropna()
             sd = float(d.std(ddof=1)) if len(d) > 1 else np.nan
             steps.append(f"{step} {float(d.mean()):+.3g}" + (f" ± {sd:.2g}" if np.isfinite(sd) else "")
                          + f" over {len(d)} seed{'s' if len(d) != 1 else ''} ({_verdict(float(d.mean()), sd)})")
-        lines.append(f"  - paired by seed at {where}: " + "; ".join(steps))
+        if steps:
+            lines.append(f"  - paired by seed at {where}: " + "; ".join(steps))
     return lines
 
 
@@ -229,7 +236,7 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
               if key in THESIS_KEYS]
     for label, unit, trend in trends if trends[0][2] else []:
         md += ["", f"{label}{f' ({unit})' if unit else ''}:", ""] + trend
-    md += [] if trends[0][2] else ["", "- the PPV x f cells are not all there (run `drift_study`)."]
+    md += [] if trends[0][2] else ["", "- no PPV of the grid has two of its frequency cells (run `drift_study`)."]
     by_ppv = [(label, unit, ppv_trend(s, key) + ppv_paired_steps(sel, key)) for key, unit, label in METRICS
               if key in THESIS_KEYS]
     if by_ppv[0][2]:

@@ -66,7 +66,7 @@ def _cells(values: dict) -> pd.DataFrame:
 
 def test_sec_5_4_trend_counts_a_step_only_beyond_the_combined_seed_scatter():
     # PPV 2 m/s: 20 -> 40 Hz falls by 20 with std 2 and 2 (band 2.83): "down"; 40 -> 60 Hz falls by 2: "within scatter"
-    # PPV 1 m/s: one seed per cell, no scatter to judge by; PPV 3 m/s: a cell missing, no line
+    # PPV 1 m/s: one seed per cell, no scatter to judge by; PPV 3 m/s: one cell of three, no line
     s = study.summary(_cells({"v2-f20": [38.0, 40.0, 42.0], "base": [18.0, 20.0, 22.0], "v2-f60": [16.0, 18.0, 20.0],
                               "v1-f20": [5.0], "v1-f40": [6.0], "v1-f60": [7.0], "v3-f20": [1.0, 2.0]}), ["cell"])
     lines = study.frequency_trend(s)
@@ -87,13 +87,24 @@ def test_the_steps_paired_by_seed_see_a_shift_the_seed_scatter_hides():
 
 def test_the_ppv_steps_walk_the_grid_at_one_frequency():
     # 40 Hz: PPV 1 -> 2 (base) -> 3 rises by 10 then 1 (std 1 each, band 1.41): "up", then "within scatter"; paired,
-    # seed by seed +10, +10 and +1, +1 (std 0): "up", "up"; 20 and 60 Hz lack cells: no line
+    # seed by seed +10, +10 and +1, +1 (std 0): "up", "up"; 20 and 60 Hz lack cells: no line. In f, PPV 1's 20 and 40 Hz
+    # cells: 1 ± 0 -> 6 ± 1.4 is "up", its 60 Hz cell missing
     table = _cells({"v1-f40": [5.0, 7.0], "base": [15.0, 17.0], "v3-f40": [16.0, 18.0], "v1-f20": [1.0, 1.0]})
     s = study.summary(table, ["cell"])
     assert study.ppv_trend(s) == ["- 40 Hz, PPV 1 -> 2 -> 3 m/s: 6 ± 1.4 -> 16 ± 1.4 -> 17 ± 1.4 (up, then within scatter)"]
     assert study.ppv_paired_steps(table) == ["  - paired by seed at 40 Hz: 1 -> 2 m/s +10 ± 0 over 2 seeds (up); "
                                              "2 -> 3 m/s +1 ± 0 over 2 seeds (up)"]
-    assert study.frequency_trend(s) == []
+    assert study.frequency_trend(s) == ["- PPV 1 m/s, 20 -> 40 -> 60 Hz: 1 ± 0 -> 6 ± 1.4 -> - (up, then no cell)"]
+
+
+def test_a_row_of_the_grid_with_a_missing_cell_shows_the_steps_it_has():
+    # 60 Hz: PPV 1 and 2 over two seeds, PPV 3 not run: the step 1 -> 2 judged, 2 -> 3 "no cell"; 40 Hz: PPV 1 and
+    # 3 only, no step between neighbours: the means shown, no paired line
+    table = _cells({"v1-f60": [1.0, 2.0], "v2-f60": [11.0, 12.0], "v1-f40": [1.0], "v3-f40": [3.0]})
+    s = study.summary(table, ["cell"])
+    assert study.ppv_trend(s) == ["- 40 Hz, PPV 1 -> 2 -> 3 m/s: 1 -> - -> 3 (no cell, then no cell)",
+                                  "- 60 Hz, PPV 1 -> 2 -> 3 m/s: 1.5 ± 0.71 -> 11.5 ± 0.71 -> - (up, then no cell)"]
+    assert study.ppv_paired_steps(table) == ["  - paired by seed at 60 Hz: 1 -> 2 m/s +10 ± 0 over 2 seeds (up)"]
 
 
 def test_the_study_restates_sec_5_4_on_each_of_its_quantities(tmp_path):
@@ -102,7 +113,7 @@ def test_the_study_restates_sec_5_4_on_each_of_its_quantities(tmp_path):
     study.study(table, tmp_path, diameters=4)
     md = (tmp_path / "drift_study.md").read_text()
     assert md.count("- PPV 2 m/s, 20 -> 40 -> 60 Hz: 4 ± 1.4 -> 9 ± 1.4 -> 21 ± 1.4 (up, then up)") == len(study.THESIS_KEYS)
-    assert "not all there" not in md
+    assert "no PPV of the grid" not in md
     assert [line for line in md.splitlines() if line.startswith("- PPV 1 m/s")] == [study.incident_pulses(8e6, 2700.0, 0.25, 0.29e6)[0]]
     for key, unit, label in study.METRICS:
         assert (f"\n{label} ({unit}):\n" in md or f"\n{label}:\n" in md) == (key in study.THESIS_KEYS)
