@@ -175,6 +175,11 @@ def _paired(table: pd.DataFrame, rows: list, key: str) -> list[str]:
     return lines
 
 
+def _steps(s: pd.DataFrame, table: pd.DataFrame, rows: list, key: str) -> list[str]:
+    """Row by row, the steps between the cells' means and below them the same steps paired by seed."""
+    return [line for row in rows for line in _trend(s, [row], key) + _paired(table, [row], key)]
+
+
 def frequency_trend(s: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
     """Sec. 5.4's thesis on the study's means: per PPV, the metric at 20 -> 40 -> 60 Hz and each step's verdict,
     "up" or "down" where the step exceeds the combined standard deviation sqrt(s1^2 + s2^2) of the two cells, else
@@ -232,13 +237,12 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     md += ["", "**Sec. 5.4's thesis at the paper's rock mass** (at one PPV, is a higher frequency, with its higher "
            "acceleration pi f PPV, more damaging to the rock surface?), a step counted only beyond the two cells' "
            "combined seed scatter, and again paired by seed (a seed's cells share their sample and static state):"]
-    trends = [(label, unit, frequency_trend(s, key) + paired_steps(sel, key)) for key, unit, label in METRICS
+    trends = [(label, unit, _steps(s, sel, _FREQUENCY_ROWS, key)) for key, unit, label in METRICS
               if key in THESIS_KEYS]
     for label, unit, trend in trends if trends[0][2] else []:
         md += ["", f"{label}{f' ({unit})' if unit else ''}:", ""] + trend
     md += [] if trends[0][2] else ["", "- no PPV of the grid has two of its frequency cells (run `drift_study`)."]
-    by_ppv = [(label, unit, ppv_trend(s, key) + ppv_paired_steps(sel, key)) for key, unit, label in METRICS
-              if key in THESIS_KEYS]
+    by_ppv = [(label, unit, _steps(s, sel, _PPV_ROWS, key)) for key, unit, label in METRICS if key in THESIS_KEYS]
     if by_ppv[0][2]:
         md += ["", "**The same quantities against PPV at one frequency** (the incident stress rho Cp PPV, Eq. 6, and "
                "the pulse's energy grow with PPV), judged the same way:"]
