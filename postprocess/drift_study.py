@@ -79,6 +79,9 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         row["edge_length"] = case["sample"]["edge_length"]                        # mean block edge, m
         row["tensile_strength"] = _rock(case)["tensile_strength"]               # the rock mass's T as calibrated, Pa
         row["impedance"] = m["network"]["density"] * m["network"]["cp"]       # rho Cp of the rock network, Pa s/m
+        row["lateral"] = m["network"]["lateral"]                               # sxx / syy of the plane P wave
+        row["ucs"] = _rock(case)["ucs"]                                          # Pa, as calibrated
+        row["sxx"], row["syy"] = case["insitu"]["sxx"], case["insitu"]["syy"]    # in-situ, Pa
         row["wall_broken_share"], row["failure_depth_bound"] = wall_damage(path.parent)
         rows.append(row)
     return pd.DataFrame(rows)
@@ -223,6 +226,36 @@ def incident_pulses(impedance: float, density: float, edge: float, tension: floa
     return lines
 
 
+def wall_overstress(sxx: float, syy: float, impedance: float, lateral: float, ucs: float, ppv: float,
+                    f: float) -> tuple[float, float]:
+    """The springline's quasi-static demand under Eq. 10's P pulse from below (ka << 1: the opening sees the pulse
+    as a slowly varying far field): the hoop stress of a circle 3 sv(t) - sh(t), sv = syy + rho Cp v(t) (Eq. 6),
+    sh = sxx + lateral rho Cp v(t), v(t) = PPV (1 - cos 2 pi f t) / 2 for 0 <= t <= 1/f. Returns its peak (Pa) and
+    how long (s) it exceeds the UCS (Pa): where v(t) > v*, (1 - arccos(1 - 2 v* / PPV) / pi) / f."""
+    static, gain = 3 * syy - sxx, (3 - lateral) * impedance
+    v_star = (ucs - static) / gain
+    if v_star <= 0:
+        return static + gain * ppv, 1.0 / f
+    if v_star >= ppv:
+        return static + gain * ppv, 0.0
+    return static + gain * ppv, (1 - np.arccos(1 - 2 * v_star / ppv) / np.pi) / f
+
+
+def _overstress_lines(sel: pd.DataFrame) -> list[str]:
+    """Per PPV of the grid, wall_overstress at 20, 40, 60 Hz for the grid's rock and in-situ stress (its cells')."""
+    grid = sel[sel.cell.str.match(r"^(base|v[0-9.]+-f[0-9.]+)$")]
+    if grid.empty:
+        return []
+    rock = [float(grid[k].mean()) for k in ("sxx", "syy", "impedance", "lateral", "ucs")]
+    lines = []
+    for v in (1.0, 2.0, 3.0):
+        peak, _ = wall_overstress(*rock, v, 40.0)
+        times = " -> ".join(f"{wall_overstress(*rock, v, f)[1] * 1e3:.1f}" for f in (20.0, 40.0, 60.0))
+        lines.append(f"- PPV {v:g} m/s: peak {peak / 1e6:.0f} MPa against a UCS of {rock[4] / 1e6:.1f} MPa; above it "
+                     f"for {times} ms at 20 -> 40 -> 60 Hz")
+    return lines
+
+
 def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     sel = study_runs(table, diameters)
     sel.to_csv(out / "drift_study.csv", index=False)
@@ -255,6 +288,12 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
                "block edge at a free face ejects where 2 pi f PPV rho L exceeds the joints' tensile strength T (the "
                "rock's, as calibrated):", ""] + incident_pulses(
             sel.impedance.mean(), sel.density.mean(), sel.edge_length.mean(), sel.tensile_strength.mean())
+        over = _overstress_lines(sel)
+        md += ["", "The wall in compression, which Sec. 5.4's 1D law leaves out: at ka = 2 pi f a / Cp < 0.3 the "
+               "opening sees the pulse as a slowly varying far field, and the springline's hoop stress of a circle, "
+               "3 sv - sh (sv = syy + rho Cp v(t), sh = sxx + nu/(1 - nu) rho Cp v(t)), rises with v(t) to a peak "
+               "set by the PPV alone; how long it stays above the UCS is a fixed share of the pulse, so it falls as "
+               "1 / f (`wall_overstress`):", ""] + over if over else []
     (out / "drift_study.md").write_text("\n".join(md) + "\n")
 
 

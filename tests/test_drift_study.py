@@ -60,6 +60,7 @@ def _cells(values: dict) -> pd.DataFrame:
         for seed, v in enumerate(per_seed, start=1):
             rows.append({"cell": cell, "diameters": 4, "domain": 15.5, "seed": seed, "failure_depth_bound": 4.0,
                          "density": 2700.0, "impedance": 8.0e6, "edge_length": 0.25, "tensile_strength": 0.29e6,
+                         "lateral": 0.28, "ucs": 37e6, "sxx": 10e6, "syy": 10e6,
                          **{k: v for k, _, _ in study.METRICS}})
     return pd.DataFrame(rows)
 
@@ -114,9 +115,25 @@ def test_the_study_restates_sec_5_4_on_each_of_its_quantities(tmp_path):
     md = (tmp_path / "drift_study.md").read_text()
     assert md.count("- PPV 2 m/s, 20 -> 40 -> 60 Hz: 4 ± 1.4 -> 9 ± 1.4 -> 21 ± 1.4 (up, then up)") == len(study.THESIS_KEYS)
     assert "no PPV of the grid" not in md
-    assert [line for line in md.splitlines() if line.startswith("- PPV 1 m/s")] == [study.incident_pulses(8e6, 2700.0, 0.25, 0.29e6)[0]]
+    assert [line for line in md.splitlines() if line.startswith("- PPV 1 m/s, ")] == [study.incident_pulses(8e6, 2700.0, 0.25, 0.29e6)[0]]
+    assert "- PPV 2 m/s: peak 64 MPa against a UCS of 37.0 MPa; above it for " in md   # 20 + (3 - 0.28) 8 x 2 MPa
     for key, unit, label in study.METRICS:
         assert (f"\n{label} ({unit}):\n" in md or f"\n{label}:\n" in md) == (key in study.THESIS_KEYS)
+
+
+def test_the_walls_overstress_lasts_the_share_of_the_pulse_a_sampled_pulse_gives():
+    # Eq. 10's pulse sampled finely: the time 3 sv - sh spends above the UCS, counted, against the closed form; and
+    # the two ends: a wall over its UCS before the pulse (the whole pulse) and one the peak never reaches (0)
+    sxx, syy, impedance, lateral, ucs = 10e6, 10e6, 8.0e6, 0.28, 37e6
+    for ppv, f in ((1.0, 20.0), (2.0, 40.0), (3.0, 60.0)):
+        t = (np.arange(200000) + 0.5) / (200000 * f)
+        v = 0.5 * ppv * (1 - np.cos(2 * np.pi * f * t))
+        hoop = 3 * (syy + impedance * v) - (sxx + lateral * impedance * v)
+        peak, above = study.wall_overstress(sxx, syy, impedance, lateral, ucs, ppv, f)
+        assert peak == pytest.approx(hoop.max(), rel=1e-6)
+        assert above == pytest.approx(np.count_nonzero(hoop > ucs) / (200000 * f), rel=1e-4)
+    assert study.wall_overstress(10e6, 20e6, impedance, lateral, ucs, 1.0, 40.0)[1] == 1 / 40.0   # 3 syy - sxx = 50 MPa
+    assert study.wall_overstress(sxx, syy, impedance, lateral, ucs, 0.5, 40.0)[1] == 0.0          # peak 30.7 MPa
 
 
 def test_the_incident_pulse_energy_is_the_integral_of_its_power():
