@@ -77,10 +77,11 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         row["wall_time"] = m.get("wall_time")
         row["density"] = m["network"]["density"]                                 # kg/m3
         row["edge_length"] = case["sample"]["edge_length"]                        # mean block edge, m
-        row["tensile_strength"] = _rock(case)["tensile_strength"]               # the rock mass's T as calibrated, Pa
+        rock = _rock(case)
+        row["tensile_strength"] = rock["tensile_strength"]                      # the rock mass's T as calibrated, Pa
         row["impedance"] = m["network"]["density"] * m["network"]["cp"]       # rho Cp of the rock network, Pa s/m
         row["lateral"] = m["network"]["lateral"]                               # sxx / syy of the plane P wave
-        row["ucs"] = _rock(case)["ucs"]                                          # Pa, as calibrated
+        row["ucs"] = rock["ucs"]                                                 # Pa, as calibrated
         row["sxx"], row["syy"] = case["insitu"]["sxx"], case["insitu"]["syy"]    # in-situ, Pa
         row["wall_broken_share"], row["failure_depth_bound"] = wall_damage(path.parent)
         rows.append(row)
@@ -234,11 +235,8 @@ def wall_overstress(sxx: float, syy: float, impedance: float, lateral: float, uc
     how long (s) it exceeds the UCS (Pa): where v(t) > v*, (1 - arccos(1 - 2 v* / PPV) / pi) / f."""
     static, gain = 3 * syy - sxx, (3 - lateral) * impedance
     v_star = (ucs - static) / gain
-    if v_star <= 0:
-        return static + gain * ppv, 1.0 / f
-    if v_star >= ppv:
-        return static + gain * ppv, 0.0
-    return static + gain * ppv, (1 - np.arccos(1 - 2 * v_star / ppv) / np.pi) / f
+    share = 1.0 if v_star <= 0 else 0.0 if v_star >= ppv else 1 - np.arccos(1 - 2 * v_star / ppv) / np.pi
+    return static + gain * ppv, share / f
 
 
 def _overstress_lines(sel: pd.DataFrame) -> list[str]:
