@@ -366,7 +366,9 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
     incident = net["density"] * net["cp"] * case["input"]["ppv"]            # Eq. 6: v = C eps, sigma = rho C v (Pa)
     sv, sh = case["insitu"]["syy"] + incident, case["insitu"]["sxx"] + net["lateral"] * incident
     rock_mass = _rock(case)
-    ucs, demand = rock_mass["ucs"], 3 * sv - sh
+    ucs = rock_mass["ucs"]
+    demand, _ = wall_overstress(case["insitu"]["sxx"], case["insitu"]["syy"], net["density"] * net["cp"], net["lateral"],
+                                ucs, case["input"]["ppv"], case["input"]["frequency"])           # 3 sv - sh at the peak
     md += ["", ("**The incident wave breaks the rock mass itself.** " if flagged else "") +
            f"{s.far_field_fraction_mean.iloc[0]:.0%} of the bonds the wave breaks lie nearer the boundary than the "
            "opening. The wave is Eq. 10's one-signed pulse: it only compresses, adding rho Cp PPV = "
