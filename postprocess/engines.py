@@ -11,7 +11,9 @@ Usage: python postprocess/engines.py --runs runs --out results   -> results/engi
 import argparse
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+from scipy import stats
 
 from rockdyn import rundir
 from rockdyn.tables import Check, deviation, load_metrics, mark, markdown, split_unit, within, write_checks
@@ -26,20 +28,34 @@ STATIC = [("direct-tension", "modulus_2d", "slope E' (Pa)", 0.01), ("direct-tens
           ("ucs", "modulus_2d", "slope E' (Pa)", 0.01), ("ucs", "poisson_2d", "Poisson ratio", 0.02),
           ("ucs", "peak_stress", "UCS (Pa)", None)]
 BARS = [("wavespeed-p", "wave_speed", "Cp (m/s)"), ("wavespeed-s", "wave_speed", "Cs (m/s)")]
-# the drift on both engines and two samples (seeds): (law, run of seed 1, run of seed 2); checked against the
-# YADE seed-to-seed scatter: |LAMMPS - YADE| on each sample within |YADE seed 1 - YADE seed 2|
-DRIFT_LAWS = [("calibrated (Table 2-3)", "drift", "drift-seed2"), ("tension only (no cohesion)", "drift-tension", "drift-tension-seed2")]
+# the drift on both engines over samples (seeds): (law, its runs, seed 1 first). One run's damage forks on round-off,
+# rank count or the static tolerance by some 30 % (README, "One bond law on both engines"), so the engines are
+# compared as means: paired by sample, LAMMPS - YADE, the check passes when the 95 % confidence interval of the mean
+# difference (Student's t, n - 1 degrees of freedom) holds zero, i.e. the samples do not show the engines to differ
+DRIFT_LAWS = [("calibrated (Table 2-3)", ["drift", "drift-seed2", "drift-seed3", "drift-seed4"]),
+              ("tension only (no cohesion)", ["drift-tension", "drift-tension-seed2"])]
 DRIFT = [("static_broken_bonds", "static broken bonds", ""), ("convergence_horizontal", "convergence, horizontal", ""),
          ("dynamic_broken_bonds", "dynamic broken bonds", ""), ("ejected_mass", "ejected mass (kg/m)", "kg/m"),
          ("ejection_velocity_mean", "ejection velocity, mass-weighted mean (m/s)", "m/s"),
          ("energy_demand_max", "energy demand, max (kJ/m2)", "kJ/m2")]
 # both engines run YADE's bond law (LAMMPS: rockdyn's plugin, bond_style rockdyn/cohfrict): every drift metric is
-# checked against YADE's seed-to-seed scatter
-DRIFT_UNCHECKED = set()
-DRIFT_SHOWN = {}
+# checked as a mean over samples; the tension-only law's static stage: shown, not checked, since no bond breaks in shear before the wave (its static
+# broken bonds and convergence are the calibrated law's, sample by sample) and its two samples would check again,
+# with half the samples, what the calibrated law's four check
+TENSION = DRIFT_LAWS[1][0]
+DRIFT_SHOWN = {(TENSION, key): "shown: the static stage, checked with the calibrated law's samples"
+               for key in ("static_broken_bonds", "convergence_horizontal")}
 NOTES = {
     "ucs": "a brittle sample's failure path can fork between the engines: compared over seeds in tests/test_lammps.py",
 }
+
+
+def paired_difference(a, b, confidence=0.95):
+    """Mean of a - b over paired samples and the half-width of its two-sided confidence interval (Student's t)."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    if d.size < 2:
+        raise ValueError(f"a paired difference needs at least 2 samples, got {d.size}")
+    return d.mean(), stats.t.ppf(0.5 + confidence / 2, d.size - 1) * d.std(ddof=1) / np.sqrt(d.size)
 
 
 def main():
@@ -90,24 +106,27 @@ def main():
                             abs(d) <= 0.02))
 
     drift_rows = []
-    for law, first, second in DRIFT_LAWS:
-        (y1, l1), (y2, l2) = both(first), both(second)
+    for law, cases in DRIFT_LAWS:
+        runs = [both(case) for case in cases]
         for key, label, unit in DRIFT:
-            scatter = abs(y1[key] - y2[key])
-            diff = max(abs(l1[key] - y1[key]), abs(l2[key] - y2[key]))
-            checked = (law, key) not in DRIFT_UNCHECKED and key not in DRIFT_SHOWN
-            verdict = (mark(diff <= scatter) if checked else DRIFT_SHOWN.get(key)
-                       or "not checked: " + NOTES["ucs"].split(":")[0])
-            drift_rows.append([law, label, y1[key], y2[key], l1[key], l2[key], scatter, diff, verdict])
+            yade, lammps = (np.array([r[i][key] for r in runs], dtype=float) for i in (0, 1))
+            mean, half = paired_difference(lammps, yade)
+            ok = abs(mean) <= half
+            checked = (law, key) not in DRIFT_SHOWN
+            verdict = mark(ok) if checked else DRIFT_SHOWN[law, key]
+            drift_rows.append([law, label, " / ".join(f"{v:.4g}" for v in yade), " / ".join(f"{v:.4g}" for v in lammps),
+                               f"{yade.mean():.4g} ± {yade.std(ddof=1):.2g}", f"{lammps.mean():.4g} ± {lammps.std(ddof=1):.2g}",
+                               mean, half, verdict])
             if checked:
-                checks.append(Check("YADE and LAMMPS", f"drift, {law}: {label.split(' (')[0]}", l1[key], y1[key], unit,
-                                    f"the seed scatter, {scatter:.4g}", diff <= scatter))
+                checks.append(Check("YADE and LAMMPS", f"drift, {law}: {label.split(' (')[0]}, mean over {len(cases)} samples",
+                                    lammps.mean(), yade.mean(), unit,
+                                    f"95 % interval of the paired mean difference, ± {half:.4g}", ok))
 
     cols = ["case", "quantity", "YADE", "LAMMPS", "difference", "tolerance", "verdict / note"]
     out = Path(args.out)
     pd.DataFrame(rows, columns=cols).to_csv(out / "engines.csv", index=False)
-    drift_cols = ["law", "quantity", "YADE seed 1", "YADE seed 2", "LAMMPS seed 1", "LAMMPS seed 2",
-                  "YADE seed scatter", "LAMMPS - YADE (worse seed)", "verdict / note"]
+    drift_cols = ["law", "quantity", "YADE, seed by seed", "LAMMPS, seed by seed", "YADE mean ± sd", "LAMMPS mean ± sd",
+                  "LAMMPS - YADE, mean paired difference", "its 95 % interval (±)", "verdict / note"]
     pd.DataFrame(drift_rows, columns=drift_cols).to_csv(out / "engines_drift.csv", index=False)
     shown = [r[:4] + [f"{100 * r[4]:.3g} %"] + r[5:] for r in rows]
     text = ("## YADE and LAMMPS side by side (beyond the paper)\n\n"
@@ -116,10 +135,11 @@ def main():
             "are relative to the incident amplitude of the same quantity; others are relative to YADE.\n\n"
             + markdown(cols, shown)
             + "\n### The drift on both engines\n\n"
-              "drift.toml (3.5 m horseshoe, 10/10 MPa, P wave 2 m/s at 40 Hz) on two samples (seed 2: packing seed 2, "
-              "Voronoi seed 3), with the calibrated bond law and with the tension-only law (cohesion infinite: "
-              "bonds fail in tension alone). LAMMPS is checked against YADE "
-              "within YADE's own seed-to-seed scatter.\n\n"
+              "drift.toml (3.5 m horseshoe, 10/10 MPa, P wave 2 m/s at 40 Hz) on samples 1-4 (seed s: packing seed s, "
+              "Voronoi seed s + 1) with the calibrated bond law, and on samples 1-2 with the tension-only law (cohesion "
+              "infinite: bonds fail in tension alone). One run's damage forks on round-off by some 30 %, so the engines "
+              "are compared as means: a check passes when the 95 % interval of the mean LAMMPS - YADE difference, "
+              "paired by sample (Student's t), holds zero.\n\n"
             + markdown(drift_cols, drift_rows))
     (out / "engines.md").write_text(text)
     write_checks(out / "engines_checks.csv", checks)
