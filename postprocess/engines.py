@@ -3,7 +3,8 @@
 Tolerances (the tests' own, tests/test_lammps.py): where rockdyn's bond law maps exactly onto BPM, every wave
 metric within 0.1 % of the incident amplitude of the same quantity and a joint's failure stress within
 0.1 %; the elastic slope of a static test within 1 % and the direct-tension strength within 5 %; Table 6's
-wave speeds within 2 %. Rows without a tolerance are shown, not checked, for the reason in their note.
+wave speeds within 2 %; the drift's metrics as means over samples, paired by sample (the 95 % interval of the mean
+LAMMPS - YADE difference holds zero). Rows without a tolerance are shown, not checked, for the reason in their note.
 
 Usage: python postprocess/engines.py --runs runs --out results   -> results/engines.{csv,md}, engines_drift.csv,
        engines_checks.csv
