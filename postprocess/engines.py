@@ -40,9 +40,9 @@ DRIFT = [("static_broken_bonds", "static broken bonds", ""), ("convergence_horiz
          ("ejection_velocity_mean", "ejection velocity, mass-weighted mean (m/s)", "m/s"),
          ("energy_demand_max", "energy demand, max (kJ/m2)", "kJ/m2")]
 # both engines run YADE's bond law (LAMMPS: rockdyn's plugin, bond_style rockdyn/cohfrict): every drift metric is
-# checked as a mean over samples; the tension-only law's static stage: shown, not checked, since no bond breaks in shear before the wave (its static
-# broken bonds and convergence are the calibrated law's, sample by sample) and its two samples would check again,
-# with half the samples, what the calibrated law's four check
+# checked as a mean over samples, but for the tension-only law's static stage, shown: no bond breaks in shear before
+# the wave (its static broken bonds and convergence are the calibrated law's, sample by sample), and its two samples
+# would check again, with half the samples, what the calibrated law's four check
 TENSION = DRIFT_LAWS[1][0]
 DRIFT_SHOWN = {(TENSION, key): "shown: the static stage, checked with the calibrated law's samples"
                for key in ("static_broken_bonds", "convergence_horizontal")}
