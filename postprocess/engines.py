@@ -33,8 +33,9 @@ BARS = [("wavespeed-p", "wave_speed", "Cp (m/s)"), ("wavespeed-s", "wave_speed",
 # rank count or the static tolerance by some 30 % (README, "One bond law on both engines"), so the engines are
 # compared as means: paired by sample, LAMMPS - YADE, the check passes when the 95 % confidence interval of the mean
 # difference (Student's t, n - 1 degrees of freedom) holds zero, i.e. the samples do not show the engines to differ
+TENSION = "tension only (no cohesion)"
 DRIFT_LAWS = [("calibrated (Table 2-3)", ["drift", "drift-seed2", "drift-seed3", "drift-seed4"]),
-              ("tension only (no cohesion)", ["drift-tension", "drift-tension-seed2"])]
+              (TENSION, ["drift-tension", "drift-tension-seed2"])]
 DRIFT = [("static_broken_bonds", "static broken bonds", ""), ("convergence_horizontal", "convergence, horizontal", ""),
          ("dynamic_broken_bonds", "dynamic broken bonds", ""), ("ejected_mass", "ejected mass (kg/m)", "kg/m"),
          ("ejection_velocity_mean", "ejection velocity, mass-weighted mean (m/s)", "m/s"),
@@ -43,7 +44,6 @@ DRIFT = [("static_broken_bonds", "static broken bonds", ""), ("convergence_horiz
 # checked as a mean over samples, but for the tension-only law's static stage, shown: no bond breaks in shear before
 # the wave (its static broken bonds and convergence are the calibrated law's, sample by sample), and its two samples
 # would check again, with half the samples, what the calibrated law's four check
-TENSION = DRIFT_LAWS[1][0]
 DRIFT_SHOWN = {(TENSION, key): "shown: the static stage, checked with the calibrated law's samples"
                for key in ("static_broken_bonds", "convergence_horizontal")}
 NOTES = {
