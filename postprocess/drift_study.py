@@ -32,6 +32,7 @@ import pandas as pd  # noqa: E402
 
 from rockdyn import references  # noqa: E402
 from rockdyn._paths import data_dir  # noqa: E402
+from rockdyn.tables import mean_sd, seeds_mean_sd  # noqa: E402
 from rockdyn.checker import analytic  # noqa: E402
 from rockdyn.analysis.drift import boundary_distance, wall_distance  # noqa: E402
 
@@ -102,15 +103,11 @@ def summary(table: pd.DataFrame, by: list[str]) -> pd.DataFrame:
     return out.reset_index()
 
 
-def _cell(mean: float, std: float) -> str:
-    return f"{mean:.3g}" if not np.isfinite(std) else f"{mean:.3g} ± {std:.2g}"
-
-
 def markdown_table(s: pd.DataFrame, by: list[str]) -> list[str]:
     heads = by + [f"{label} ({unit})" if unit else label for _, unit, label in METRICS] + ["seeds"]
     lines = ["| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
     for _, r in s.iterrows():
-        values = [f"{r[b]:g}" if isinstance(r[b], float) else str(r[b]) for b in by] + [_cell(r[f"{k}_mean"], r[f"{k}_std"]) for k, _, _ in METRICS] + [str(int(r["seeds"]))]
+        values = [f"{r[b]:g}" if isinstance(r[b], float) else str(r[b]) for b in by] + [mean_sd(r[f"{k}_mean"], r[f"{k}_std"]) for k, _, _ in METRICS] + [str(int(r["seeds"]))]
         lines.append("| " + " | ".join(values) + " |")
     return lines
 
@@ -154,7 +151,7 @@ def _trend(s: pd.DataFrame, rows: list, key: str) -> list[str]:
         sd = [np.nan if r.empty else float(r[f"{key}_std"].iloc[0]) for r in found]
         steps = [("no cell" if found[i].empty or found[i + 1].empty
                   else _verdict(m[i + 1] - m[i], np.hypot(sd[i], sd[i + 1]))) for i in range(2)]
-        lines.append(f"- {label}: " + " -> ".join("-" if r.empty else _cell(a, b) for r, a, b in zip(found, m, sd))
+        lines.append(f"- {label}: " + " -> ".join("-" if r.empty else mean_sd(a, b) for r, a, b in zip(found, m, sd))
                      + f" ({steps[0]}, then {steps[1]})")
     return lines
 
@@ -206,6 +203,37 @@ def ppv_trend(s: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
 def ppv_paired_steps(table: pd.DataFrame, key: str = "ejected_mass") -> list[str]:
     """The steps in PPV paired by seed, judged as paired_steps."""
     return _paired(table, _PPV_ROWS, key)
+
+
+# what a cell's run breaks and ejects beside its no-wave baseline: the relaxing static state's own damage is not the wave's
+WAVE_OWN_KEYS = ("dynamic_broken_bonds", "dynamic_broken_share", "wall_broken_share", "ejected_mass")
+NOWAVE = re.compile(r"^nowave-f(?P<f>[0-9.]+)$")
+
+
+def wave_own(table: pd.DataFrame) -> list[str]:
+    """Per cell of the PPV x f grid with runs of its frequency's no-wave baseline (cell nowave-f<Hz>: the same
+    sample, static state and duration, no wave), the wave's own damage: the cell's metric minus the baseline's,
+    paired by seed, mean ± standard deviation (ddof 1) over the seeds both have, for each of WAVE_OWN_KEYS."""
+    base = {m["f"]: table[table.cell == c].set_index("seed") for c in table.cell.unique() if (m := NOWAVE.match(c))}
+    labels = {k: (label, unit) for k, unit, label in METRICS}
+    lines = []
+    for v in ("1", "2", "3"):
+        for f in ("20", "40", "60"):
+            cell = _grid_cell(v, f)
+            runs = table[table.cell == cell].set_index("seed")
+            if runs.empty or f not in base:
+                continue
+            seeds = runs.index.intersection(base[f].index)
+            if seeds.empty:
+                continue
+            parts = []
+            for key in WAVE_OWN_KEYS:
+                d = (runs.loc[seeds, key] - base[f].loc[seeds, key]).to_numpy(float)
+                label, unit = labels[key]
+                parts.append(f"{label} {seeds_mean_sd(d)}{f' {unit}' if unit else ''}")
+            lines.append(f"- PPV {v} m/s, {f} Hz (against nowave-f{f}, seed{'s' if len(seeds) > 1 else ''} "
+                         f"{', '.join(str(i) for i in seeds)}): " + "; ".join(parts))
+    return lines
 
 
 def incident_pulses(impedance: float, density: float, edge: float, tension: float) -> list[str]:
@@ -279,6 +307,12 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
                "the pulse's energy grow with PPV), judged the same way:"]
         for label, unit, trend in by_ppv:
             md += ["", f"{label}{f' ({unit})' if unit else ''}:", ""] + trend
+    own = wave_own(sel)
+    if own:
+        md += ["", "**The wave's own damage**: a cell's run less its frequency's no-wave baseline (nowave-f<Hz>: the "
+               "same sample and static state, the dynamic stage as long, no wave), paired by seed. The static state at "
+               "the in-situ tolerance is not at rest: undamped, it breaks bonds and can loosen a fragment by itself.",
+               ""] + own
     if len(sel):
         md += ["", "The incident pulses (Eq. 10): at one PPV the peak acceleration rises with f and the energy the pulse "
                "carries falls as 1 / f (rho Cp v^2 integrated over the pulse, 3 rho Cp PPV^2 / (8 f); rho Cp = "
@@ -437,23 +471,22 @@ def beside_the_field(sel: pd.DataFrame, folder: Path, ppv: float, tension: float
     f = references.field()
     wall, free = sel.ppv_wall_max.to_numpy(float), sel.ppv_free_field.to_numpy(float)
     gauge = np.array([broken_near(folder / t, 1.0) for t in sel.tag])
-    ms = lambda a: _cell(float(np.mean(a)), float(np.std(a, ddof=1)) if len(a) > 1 else np.nan)  # noqa: E731
     sig, sim = f["ejection_velocity"]["significant_events"], f["ejection_velocity"]["simulated_rockburst"]
     crit, site = f["wall_ppv"]["support_criterion"], f["wall_ppv"]["site_response"]
     brun = f["ejected_mass"]["brunswick_2000"]
-    rows = [["ejection velocity, mass mean (m/s)", ms(sel.ejection_velocity_mean),
+    rows = [["ejection velocity, mass mean (m/s)", seeds_mean_sd(sel.ejection_velocity_mean),
              f"{sim['low']:g}-{sim['high']:g} measured in a simulated rockburst of a tunnel wall ({sim['confidence']}: {sim['citation']})"],
-            ["ejection velocity, fastest fragment (m/s)", ms(sel.ejection_velocity_max),
+            ["ejection velocity, fastest fragment (m/s)", seeds_mean_sd(sel.ejection_velocity_max),
              f"{sig['low']:g}-{sig['high']:g} typical of significant ejection events, estimated ({sig['confidence']}: {sig['citation']})"],
-            ["PPV at the wall, max (m/s)", ms(wall),
+            ["PPV at the wall, max (m/s)", seeds_mean_sd(wall),
              f"{crit['value']:g}: the support criterion from 58 monitored excavations, exceeded at times ({crit['confidence']}: {crit['citation']})"],
-            [f"wall PPV / input PPV ({ppv:g} m/s)", ms(wall / ppv),
+            [f"wall PPV / input PPV ({ppv:g} m/s)", seeds_mean_sd(wall / ppv),
              f"{site['value']:g} ± {site['scatter']:g}: skin PPV / the seismic network's PPV at the site ({site['confidence']}: {site['citation']})"],
-            [f"free-field PPV / input PPV ({ppv:g} m/s)", ms(free / ppv),
+            [f"free-field PPV / input PPV ({ppv:g} m/s)", seeds_mean_sd(free / ppv),
              "1 in intact rock (the model's elastic tests); the gauge, level with the opening a quarter of the width in "
-             f"from the side, lies where the wave broke {ms(100 * gauge)} % of the bonds within 1 m of it"
+             f"from the side, lies where the wave broke {seeds_mean_sd(100 * gauge)} % of the bonds within 1 m of it"
              + (": it reads failing rock" if np.mean(gauge) > FAR_FIELD_FLAG else "")],
-            ["ejected mass (t/m)", ms(sel.ejected_mass),
+            ["ejected mass (t/m)", seeds_mean_sd(sel.ejected_mass),
              f"{brun['mass'] / 1e3 / brun['length']:.0f} if the {brun['length']:g} m of a {brun['mass'] / 1e6:g} kt burst run along the "
              f"drift, an extreme case ({brun['confidence']}: {brun['citation']})"]]
     lines = ["**Beside the field** (references/field.toml; A = the work's own abstract, C = a later paper's paraphrase):", "",

@@ -17,7 +17,8 @@ import pandas as pd
 from scipy import stats
 
 from rockdyn import rundir
-from rockdyn.tables import Check, deviation, load_metrics, mark, markdown, split_unit, within, write_checks
+from rockdyn.tables import (Check, deviation, load_metrics, mark, markdown, seeds_mean_sd, split_unit, within,
+                            write_checks)
 
 EXACT = ["table5", "joint-p", "joint-soft", "joint-tension", "joint-tension-reflection"]
 SMALL_ANGLE = ["joint-p45", "joint-s"]
@@ -116,7 +117,7 @@ def main():
             checked = (law, key) not in DRIFT_SHOWN
             verdict = mark(ok) if checked else DRIFT_SHOWN[law, key]
             drift_rows.append([law, label, " / ".join(f"{v:.4g}" for v in yade), " / ".join(f"{v:.4g}" for v in lammps),
-                               f"{yade.mean():.4g} ± {yade.std(ddof=1):.2g}", f"{lammps.mean():.4g} ± {lammps.std(ddof=1):.2g}",
+                               seeds_mean_sd(yade, 4), seeds_mean_sd(lammps, 4),
                                mean, half, verdict])
             if checked:
                 checks.append(Check("YADE and LAMMPS", f"drift, {law}: {label.split(' (')[0]}, mean over {len(cases)} samples",

@@ -20,6 +20,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from rockdyn import references  # noqa: E402
+from rockdyn.tables import seeds_mean_sd  # noqa: E402
 
 TAG = re.compile(r"^(?P<system>none|rebar|yielding|shotcrete)-v(?P<ppv>[0-9.]+)-s(?P<seed>[0-9]+)$")
 SYSTEMS = {"none": "unsupported", "rebar": "rebar + mesh", "yielding": "yielding bolts + mesh",
@@ -57,9 +58,7 @@ def load(runs: Path, engine: str = "yade") -> pd.DataFrame:
 
 def _cell(values) -> str:
     v = pd.to_numeric(pd.Series(values), errors="coerce").dropna()
-    if v.empty:
-        return "-"
-    return f"{v.mean():.3g}" if len(v) < 2 else f"{v.mean():.3g} ± {v.std(ddof=1):.2g}"
+    return seeds_mean_sd(v)
 
 
 def table(t: pd.DataFrame) -> list[str]:

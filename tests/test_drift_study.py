@@ -187,3 +187,20 @@ def test_every_field_reference_names_its_source_and_how_it_was_read():
     for e in entries:
         assert e["citation"] and e["where"] and e["quote"] and ("read" in e or "via" in e)
         assert e["confidence"] in ("A", "B", "C") and (e["confidence"] != "C" or "via" in e)
+
+
+def test_the_waves_own_damage_is_each_cell_less_its_no_wave_baseline_paired_by_seed(tmp_path):
+    # every metric = the value given: PPV 1 at 40 Hz over seeds 1-3 against nowave-f40 over seeds 1-2: differences
+    # 10 - 4 = 6 and 20 - 8 = 12 (mean 9, sd 4.2426), seed 3 unpaired; drift.toml's cell (PPV 2, 40 Hz) on seed 1 only:
+    # 50 - 4 = 46; PPV 1 at 20 Hz has no 20 Hz baseline: no line
+    table = _cells({"v1-f40": [10.0, 20.0, 30.0], "nowave-f40": [4.0, 8.0], "base": [50.0], "v1-f20": [1.0, 2.0]})
+    lines = study.wave_own(table)
+    assert len(lines) == 2
+    assert lines[0].startswith("- PPV 1 m/s, 40 Hz (against nowave-f40, seeds 1, 2): dynamic broken bonds 9 ± 4.2; ")
+    assert lines[0].endswith("; ejected mass 9 ± 4.2 t/m")
+    assert lines[1].startswith("- PPV 2 m/s, 40 Hz (against nowave-f40, seed 1): dynamic broken bonds 46; ")
+    study.study(table, tmp_path, diameters=4)
+    md = (tmp_path / "drift_study.md").read_text()
+    assert "**The wave's own damage**" in md and lines[0] in md
+    study.study(table[~table.cell.str.startswith("nowave")], tmp_path, diameters=4)
+    assert "wave's own damage" not in (tmp_path / "drift_study.md").read_text()

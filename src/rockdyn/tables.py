@@ -88,6 +88,22 @@ def within(tolerance: float, unit: str = "%") -> str:
     return "± " + show(tolerance, unit, digits=2).lstrip("+")
 
 
+def mean_sd(mean: float, sd: float, digits: int = 3) -> str:
+    """"mean ± sd" over seeds: the mean to `digits` significant digits, the standard deviation to 2; the mean
+    alone when sd is NaN (one seed)."""
+    return f"{mean:.{digits}g}" if not math.isfinite(sd) else f"{mean:.{digits}g} ± {sd:.2g}"
+
+
+def seeds_mean_sd(values, digits: int = 3) -> str:
+    """mean_sd of `values`, one per seed (sd with ddof 1; a NaN among them gives NaN); "-" when there is none."""
+    v = [float(x) for x in values]
+    if not v:
+        return "-"
+    mean = sum(v) / len(v)
+    sd = math.sqrt(sum((x - mean) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else math.nan
+    return mean_sd(mean, sd, digits)
+
+
 def split_unit(label) -> tuple[str, str]:
     """("peak", "Pa") from "peak (Pa)": the label without its unit, and the unit (the last bracket holding a
     known unit); (label, "") if there is none."""
