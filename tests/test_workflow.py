@@ -52,3 +52,20 @@ def test_big_jobs_get_the_threads_auto_gives_them():
             expected = case_threads(load_case(path, fidelity.get(case, {})))
         assert int(threads) == min(2, int(expected)), case
     assert ("drift", "1") in seen                                  # a fracturing run on one thread: it repeats
+
+
+def test_the_drift_study_runs_each_cell_beside_its_no_wave_baseline():
+    """Each grid cell of the paper-rock study and its frequency's no-wave baseline run the same sample, rock and
+    domain (their commands differ only in the wave's --set options), for every frequency and seed of the study."""
+    import re
+
+    res = dry_run("--cores", "2", "--printshellcmds", "drift_study")
+    assert res.returncode == 0, res.stderr[-2000:]
+    commands = {m["tag"]: m["sets"] for m in re.finditer(
+        r"--engine lammps --ranks 2 (?P<sets>.*?) --set run\.frames=0 --set name=drift-(?P<tag>[a-z0-9-]+) ", res.stdout)}
+    for f in ("20", "40", "60"):
+        for s in (1, 2, 3):
+            cell, baseline = commands[f"v1-f{f}-d6-w15-s{s}"], commands[f"nowave-f{f}-d6-w15-s{s}"]
+            assert cell.endswith(f" --set input.ppv=1 --set input.frequency={f}")
+            assert baseline == cell.replace("--set input.ppv=1 ", "--set input.wave=none ")
+            assert f"--set sample.packing_seed={s} --set sample.voronoi_seed={s + 1}" in baseline
