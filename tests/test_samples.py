@@ -109,3 +109,25 @@ def test_bad_sample_parameters_refused(override, field):
     with pytest.raises(ConfigError) as err:
         load_case("ucs", override)
     assert err.value.field == field
+
+
+def test_a_packing_does_not_depend_on_the_blas_threads():
+    # the same packing with 1 and 2 BLAS threads, in fresh processes (the thread count is read when numpy loads):
+    # OpenBLAS splits a dot product of more than 10,000 terms over its threads, so a reduction through BLAS (np.vdot,
+    # as FIRE's was) changes its last digits with the thread count; and a fracturing drift on the sample forks on them
+    # (measured on the drift: 1541 and 1216 broken bonds on LAMMPS from the two samples)
+    import os
+    import subprocess
+    import sys
+
+    code = ("import hashlib, numpy as np; from rockdyn.samples.packing import pack; "
+            "p = pack(1.0, 1.0, 0.006, 0.3, 0.18, seed=5, max_sweeps=300); "
+            "print(hashlib.sha256(np.concatenate([p['x'], p['y']]).tobytes()).hexdigest(), p['x'].size)")
+    out = []
+    for threads in ("1", "2"):
+        env = dict(os.environ, OPENBLAS_NUM_THREADS=threads, OMP_NUM_THREADS=threads, MKL_NUM_THREADS=threads)
+        res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+        assert res.returncode == 0, res.stderr[-2000:]
+        out.append(res.stdout.split())
+    assert int(out[0][1]) > 5000                       # 2 N > 10,000 coordinates: BLAS would thread its dot products
+    assert out[0][0] == out[1][0]

@@ -143,7 +143,7 @@ def _fire(pts, r, box, iterations, tolerance):
         for axis, d in ((0, dx), (1, dy)):
             w = push * d
             force[:, axis] += np.bincount(j, w, n) - np.bincount(i, w, n)
-        if float(np.vdot(force, v)) > 0:
+        if _dot(force, v) > 0:
             positive += 1
             if positive > _N_DELAY:
                 dt, alpha = min(dt * _F_INC, _DTMAX), alpha * _F_ALPHA
@@ -153,12 +153,19 @@ def _fire(pts, r, box, iterations, tolerance):
             pts -= 0.5 * dt * v       # FIRE 2.0: step back half a step, stop
             v[:] = 0.0
         v += dt * force                                    # semi-implicit Euler, unit mass
-        fnorm = np.sqrt(np.vdot(force, force))
+        fnorm = np.sqrt(_dot(force, force))
         if fnorm > 0:                                      # steer the velocity towards the force
             v *= 1 - alpha
-            v += (alpha * np.sqrt(np.vdot(v, v)) / ((1 - alpha) * fnorm)) * force
+            v += (alpha * np.sqrt(_dot(v, v)) / ((1 - alpha) * fnorm)) * force
         pts += dt * v
     return iterations, worst
+
+
+def _dot(a, b) -> float:
+    """Sum of a * b over all elements by numpy's own pairwise sum, not BLAS: np.vdot's result follows the BLAS
+    library's threads and kernels (OpenBLAS splits more than 10,000 terms over its threads), and a fracturing run
+    on the packing forks on its last digits; this one is the same on any machine and thread count."""
+    return float(np.sum(a * b))
 
 
 def _max_overlap(x, y, r, width=1.0, height=1.0, periodic_y=False) -> float:
