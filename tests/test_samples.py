@@ -111,23 +111,25 @@ def test_bad_sample_parameters_refused(override, field):
     assert err.value.field == field
 
 
-def test_a_packing_does_not_depend_on_the_blas_threads():
-    # the same packing with 1 and 2 BLAS threads, in fresh processes (the thread count is read when numpy loads):
-    # OpenBLAS splits a dot product of more than 10,000 terms over its threads, so a reduction through BLAS (np.vdot,
-    # as FIRE's was) changes its last digits with the thread count; and a fracturing drift on the sample forks on them
-    # (measured on the drift: 1541 and 1216 broken bonds on LAMMPS from the two samples)
+
+def test_the_drift_model_does_not_depend_on_the_blas_threads_or_kernel():
+    # drift.toml's whole model (9513 discs, its network's moduli, wave origin and in-situ strain) built in fresh
+    # processes (OpenBLAS reads these when numpy loads) with 1 and 2 BLAS threads and two of OpenBLAS's processor
+    # kernels. Measured before the fixes: FIRE's np.vdot follows the thread count (more than 10,000 terms are split
+    # over the threads) and the direct solve of the moduli the kernel (1e-13 relative); the default drift on LAMMPS
+    # then broke 1541 or 1216 bonds by the thread count of its packing
     import os
     import subprocess
     import sys
 
-    code = ("import hashlib, numpy as np; from rockdyn.samples.packing import pack; "
-            "p = pack(1.0, 1.0, 0.006, 0.3, 0.18, seed=5, max_sweeps=300); "
-            "print(hashlib.sha256(np.concatenate([p['x'], p['y']]).tobytes()).hexdigest(), p['x'].size)")
-    out = []
-    for threads in ("1", "2"):
-        env = dict(os.environ, OPENBLAS_NUM_THREADS=threads, OMP_NUM_THREADS=threads, MKL_NUM_THREADS=threads)
+    code = ("import hashlib, json; from rockdyn import load_case; from rockdyn.cases import drift; "
+            "m = drift.build(load_case('drift')); "
+            "print(hashlib.sha256(json.dumps(m.to_json(), sort_keys=True).encode()).hexdigest(), len(m.particles.radius))")
+    out = {}
+    for kernel, threads in (("Haswell", "1"), ("Haswell", "2"), ("Sandybridge", "1")):
+        env = dict(os.environ, OPENBLAS_NUM_THREADS=threads, OMP_NUM_THREADS=threads, OPENBLAS_CORETYPE=kernel)
         res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
         assert res.returncode == 0, res.stderr[-2000:]
-        out.append(res.stdout.split())
-    assert int(out[0][1]) > 5000                       # 2 N > 10,000 coordinates: BLAS would thread its dot products
-    assert out[0][0] == out[1][0]
+        out[kernel, threads] = res.stdout.split()
+    assert int(out["Haswell", "1"][1]) > 5000          # 2 N > 10,000 coordinates: BLAS would thread its dot products
+    assert len({digest for digest, _ in out.values()}) == 1, out

@@ -270,7 +270,7 @@ def _clear(xy, inward, radius, tree, rock_ids, sample) -> np.ndarray:
         over = dist2 < gap * gap
         if not over.any():
             break
-        b = d[over] @ inward                                 # |d + t n| = gap: t = -b + sqrt(b^2 - |d|^2 + gap^2)
+        b = d[over, 0] * inward[0] + d[over, 1] * inward[1]    # |d + t n| = gap: t = -b + sqrt(b^2 - |d|^2 + gap^2)
         t = float(np.max(-b + np.sqrt(b * b - dist2[over] + gap[over] ** 2)))
         xy = xy + (t + 1e-6 * radius) * np.asarray(inward)
     return xy

@@ -159,8 +159,8 @@ def network_wave_speeds(sample, bonds: dict, mass, thickness: float, left, right
     a direct sparse solve, no YADE) and the wave speeds (m/s) they imply, sqrt(M/rho) and sqrt(G/rho)."""
     from ..samples import network
 
-    mod = network.bar_moduli(sample.x, sample.y, sample.r, sample.bonds, bonds["kn"], bonds["ks"], sample.height,
-                             thickness, left, right)
+    mod = network.for_runs(network.bar_moduli(sample.x, sample.y, sample.r, sample.bonds, bonds["kn"], bonds["ks"],
+                                              sample.height, thickness, left, right))
     rho = float(np.sum(mass)) / (sample.width * sample.height * thickness)
     return {"constrained": float(mod["constrained"]), "shear": float(mod["shear"]), "density": rho,
             "cp": math.sqrt(mod["constrained"] / rho), "cs": math.sqrt(mod["shear"] / rho),

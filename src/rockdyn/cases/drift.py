@@ -207,7 +207,7 @@ def _build(case) -> dict:
     if inp["wave"] != "none":
         c = speeds["cp"] if inp["wave"] == "P" else speeds["cs"]
         pol = k if inp["wave"] == "P" else k[::-1].copy()          # S: from below x-polarised, from the left y
-        origin = float(np.min(xy @ k - sample.r))
+        origin = float(np.min(_along(xy, k) - sample.r))
         loads.append(PlaneWave(inp["wave"], k, pol, c, rock["density"], speeds["lateral"], origin, inp["ppv"],
                                inp["frequency"], inp["cycles"]))
         # Eq. 1: the particle diameter is the element size; the slowest wave of the rock is S
@@ -246,7 +246,7 @@ def _build(case) -> dict:
     if loads and dyn["damping"] > 0:
         # the damped free field's 1D column (yade_scripts/drift2d.py, Column): a node per particle diameter, as long as
         # the domain along the wave
-        extra["free_field_column"] = {"spacing": 2 * sp["mean_radius"], "length": float(np.ptp(xy @ k) + 2 * np.max(sample.r))}
+        extra["free_field_column"] = {"spacing": 2 * sp["mean_radius"], "length": float(np.ptp(_along(xy, k)) + 2 * np.max(sample.r))}
     model = Model(
         particles=model_particles(sample, mass), bonds=model_bonds(sample, bonds, sp["bond_gap"], micro["bond_modulus"]),
         groups=groups, loads=loads, boundaries=boundaries,
@@ -286,6 +286,12 @@ def boundary_shares(sample, band: float):
     return np.concatenate(ids), np.concatenate(normals), np.concatenate(shares)
 
 
+def _along(xy: np.ndarray, k) -> np.ndarray:
+    """Each point's coordinate (m) along the direction k: x kx + y ky by elementwise numpy, not a BLAS product,
+    whose last digits follow the processor's kernel."""
+    return xy[:, 0] * k[0] + xy[:, 1] * k[1]
+
+
 def network_speeds(sample, bonds: dict, mass, thickness: float, band: float) -> dict:
     """The domain network's static moduli (rockdyn.samples.network: uniaxial strain and simple shear with the
     boundary bands, `band` (m) deep, held affine, and with them the particles of fewer than two bonds, which no
@@ -296,7 +302,7 @@ def network_speeds(sample, bonds: dict, mass, thickness: float, band: float) -> 
     held = ((x - r < band) | (x + r > sample.width - band) | (y - r < band) | (y + r > sample.height - band)
             | (np.bincount(sample.bonds.ravel(), minlength=len(r)) < 2))
     vol = sample.width * sample.height * thickness
-    mod = network.block_moduli(x, y, r, sample.bonds, bonds["kn"], bonds["ks"], np.nonzero(held)[0], vol)
+    mod = network.for_runs(network.block_moduli(x, y, r, sample.bonds, bonds["kn"], bonds["ks"], np.nonzero(held)[0], vol))
     rho = float(np.sum(mass)) / vol
     m, g = mod["constrained"], mod["shear"]
     return {"constrained": m, "shear": g, "density": rho, "cp": math.sqrt(m / rho), "cs": math.sqrt(g / rho),

@@ -115,6 +115,20 @@ def _vector_stiffness(positions, r, bonds, kn, ks, ratchet: bool = True) -> sp.c
     return sp.csr_matrix((block.reshape(nb, -1).ravel(), (rows.ravel(), cc.ravel())), shape=(size, size))
 
 
+# significant digits a modulus from a direct solve is handed to a run with (`for_runs`): SuperLU's dense kernels are
+# the BLAS library's, chosen for the processor, and move the solve's last digits (1e-13 relative between OpenBLAS's
+# Haswell and Sandybridge kernels, measured on the drift); a run takes its wave speeds and in-situ strain from these
+# moduli and a fracturing run forks on their last digits, so they are rounded far below the seed scatter (percents)
+# and far above round-off. The solves themselves (bar_moduli, block_moduli) stay exact to round-off.
+MODULUS_DIGITS = 8
+
+
+def for_runs(moduli: dict) -> dict:
+    """The moduli (Pa) of bar_moduli or block_moduli rounded to MODULUS_DIGITS significant digits, the same on
+    any processor and BLAS library."""
+    return {k: float(f"{v:.{MODULUS_DIGITS}g}") for k, v in moduli.items()}
+
+
 def solve(K: sp.csr_matrix, prescribed: dict[int, float]) -> tuple[np.ndarray, np.ndarray]:
     """Displacements u with the dofs in `prescribed` held at their values and every other dof free
     of external force; returns u and the reactions R = K u (N, N m) the supports must apply. A part of the network
