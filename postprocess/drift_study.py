@@ -126,12 +126,14 @@ def _grid_cell(v: str, f: str) -> str:
     return "base" if (v, f) == ("2", "40") else f"v{v}-f{f}"
 
 
+GRID_PPV = ("1", "2", "3")      # m/s, the PPV x f grid's (the Snakefile's DRIFT_PPV)
+GRID_F = ("20", "40", "60")     # Hz (DRIFT_F)
 # the grid's rows walked in one direction: per PPV the cells at 20, 40, 60 Hz (Sec. 5.4's steps in f), or per f the
 # cells at PPV 1, 2, 3 m/s; each row (label, cells, names of the two steps)
-_FREQUENCY_ROWS = [(f"PPV {v} m/s, 20 -> 40 -> 60 Hz", [_grid_cell(v, f) for f in ("20", "40", "60")],
-                    (f"PPV {v} m/s", "20 -> 40 Hz", "40 -> 60 Hz")) for v in ("1", "2", "3")]
-_PPV_ROWS = [(f"{f} Hz, PPV 1 -> 2 -> 3 m/s", [_grid_cell(v, f) for v in ("1", "2", "3")],
-              (f"{f} Hz", "1 -> 2 m/s", "2 -> 3 m/s")) for f in ("20", "40", "60")]
+_FREQUENCY_ROWS = [(f"PPV {v} m/s, 20 -> 40 -> 60 Hz", [_grid_cell(v, f) for f in GRID_F],
+                    (f"PPV {v} m/s", "20 -> 40 Hz", "40 -> 60 Hz")) for v in GRID_PPV]
+_PPV_ROWS = [(f"{f} Hz, PPV 1 -> 2 -> 3 m/s", [_grid_cell(v, f) for v in GRID_PPV],
+              (f"{f} Hz", "1 -> 2 m/s", "2 -> 3 m/s")) for f in GRID_F]
 
 
 def _verdict(step: float, band: float) -> str:
@@ -169,8 +171,9 @@ def _paired(table: pd.DataFrame, rows: list, key: str) -> list[str]:
                 continue
             d = (per_seed[i + 1] - per_seed[i]).dropna()
             sd = float(d.std(ddof=1)) if len(d) > 1 else np.nan
-            steps.append(f"{step} {float(d.mean()):+.3g}" + (f" ± {sd:.2g}" if np.isfinite(sd) else "")
-                         + f" over {len(d)} seed{'s' if len(d) != 1 else ''} ({_verdict(float(d.mean()), sd)})")
+            mean = float(d.mean())
+            steps.append(f"{step} {mean_sd(mean, sd, signed=True)} over {len(d)} seed{'s' if len(d) != 1 else ''} "
+                         f"({_verdict(mean, sd)})")
         if steps:
             lines.append(f"  - paired by seed at {where}: " + "; ".join(steps))
     return lines
@@ -217,8 +220,8 @@ def wave_own(table: pd.DataFrame) -> list[str]:
     base = {m["f"]: table[table.cell == c].set_index("seed") for c in table.cell.unique() if (m := NOWAVE.match(c))}
     labels = {k: (label, unit) for k, unit, label in METRICS}
     lines = []
-    for v in ("1", "2", "3"):
-        for f in ("20", "40", "60"):
+    for v in GRID_PPV:
+        for f in GRID_F:
             cell = _grid_cell(v, f)
             runs = table[table.cell == cell].set_index("seed")
             if runs.empty or f not in base:

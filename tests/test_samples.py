@@ -111,7 +111,6 @@ def test_bad_sample_parameters_refused(override, field):
     assert err.value.field == field
 
 
-
 def test_the_drift_model_does_not_depend_on_the_blas_threads_or_kernel():
     # drift.toml's whole model (9513 discs, its network's moduli, wave origin and in-situ strain) built in fresh
     # processes (OpenBLAS reads these when numpy loads) with 1 and 2 BLAS threads and two of OpenBLAS's processor

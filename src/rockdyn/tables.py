@@ -88,10 +88,11 @@ def within(tolerance: float, unit: str = "%") -> str:
     return "± " + show(tolerance, unit, digits=2).lstrip("+")
 
 
-def mean_sd(mean: float, sd: float, digits: int = 3) -> str:
-    """"mean ± sd" over seeds: the mean to `digits` significant digits, the standard deviation to 2; the mean
-    alone when sd is NaN (one seed)."""
-    return f"{mean:.{digits}g}" if not math.isfinite(sd) else f"{mean:.{digits}g} ± {sd:.2g}"
+def mean_sd(mean: float, sd: float, digits: int = 3, signed: bool = False) -> str:
+    """"mean ± sd" over seeds: the mean to `digits` significant digits (with its sign when `signed`: a step or a
+    difference), the standard deviation to 2; the mean alone when sd is NaN (one seed)."""
+    shown = f"{mean:{'+' if signed else ''}.{digits}g}"
+    return shown if not math.isfinite(sd) else f"{shown} ± {sd:.2g}"
 
 
 def seeds_mean_sd(values, digits: int = 3) -> str:
