@@ -4,10 +4,11 @@ The race (measured before the fix): a PyRunner ending the run with O.pause() cle
 (ThreadRunner::stop), so O.run(..., True) returned while the loop thread still ran the rest of the step; the
 script's closing record() then ran beside the loop's own and a drift run failed in save_table with columns of
 unequal length. rdyade.stop_after_step sets stopAtIter instead, which YADE tests after the whole step
-(SimulationFlow::singleAction). The harness below forces the stop onto a recording step with a recorder slow
-enough to be inside it when the script wakes: with O.pause() it caught the race in 23 of 30 runs here. On a
-CI machine the same race once hung the pause harness instead (the script's O.reset() beside a loop thread still in
-its step): a pause harness that does not end within its limit has caught the race too, and is killed.
+(SimulationFlow::singleAction). The harness below holds the loop's recorder, on the step that ends the run,
+between its two appends until the script has taken its closing record (2 s at most): with O.pause() the script
+wakes inside the step and is caught every time; with stop_after_step it wakes after the step. An earlier harness
+relied on a slow recorder and the GIL's switching instead: it caught the race in 23 of 30 runs here and in none of
+30 on a CI machine, so it could not show the stop harness's pass meant anything.
 """
 import json
 import subprocess
@@ -19,7 +20,7 @@ from rockdyn import load_case, run_case
 pytestmark = pytest.mark.yade
 
 HARNESS = """
-import json, os, sys
+import json, os, sys, threading, time
 from yade import O, utils
 from yade.wrapper import ForceResetter, NewtonIntegrator, PyRunner
 sys.path.insert(0, os.getcwd())
@@ -27,9 +28,14 @@ import rdyade
 mode, repeats, stop_at = sys.argv[-3], int(sys.argv[-2]), int(sys.argv[-1])
 
 
-def record():                       # two appends with a recorder's worth of work between them
+def record():
+    # The loop's recorder, on the step that ends the run, holds between its two appends until the script has
+    # taken its closing record (or WAIT s have passed): a script that wakes inside the step is caught every time.
+    looping = threading.current_thread() is not threading.main_thread()
     hist["a"].append(O.iter)
-    sum(i * i for i in range(400000))
+    if looping and O.iter == stop_at:
+        inside.set()
+        closed.wait(WAIT)
     hist["b"].append(O.iter)
 
 
@@ -38,24 +44,31 @@ def control():                      # on a recording step (both every step), as 
         O.pause() if mode == "pause" else rdyade.stop_after_step()
 
 
+WAIT = 2.0
 uneven = 0
 for k in range(repeats):
     O.reset()
     for i in range(20):
         O.bodies.append(utils.sphere((i, 0, 0), 0.4))
     hist = {"a": [], "b": []}
+    inside, closed = threading.Event(), threading.Event()
     O.engines = [ForceResetter(), NewtonIntegrator(), PyRunner(iterPeriod=1, command="control()"),
                  PyRunner(iterPeriod=1, command="record()")]
     O.dt = 1e-3
     O.run(-1, True)
-    record()                        # the script's closing record, as drift2d.py and static2d.py do: steps 1..6
+    inside.wait(WAIT)               # the loop has reached its last record (at once, if the step is over)
+    record()                        # the script's closing record, as drift2d.py and static2d.py do
+    closed.set()
+    while O.iter <= stop_at:        # let a loop still inside its step finish it before the next O.reset()
+        time.sleep(0.01)
+    time.sleep(0.1)
     uneven += hist["a"] != hist["b"] or hist["a"] != list(range(1, stop_at + 2))
 json.dump({"uneven": uneven}, open("result.json", "w"))
 """
 
 
-def _harness(tmp_path, mode, repeats=30, limit=300):
-    """Runs that ended unevenly (or hung: counted as all of them) out of `repeats`, ending with `mode`."""
+def _harness(tmp_path, mode, repeats=3, limit=120):
+    """Runs that ended unevenly out of `repeats`, ending the loop with `mode` ("pause" or "stop")."""
     from rockdyn._paths import data_dir
     from rockdyn.engines import yade
 
@@ -64,13 +77,8 @@ def _harness(tmp_path, mode, repeats=30, limit=300):
     for helper in ("rdyade.py", "launch.py"):
         (d / helper).write_text((data_dir("yade_scripts") / helper).read_text())
     (d / "end.py").write_text(HARNESS)
-    try:
-        subprocess.run(yade.command(1, "end.py", mode, str(repeats), "5"), cwd=d, check=True, capture_output=True,
-                       timeout=limit)
-    except subprocess.TimeoutExpired:               # subprocess.run kills the one YADE process it started
-        if mode == "stop":
-            raise
-        return repeats
+    subprocess.run(yade.command(1, "end.py", mode, str(repeats), "5"), cwd=d, check=True, capture_output=True,
+                   timeout=limit)
     return json.loads((d / "result.json").read_text())["uneven"]
 
 
@@ -79,9 +87,8 @@ def test_stop_after_step_ends_the_run_after_the_whole_step(tmp_path):
 
 
 def test_the_harness_catches_the_race_of_a_pause_inside_the_loop(tmp_path):
-    # The same harness with O.pause(): it must catch the race, or the test above proves nothing. A hang counts as
-    # caught; 60 s is over twice what the stop harness's 30 runs take beside the suite's other worker (under 27 s)
-    assert _harness(tmp_path, "pause", limit=60) > 0
+    # The same harness with O.pause(): it must catch the race every time, or the test above proves nothing
+    assert _harness(tmp_path, "pause") == 3
 
 
 def test_no_script_ends_a_run_with_pause_inside_the_loop():
