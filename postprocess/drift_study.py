@@ -128,12 +128,20 @@ def _grid_cell(v: str, f: str) -> str:
 
 GRID_PPV = ("1", "2", "3")      # m/s, the PPV x f grid's (the Snakefile's DRIFT_PPV)
 GRID_F = ("20", "40", "60")     # Hz (DRIFT_F)
+_GRID_F_LABEL, _GRID_PPV_LABEL = " -> ".join(GRID_F), " -> ".join(GRID_PPV)
+
+
+def _steps(values: tuple[str, ...], unit: str) -> list[str]:
+    """The names of a grid direction's steps: "20 -> 40 Hz", "40 -> 60 Hz"."""
+    return [f"{a} -> {b} {unit}" for a, b in zip(values, values[1:])]
+
+
 # the grid's rows walked in one direction: per PPV the cells at 20, 40, 60 Hz (Sec. 5.4's steps in f), or per f the
 # cells at PPV 1, 2, 3 m/s; each row (label, cells, names of the two steps)
-_FREQUENCY_ROWS = [(f"PPV {v} m/s, 20 -> 40 -> 60 Hz", [_grid_cell(v, f) for f in GRID_F],
-                    (f"PPV {v} m/s", "20 -> 40 Hz", "40 -> 60 Hz")) for v in GRID_PPV]
-_PPV_ROWS = [(f"{f} Hz, PPV 1 -> 2 -> 3 m/s", [_grid_cell(v, f) for v in GRID_PPV],
-              (f"{f} Hz", "1 -> 2 m/s", "2 -> 3 m/s")) for f in GRID_F]
+_FREQUENCY_ROWS = [(f"PPV {v} m/s, {_GRID_F_LABEL} Hz", [_grid_cell(v, f) for f in GRID_F],
+                    (f"PPV {v} m/s", *_steps(GRID_F, "Hz"))) for v in GRID_PPV]
+_PPV_ROWS = [(f"{f} Hz, PPV {_GRID_PPV_LABEL} m/s", [_grid_cell(v, f) for v in GRID_PPV],
+              (f"{f} Hz", *_steps(GRID_PPV, "m/s"))) for f in GRID_F]
 
 
 def _verdict(step: float, band: float) -> str:
@@ -245,14 +253,14 @@ def incident_pulses(impedance: float, density: float, edge: float, tension: floa
     (impedance rho Cp in Pa s/m), and Sec. 5.4's 1D threshold for a skin one block edge thick (m; density in kg/m3)
     held at a free face by joints of tensile strength `tension` (Pa): 2 pi f PPV rho L (rockdyn.checker.analytic)."""
     lines = []
-    fs = (20.0, 40.0, 60.0)
-    for v in (1.0, 2.0, 3.0):
+    fs = [float(f) for f in GRID_F]
+    for v in map(float, GRID_PPV):
         ppa = " -> ".join(f"{np.pi * f * v:.0f}" for f in fs)
         energy = " -> ".join(f"{3 * impedance * v ** 2 / (8 * f) / 1e3:.0f}" for f in fs)
         block = [analytic.ejection(f, v, tension, density * edge, 1.0) for f in fs]
         ejects = [f"{f:g}" for f, b in zip(fs, block) if b["ejected"]]
         threshold = " -> ".join(f"{b['threshold'] / 1e3:.0f}" for b in block)
-        lines.append(f"- PPV {v:g} m/s, 20 -> 40 -> 60 Hz: peak acceleration {ppa} m/s2, energy {energy} kJ/m2; a "
+        lines.append(f"- PPV {v:g} m/s, {_GRID_F_LABEL} Hz: peak acceleration {ppa} m/s2, energy {energy} kJ/m2; a "
                      f"{edge:g} m skin's threshold {threshold} kPa "
                      f"against T = {tension / 1e6:.2f} MPa: " + (f"ejects at {', '.join(ejects)} Hz" if ejects else "holds"))
     return lines
@@ -277,11 +285,11 @@ def _overstress_lines(sel: pd.DataFrame) -> list[str]:
         return []
     rock = [float(grid[k].mean()) for k in ("sxx", "syy", "impedance", "lateral", "ucs")]
     lines = []
-    for v in (1.0, 2.0, 3.0):
-        peak, _ = wall_overstress(*rock, v, 40.0)
-        times = " -> ".join(f"{wall_overstress(*rock, v, f)[1] * 1e3:.1f}" for f in (20.0, 40.0, 60.0))
+    for v in map(float, GRID_PPV):
+        peak, _ = wall_overstress(*rock, v, float(GRID_F[0]))        # the peak does not depend on f
+        times = " -> ".join(f"{wall_overstress(*rock, v, float(f))[1] * 1e3:.1f}" for f in GRID_F)
         lines.append(f"- PPV {v:g} m/s: peak {peak / 1e6:.0f} MPa against a UCS of {rock[4] / 1e6:.1f} MPa; above it "
-                     f"for {times} ms at 20 -> 40 -> 60 Hz")
+                     f"for {times} ms at {_GRID_F_LABEL} Hz")
     return lines
 
 
