@@ -73,6 +73,7 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         row["ejected_mass"] = m["ejected_mass"] / 1000.0
         row["energy_demand_mean"] = float(demand["energy_demand"].mean()) if demand is not None else np.nan
         row["far_field_fraction"] = m["dynamic_broken_far_field"] / max(1, m["dynamic_broken_bonds"])
+        row["front"] = m.get("dynamic_break_front")                 # runs before 2026-12-24 do not have it
         row.update(ppv_wall_max=m["ppv_wall_max"], ppv_free_field=m["ppv_free_field"])        # for beside_the_field
         row["dynamic_broken_share"] = m["dynamic_broken_bonds"] / max(1, m["bonds"])    # a count grows with resolution
         row["wall_time"] = m.get("wall_time")
@@ -119,6 +120,34 @@ def study_runs(table: pd.DataFrame, diameters: int = 4) -> pd.DataFrame:
 
 def flagged_cells(s: pd.DataFrame) -> list[str]:
     return s[s.far_field_fraction_mean > FAR_FIELD_FLAG].cell.tolist()
+
+
+def damage_origin(front: dict) -> str:
+    """Where a run's dynamic damage began, from its break front (metrics.json's dynamic_break_front): the incident
+    wave broke the far field by itself if more than FAR_FIELD_FLAG of the first eighth of the breaks lie there;
+    the damage spread from the opening if the far field broke only later."""
+    share = front["far_field_share"]
+    if not share:
+        return "too few breaks"
+    if share[0] > FAR_FIELD_FLAG:
+        return "the wave broke the far field from the first eighth of the breaks"
+    later = [k for k, v in enumerate(share) if v > FAR_FIELD_FLAG]
+    if not later:
+        return "near the opening throughout"
+    return (f"spread from the opening: the far field's share {share[0]:.2f} in the first eighth, above "
+            f"{FAR_FIELD_FLAG:.0%} from the {_ORDINALS[later[0]]} on (at {front['time'][later[0]] * 1e3:.0f} ms)")
+
+
+_ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth")
+
+
+def _origin_lines(sel: pd.DataFrame, cells: list[str]) -> list[str]:
+    """Per flagged cell and seed, damage_origin of its run (runs without a break front are left out)."""
+    lines = []
+    for cell in cells if "front" in sel else []:
+        runs = sel[(sel.cell == cell) & sel.front.notna()].sort_values("seed")
+        lines += [f"- {cell}, seed {r.seed}: {damage_origin(r.front)}" for r in runs.itertuples()]
+    return lines
 
 
 def _grid_cell(v: str, f: str) -> str:
@@ -301,9 +330,14 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     md = ["## The drift at the paper's rock mass: the seeded study", "",
           f"Table 1's 0.25 m blocks, {diameters} particle diameters per block edge, 15.5 m square, on LAMMPS; mean ± standard "
           f"deviation over the seeds (packing s, Voronoi s + 1). Cells where more than {FAR_FIELD_FLAG:.0%} of the wave's "
-          "breaks lie nearer the boundary than the opening (the wave breaks the rock mass itself, the drift no longer "
-          "matters): " + (", ".join(flagged) if flagged else "none") + ".", ""] + markdown_table(s, ["cell"]) + [
+          "breaks lie nearer the boundary than the opening (the damage reaches the domain's boundary, so the square "
+          "bounds it): " + (", ".join(flagged) if flagged else "none") + ".", ""] + markdown_table(s, ["cell"]) + [
           "", depth_bound_note(sel)]
+    origins = _origin_lines(sel, flagged)
+    if origins:
+        md += ["", "Where a flagged cell's damage began (metrics.json's dynamic_break_front: the wave's breaks in "
+               "eighths, in the order they broke; damage spreading from the opening breaks the far field only in the "
+               "later eighths, an incident wave that breaks the rock mass by itself from the first):", ""] + origins
     md += ["", "**Sec. 5.4's thesis at the paper's rock mass** (at one PPV, is a higher frequency, with its higher "
            "acceleration pi f PPV, more damaging to the rock surface?), a step counted only beyond the two cells' "
            "combined seed scatter, and again paired by seed (a seed's cells share their sample and static state):"]
@@ -414,7 +448,7 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
     ucs = rock_mass["ucs"]
     demand, _ = wall_overstress(case["insitu"]["sxx"], case["insitu"]["syy"], net["density"] * net["cp"], net["lateral"],
                                 ucs, case["input"]["ppv"], case["input"]["frequency"])           # 3 sv - sh at the peak
-    md += ["", ("**The incident wave breaks the rock mass itself.** " if flagged else "") +
+    md += ["", ("**The damage reaches the square's sides.** " if flagged else "") +
            f"{s.far_field_fraction_mean.iloc[0]:.0%} of the bonds the wave breaks lie nearer the boundary than the "
            "opening. The wave is Eq. 10's one-signed pulse: it only compresses, adding rho Cp PPV = "
            f"{incident / 1e6:.1f} MPa (Eq. 6, sigma = rho C v) vertically and nu/(1 - nu) of it laterally to the in-situ "
@@ -425,7 +459,7 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
            "boundaries (the figure's map), breaking most of the bonds in it; the rest of the rock mass, under "
            f"{sv / 1e6:.0f} MPa by {sh / 1e6:.0f} MPa, loses a smaller share of its bonds. What the far-field share "
            "counts is that band where it reaches the square's sides: the domain, not the drift, bounds it.", "",
-           ""] + beside_the_field(sel, runs / engine / "drift-paper-rock", case["input"]["ppv"], rock_mass["tensile_strength"],
+           ""] + _origin_lines(sel, ["base"] if flagged else []) + [""] + beside_the_field(sel, runs / engine / "drift-paper-rock", case["input"]["ppv"], rock_mass["tensile_strength"],
                                  ucs, demand) + [
            "", "![the drift at the paper's rock mass](fig_drift_rock.png)"]
     (out / "drift_rock.md").write_text("\n".join(md) + "\n")

@@ -204,3 +204,23 @@ def test_the_waves_own_damage_is_each_cell_less_its_no_wave_baseline_paired_by_s
     assert "**The wave's own damage**" in md and lines[0] in md
     study.study(table[~table.cell.str.startswith("nowave")], tmp_path, diameters=4)
     assert "wave's own damage" not in (tmp_path / "drift_study.md").read_text()
+
+
+def test_a_flagged_cell_says_where_its_damage_began(tmp_path):
+    # break fronts built by hand (rockdyn.analysis.drift.break_front's form): the far field breaking only in the
+    # last three eighths is damage spread from the opening; above the flag from the first eighth, the wave's own
+    times = [0.01 * (k + 1) for k in range(8)]
+    spread = {"time": times, "depth_median": [0.5] * 8, "far_field_share": [0.0, 0.0, 0.1, 0.2, 0.2, 0.4, 0.8, 0.9]}
+    wave = dict(spread, far_field_share=[0.5] * 8)
+    assert study.damage_origin(spread) == ("spread from the opening: the far field's share 0.00 in the first eighth, "
+                                           "above 25% from the sixth on (at 60 ms)")
+    assert study.damage_origin(wave) == "the wave broke the far field from the first eighth of the breaks"
+    assert study.damage_origin(dict(spread, far_field_share=[0.1] * 8)) == "near the opening throughout"
+    assert study.damage_origin({"time": [], "depth_median": [], "far_field_share": []}) == "too few breaks"
+    table = _cells({"base": [0.5, 0.6, 0.7], "v1-f40": [0.01, 0.02]})          # far-field share = the value: base flagged
+    table["front"] = [spread, wave, None, spread, spread]                       # seed 3 of base: a run without one
+    study.study(table, tmp_path, diameters=4)
+    md = (tmp_path / "drift_study.md").read_text()
+    assert "so the square bounds it): base." in md
+    assert f"- base, seed 1: {study.damage_origin(spread)}\n- base, seed 2: {study.damage_origin(wave)}\n" in md
+    assert "v1-f40, seed" not in md and "base, seed 3" not in md

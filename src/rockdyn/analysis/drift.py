@@ -65,7 +65,8 @@ def metrics(run_dir, params: dict) -> dict:
     m.update(static_broken_bonds=int(static_broken.sum()), static_broken=_by_kind(bonds, static_broken),
              static_failure_depth=_depth(depth, static_broken & near),
              dynamic_broken_bonds=int(dynamic_broken.sum()), dynamic_broken=_by_kind(bonds, dynamic_broken),
-             dynamic_broken_far_field=int((dynamic_broken & ~near).sum()),       # the wave breaking the rock mass itself
+             dynamic_broken_far_field=int((dynamic_broken & ~near).sum()),
+             dynamic_break_front=break_front(bonds.time.to_numpy(float), depth, near, dynamic_broken),
              dynamic_failure_depth=_depth(depth, (state > 0) & near),
              failure_depth_rule="largest distance (m) from the outline of a broken bond's midpoint nearer the opening "
                                 "than the boundary; dynamic: all bonds broken by the end of the run")
@@ -98,6 +99,25 @@ def metrics(run_dir, params: dict) -> dict:
              dt=model.run.dt, dt_critical=model.run.dt_critical, dt_safety=model.run.dt_safety,
              particles=len(model.particles.radius), bonds=len(model.bonds.pairs), excavated=int((~alive).sum()))
     return m
+
+
+FRONT_BINS = 8       # break_front: the dynamic breaks in eighths, in the order they broke
+
+
+def break_front(time: np.ndarray, depth: np.ndarray, near: np.ndarray, mask: np.ndarray) -> dict:
+    """Where the dynamic breaks (`mask`) lie as they happen: the breaks in FRONT_BINS equal shares in the order
+    they broke, each share's last break time (s from the stage's start), the median distance (m) of its breaks
+    from the opening's outline, and the share of them nearer the boundary than the opening (`near` false).
+    Damage that spreads from the opening shows the median distance growing share by share and the far field
+    breaking only in the last shares; an incident wave that breaks the rock mass by itself breaks the far field
+    from the first. Empty lists when fewer than FRONT_BINS bonds broke."""
+    order = np.flatnonzero(mask)[np.argsort(time[mask], kind="stable")]
+    if len(order) < FRONT_BINS:
+        return {"time": [], "depth_median": [], "far_field_share": []}
+    shares = np.array_split(order, FRONT_BINS)
+    return {"time": [float(time[k[-1]]) for k in shares],
+            "depth_median": [float(np.median(depth[k][near[k]])) if near[k].any() else None for k in shares],
+            "far_field_share": [float(np.mean(~near[k])) for k in shares]}
 
 
 def _by_kind(bonds, mask) -> dict:

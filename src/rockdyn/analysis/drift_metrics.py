@@ -73,8 +73,15 @@ METRICS = {
                                         "the boundary (positions at excavation; 0 when none broke)"),
     "dynamic_broken_bonds": Metric("", "bonds broken in the dynamic stage"),
     "dynamic_broken": Metric(doc="dynamic_broken_bonds by mode and bond kind", keys=_breaks("dynamic")),
-    "dynamic_broken_far_field": Metric("", "of dynamic_broken_bonds, those nearer the boundary than the opening: "
-                                           "the wave breaking the rock mass itself"),
+    "dynamic_broken_far_field": Metric("", "of dynamic_broken_bonds, those nearer the boundary than the opening "
+                                           "(by the midpoint's position at excavation)"),
+    "dynamic_break_front": Metric(doc="the dynamic breaks in eighths, in the order they broke: whether the damage "
+                                      "spreads from the opening or the wave breaks the far field by itself "
+                                      "(rockdyn.analysis.drift.break_front; empty lists below 8 breaks)", keys={
+        "time": Metric("s", "each eighth's last break, from the dynamic stage's start"),
+        "depth_median": Metric("m", "median distance from the opening's outline of each eighth's breaks nearer the "
+                                    "opening than the boundary (null if none)"),
+        "far_field_share": Metric("", "share of each eighth's breaks nearer the boundary than the opening")}),
     "dynamic_failure_depth": Metric("m", "failure depth at the end of the run: as static_failure_depth, over every "
                                          "bond broken by then"),
     "failure_depth_rule": Metric("", "the failure depth's rule in words"),
