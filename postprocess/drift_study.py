@@ -448,6 +448,7 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
     ucs = rock_mass["ucs"]
     demand, _ = wall_overstress(case["insitu"]["sxx"], case["insitu"]["syy"], net["density"] * net["cp"], net["lateral"],
                                 ucs, case["input"]["ppv"], case["input"]["frequency"])           # 3 sv - sh at the peak
+    origins = _origin_lines(sel, ["base"] if flagged else [])
     md += ["", ("**The damage reaches the square's sides.** " if flagged else "") +
            f"{s.far_field_fraction_mean.iloc[0]:.0%} of the bonds the wave breaks lie nearer the boundary than the "
            "opening. The wave is Eq. 10's one-signed pulse: it only compresses, adding rho Cp PPV = "
@@ -459,8 +460,8 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
            "boundaries (the figure's map), breaking most of the bonds in it; the rest of the rock mass, under "
            f"{sv / 1e6:.0f} MPa by {sh / 1e6:.0f} MPa, loses a smaller share of its bonds. What the far-field share "
            "counts is that band where it reaches the square's sides: the domain, not the drift, bounds it.", "",
-           ""] + _origin_lines(sel, ["base"] if flagged else []) + [""] + beside_the_field(sel, runs / engine / "drift-paper-rock", case["input"]["ppv"], rock_mass["tensile_strength"],
-                                 ucs, demand) + [
+           ""] + (origins + [""] if origins else []) + beside_the_field(
+               sel, runs / engine / "drift-paper-rock", case["input"]["ppv"], rock_mass["tensile_strength"], ucs, demand) + [
            "", "![the drift at the paper's rock mass](fig_drift_rock.png)"]
     (out / "drift_rock.md").write_text("\n".join(md) + "\n")
     rock_figure(sel, runs / engine / "drift-paper-rock", out)
