@@ -90,6 +90,11 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _write_table(table: pd.DataFrame, path: Path) -> None:
+    """A table of runs as CSV: its scalar columns (a run's break front is a record, kept in its metrics.json)."""
+    table.drop(columns="front", errors="ignore").to_csv(path, index=False)
+
+
 def _rock(case: dict) -> dict:
     """The macro properties the run's rock achieved in its calibration (workflows/materials/<micro>.toml)."""
     return tomllib.loads((data_dir("materials") / f"{case['material']['micro']}.toml").read_text())["achieved"]
@@ -122,6 +127,9 @@ def flagged_cells(s: pd.DataFrame) -> list[str]:
     return s[s.far_field_fraction_mean > FAR_FIELD_FLAG].cell.tolist()
 
 
+_ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth")
+
+
 def damage_origin(front: dict) -> str:
     """Where a run's dynamic damage began, from its break front (metrics.json's dynamic_break_front): the incident
     wave broke the far field by itself if more than FAR_FIELD_FLAG of the first eighth of the breaks lie there;
@@ -136,9 +144,6 @@ def damage_origin(front: dict) -> str:
         return "near the opening throughout"
     return (f"spread from the opening: the far field's share {share[0]:.2f} in the first eighth, above "
             f"{FAR_FIELD_FLAG:.0%} from the {_ORDINALS[later[0]]} on (at {front['time'][later[0]] * 1e3:.0f} ms)")
-
-
-_ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth")
 
 
 def _origin_lines(sel: pd.DataFrame, cells: list[str]) -> list[str]:
@@ -324,7 +329,7 @@ def _overstress_lines(sel: pd.DataFrame) -> list[str]:
 
 def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     sel = study_runs(table, diameters)
-    sel.to_csv(out / "drift_study.csv", index=False)
+    _write_table(sel, out / "drift_study.csv")
     s = summary(sel, ["cell"])
     flagged = flagged_cells(s)
     md = ["## The drift at the paper's rock mass: the seeded study", "",
@@ -387,7 +392,7 @@ def settled_from(s: pd.DataFrame, key: str):
 
 def convergence(table: pd.DataFrame, out: Path) -> None:
     base = table[table.cell == "base"]
-    base.to_csv(out / "drift_convergence.csv", index=False)
+    _write_table(base, out / "drift_convergence.csv")
     s = summary(base, ["diameters", "domain"])
     at15 = s[s.domain < 20]
     settled = {label: settled_from(at15, k) for k, _, label in METRICS}
@@ -423,7 +428,7 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
     """drift.toml's cell at the study's resolution and domain, seed by seed (what `make paper` runs)."""
     sel = study_runs(table)
     sel = sel[sel.cell == "base"].sort_values("seed")
-    sel.to_csv(out / "drift_rock.csv", index=False)
+    _write_table(sel, out / "drift_rock.csv")
     s = summary(sel, ["cell"])
     per_seed = sel.assign(cell=[f"seed {k}" for k in sel.seed])
     per_seed = summary(per_seed, ["cell"])
