@@ -143,7 +143,7 @@ def damage_origin(front: dict) -> str:
     if not later:
         return "near the opening throughout"
     return (f"spread from the opening: the far field's share {share[0]:.2f} in the first eighth, above "
-            f"{FAR_FIELD_FLAG:.0%} from the {_ORDINALS[later[0]]} on (at {front['time'][later[0]] * 1e3:.0f} ms)")
+            f"{FAR_FIELD_FLAG:.0%} from the {_ORDINALS[later[0]]} eighth on (at {front['time'][later[0]] * 1e3:.0f} ms)")
 
 
 def _origin_lines(sel: pd.DataFrame, cells: list[str]) -> list[str]:

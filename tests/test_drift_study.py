@@ -213,7 +213,7 @@ def test_a_flagged_cell_says_where_its_damage_began(tmp_path):
     spread = {"time": times, "depth_median": [0.5] * 8, "far_field_share": [0.0, 0.0, 0.1, 0.2, 0.2, 0.4, 0.8, 0.9]}
     wave = dict(spread, far_field_share=[0.5] * 8)
     assert study.damage_origin(spread) == ("spread from the opening: the far field's share 0.00 in the first eighth, "
-                                           "above 25% from the sixth on (at 60 ms)")
+                                           "above 25% from the sixth eighth on (at 60 ms)")
     assert study.damage_origin(wave) == "the wave broke the far field from the first eighth of the breaks"
     assert study.damage_origin(dict(spread, far_field_share=[0.1] * 8)) == "near the opening throughout"
     assert study.damage_origin({"time": [], "depth_median": [], "far_field_share": []}) == "too few breaks"
