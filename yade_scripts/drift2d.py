@@ -5,7 +5,8 @@ step of the in-situ strains' velocity field), local damping, to equilibrium; (2)
 the opening's particles erased, their forces on the wall relaxed to zero over relax_steps, to equilibrium;
 (2b) support, if the case has bolts: installed force-free at the rock's present state, then to equilibrium again;
 (3) dynamic: free-field viscous boundaries (Lysmer dashpots, normal and shear, holding the static forces; the
-plane wave's stress input on the source side, Eq. 7, and its free field along the sides), damping pi D.
+plane wave's stress input on the source side, Eq. 7, and its free field along the sides; with far-field springs,
+a viscous-spring boundary), damping pi D.
 Rerun by hand in this folder: the line in command.txt (YADE imported by launch.py)
 Reads params.json, writes static.csv, histories.csv, frames_raw/*.csv, final.csv, bonds.csv, with support
 support_bonds.csv, support_nodes.csv and support_histories.csv, and, last, done.json.
@@ -70,6 +71,17 @@ def incident(tau):
     return ppv * math.sin(2 * math.pi * f * tau) if 0 <= tau <= n / f else 0.0
 
 
+def incident_displacement(tau):
+    """The wave's particle displacement (m) at delay tau (s), the integral of incident(): Eq. 10's pulse leaves the
+    rock 0.5 PPV / f on; whole sine cycles leave it where it was."""
+    f, ppv, n = WAVE["frequency"], WAVE["ppv"], WAVE["cycles"]
+    w = 2 * math.pi * f
+    tau = min(max(tau, 0.0), max(1, n) / f)
+    if n == 0:
+        return 0.5 * ppv * (tau - math.sin(w * tau) / w)
+    return ppv * (1 - math.cos(w * tau)) / w
+
+
 def wave_matrix():
     """A of the free field's stress sigma = rho c v A (compression positive) for the incident velocity v: P,
     lateral ratio l: l I + (1 - l) k k; S: k pol + pol k."""
@@ -110,6 +122,22 @@ def boundary_rows():
 rows = boundary_rows()
 
 
+def far_field_rows():
+    """Per boundary particle with far-field springs (a corner's two sides summed): K = sum kn n n + ks s s (N/m)."""
+    out = {}
+    for (p, n, *_), kn, ks in zip(entries, FF.get("stiffness_n", []), FF.get("stiffness_s", [])):
+        k = out.setdefault(p, [0.0] * 3)            # kxx, kxy, kyy
+        s = (-n[1], n[0])
+        k[0] += kn * n[0] * n[0] + ks * s[0] * s[0]
+        k[1] += kn * n[0] * n[1] + ks * s[0] * s[1]
+        k[2] += kn * n[1] * n[1] + ks * s[1] * s[1]
+    return out
+
+
+far_field = far_field_rows()
+far_field_start = {}                     # the spring particles' positions (m) when the dynamic stage began
+
+
 class Column:
     """The damped free field (as FLAC's free-field columns): with material damping (dynamic.damping > 0) the plane
     wave decays as it crosses the rock, so the side boundaries take their free field from a 1D column of the rock
@@ -148,6 +176,10 @@ class Column:
         j, w, e = where
         return (1 - w) * self.v[j] + w * self.v[j + 1], -self.modulus * (self.u[e + 1] - self.u[e]) / self.h
 
+    def displacement(self, where):
+        j, w, _ = where
+        return (1 - w) * self.u[j] + w * self.u[j + 1]
+
 
 COLUMN = None
 center_place = None
@@ -175,7 +207,8 @@ work = {"boundary": 0.0, "last": {}}     # the boundary's work (J) on the rock o
 
 def boundary():
     """Every step of the dynamic stage, per boundary particle: the dashpots on its velocity relative to the free
-    field and the free field's traction, F = v_in h - C v (the static forces stay on as permanent forces). The
+    field and the free field's traction, F = v_in h - C v (the static forces stay on as permanent forces), and the
+    far-field springs, if any, on its displacement since the stage began less the free field's, - K d. The
     work of the last step's whole boundary force (these and the static force) over the step's displacement is
     added up first (leapfrog: the force of step n moves x_n to x_n+1)."""
     t = O.time - state["t0"]
@@ -195,6 +228,16 @@ def boundary():
         else:
             vi = incident(t - delay) if WAVE is not None else 0.0
             fx, fy = vi * hx - cxx * v[0] - cxy * v[1], vi * hy - cxy * v[0] - cyy * v[1]
+        if p in far_field:
+            kxx, kxy, kyy = far_field[p]
+            if COLUMN is not None:
+                u_ff = COLUMN.displacement(column_rows[p][1])
+            else:
+                u_ff = incident_displacement(t - delay) if WAVE is not None else 0.0
+            pol = WAVE["polarisation"] if WAVE is not None else (0.0, 0.0)
+            x_s = far_field_start[p]
+            dx, dy = x[0] - x_s[0] - pol[0] * u_ff, x[1] - x_s[1] - pol[1] * u_ff
+            fx, fy = fx - (kxx * dx + kxy * dy), fy - (kxy * dx + kyy * dy)
         O.forces.addF(p, (fx, fy, 0.0))
         fs = static_force.get(p, (0.0, 0.0))
         last[p] = (fx + fs[0], fy + fs[1], x[0], x[1])
@@ -338,6 +381,8 @@ def start_dynamic():
     for b in O.bodies:
         b.state.vel = (0, 0, 0)                     # the static stages' residual creep is not the wave's
         b.state.angVel = (0, 0, 0)
+    for p in far_field:
+        far_field_start[p] = tuple(O.bodies[p].state.pos)
     recorder.dead = False
     if support is not None:
         support.snapshot()

@@ -97,13 +97,20 @@ class FreeFieldBoundary:
     `impedance_n`, `impedance_s`) the normal and shear dashpots, v_ff and sigma_ff (compression positive)
     the free field of the PlaneWave load (zero without one). On the boundary facing the source this is the
     stress input of Eq. 7 (2 rho C v_in - rho C v); on the far side a plain dashpot; along the sides it
-    keeps the plane wave plane."""
+    keeps the plane wave plane.
+
+    `stiffness_n`, `stiffness_s` (N/m per particle; empty: none): the far field's springs of a viscous-spring
+    boundary, over the dynamic stage, on the particle's displacement since the stage began less the free field's,
+    - (kn (d . n) n + ks (d . s) s): the rock mass the boundary stands for resists the model's closure as a
+    dead load cannot."""
     ids: Ints
     normal: Floats
     length: Floats
     static: Floats
     impedance_n: Floats
     impedance_s: Floats
+    stiffness_n: Floats = field(default_factory=lambda: np.zeros(0))
+    stiffness_s: Floats = field(default_factory=lambda: np.zeros(0))
 
 
 @dataclass
@@ -212,6 +219,8 @@ def _record(cls, d: dict):
     """A dataclass from its plain form: annotated arrays back to numpy (law: its arrays)."""
     kw = {}
     for f in dataclasses.fields(cls):
+        if f.name not in d and f.default_factory is not dataclasses.MISSING:
+            d = dict(d, **{f.name: f.default_factory()})      # a field newer than the run folder: its default
         v = d[f.name]
         if f.type in _DTYPES:
             v = np.asarray(v, _DTYPES[f.type])

@@ -80,6 +80,11 @@ SCHEMA = {
         "ejection_velocity": number(0.5, lo=0, unit="m/s", doc="a detached fragment moving into the opening faster than this is ejected (above the rock mass's own residual motion after the wave, ~0.3 m/s median at PPV 2 m/s)"),
         "stretches": Field("int", 24, lo=4, hi=1000, doc="wall stretches the perimeter is cut into for the energy demand"),
         "band": number(None, lo=0, lo_open=True, unit="m", doc="depth of the boundary bands (default 2.5 mean radii)"),
+        "boundary": Field("str", "dead", choices=("dead", "spring"),
+                          doc="dead: the boundary holds the static forces whatever it moves (the paper's UDEC boundary, "
+                              "a loading system of no stiffness); spring: viscous-spring, the rock mass beyond resists "
+                              "the model's closure with Lame's stiffness 2 G / r of the exterior of a circle of radius r "
+                              "(r: the boundary particle's distance from the opening's centre)"),
     }),
     "support": _drift_support.SCHEMA,
     "run": Field("table", {}, table={
@@ -201,7 +206,8 @@ def _build(case) -> dict:
     sxx, syy = ins["sxx"], ins["syy"]
     static = -length[:, None] * T * (normal * np.array([sxx, syy]))   # in-situ traction, compression positive: inwards
     z_p, z_s = rock["density"] * speeds["cp"], rock["density"] * speeds["cs"]
-    boundaries = [FreeFieldBoundary(boundary, normal, length, static, z_p * length * T, z_s * length * T)]
+    springs = far_field_springs(xy[boundary], center, length, T, speeds) if dyn["boundary"] == "spring" else ()
+    boundaries = [FreeFieldBoundary(boundary, normal, length, static, z_p * length * T, z_s * length * T, *springs)]
     loads, adequacy = [], None
     k = np.array([0.0, 1.0]) if inp["source"] == "below" else np.array([1.0, 0.0])
     if inp["wave"] != "none":
@@ -260,6 +266,15 @@ def _build(case) -> dict:
             "opening_half_width": opening_extent(op)[0],
             "outline": line.tolist(), "free_field_point": ff_point.tolist(),
             "sample_stats": sample.stats, "_sample": sample}
+
+
+def far_field_springs(xy, center, length, thickness: float, speeds: dict):
+    """The springs (N/m, normal and shear, per boundary particle at `xy` of share `length`) of the rock mass beyond
+    the boundary: Lame's exterior of a circle of radius r under a uniform radial displacement u, sigma_rr = 2 G u / r,
+    and under a uniform rotation (u_theta = phi r^2 / rho outside), tau = 2 G u_theta / r; G the domain network's
+    shear modulus, r the particle's distance from the opening's centre."""
+    k = 2 * speeds["shear"] / np.hypot(*(np.asarray(xy) - center).T) * length * thickness
+    return k, k.copy()
 
 
 def boundary_shares(sample, band: float):

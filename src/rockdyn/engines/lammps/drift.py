@@ -14,8 +14,10 @@ yade_scripts/drift2d.py, in one in.lmp with the same stages:
 3. dynamic: the free-field viscous boundary of rockdyn.model.FreeFieldBoundary, the plugin's fix
    rockdyn/freefield on the boundary's particles: static force + the plane wave's traction + normal and
    shear Lysmer dashpots on the velocity relative to the free field (a corner particle's two sides summed:
-   sum of L n, and C = sum Cn n n + Cs s s), local damping pi D when D > 0; the energy balance's terms as
-   YADE's (ENERGY_TERMS, the boundary's work from the fix), from the stage's start at rest.
+   sum of L n, and C = sum Cn n n + Cs s s), with far-field springs K = sum Kn n n + Ks s s on the displacement
+   since the stage began less the free field's (the fix's `spring` keyword), local damping pi D when D > 0; the
+   energy balance's terms as YADE's (ENERGY_TERMS, the boundary's work from the fix), from the stage's start at
+   rest.
 
 Differences from the YADE script, stated: the unbalanced force is the mean |f| over the mean |normal
 bond force| (YADE: over the mean |contact force|), with f after the local damping; the ramp is continuous
@@ -35,7 +37,7 @@ from .reader import (atom_dump, bond_state, check_finite, frame, frames, full_st
                      write_bonds)
 from .template import num
 
-PROPERTIES = ("fsx", "fsy", "lnx", "lny", "cxx", "cxy", "cyy", "x0", "y0", "spring")
+PROPERTIES = ("fsx", "fsy", "lnx", "lny", "cxx", "cxy", "cyy", "x0", "y0", "kxx", "kxy", "kyy", "xs", "ys", "spring")
 STAGES = ("insitu", "relax", "support", "dynamic")
 # the energy balance's held and dissipated terms as LAMMPS prints them (J): elastic energy of the bonds and
 # contacts; Coulomb slip of bonds and contacts; the support's plastic flow and grout slip (compute rockdyn/ledger)
@@ -48,18 +50,23 @@ def check(model, params) -> None:
 
 def _particle_values(model) -> dict:
     """Per boundary or springline particle (0-based id), in PROPERTIES order: the boundary's summed static force
-    (N), sum of L n (m), dashpot tensor C (N s/m) and initial position (m) (zeros off the boundary), and the
+    (N), sum of L n (m), dashpot tensor C (N s/m), initial position (m), far-field spring tensor K (N/m) and
+    room for its position at the dynamic stage's start (m, the fix's to fill) (zeros off the boundary), and the
     number k of its springline gauge spring_<k> plus one (0 in none). The gauges are values, not LAMMPS groups:
     a paper-size drift has more of them than LAMMPS's 32 groups."""
     (ff,) = model.of_type("boundaries", FreeFieldBoundary)
     out = {}
-    for p, n, length, f0, cn, cs in zip(ff.ids, ff.normal, ff.length, ff.static, ff.impedance_n, ff.impedance_s):
+    kn_all = ff.stiffness_n if len(ff.stiffness_n) else np.zeros(len(ff.ids))
+    ks_all = ff.stiffness_s if len(ff.stiffness_s) else np.zeros(len(ff.ids))
+    for p, n, length, f0, cn, cs, kn, ks in zip(ff.ids, ff.normal, ff.length, ff.static, ff.impedance_n, ff.impedance_s,
+                                                 kn_all, ks_all):
         s = np.array([-n[1], n[0]])
         c = cn * np.outer(n, n) + cs * np.outer(s, s)
-        v = out.setdefault(int(p), np.zeros(7))
-        v += [f0[0], f0[1], length * n[0], length * n[1], c[0, 0], c[0, 1], c[1, 1]]
+        k = kn * np.outer(n, n) + ks * np.outer(s, s)
+        v = out.setdefault(int(p), np.zeros(10))
+        v += [f0[0], f0[1], length * n[0], length * n[1], c[0, 0], c[0, 1], c[1, 1], k[0, 0], k[0, 1], k[1, 1]]
     pos = model.particles.positions
-    out = {p: list(v) + [pos[p, 0], pos[p, 1], 0.0] for p, v in out.items()}
+    out = {p: list(v[:7]) + [pos[p, 0], pos[p, 1]] + list(v[7:]) + [0.0, 0.0, 0.0] for p, v in out.items()}
     for k, name in enumerate(_springs(model)):
         for p in model.groups[name]:
             out.setdefault(int(p), [0.0] * len(PROPERTIES))[-1] = float(k + 1)
@@ -101,7 +108,14 @@ def _wave_force(model, wave) -> list[str]:
         probe = float(np.dot(model.extra["stages"]["center"], k)) - wave.origin
         column = " column " + " ".join(num(v) for v in (ffc["spacing"], ffc["length"], wave.density, model.run.damping, probe))
         note += ", then column spacing length (m) rho (kg/m3) alpha probe (m)"
-    return [note, "fix             free_field boundary rockdyn/freefield v_t0 " + " ".join(num(v) for v in values) + column]
+    return [note, "fix             free_field boundary rockdyn/freefield v_t0 " + " ".join(num(v) for v in values) + column
+            + _spring_keyword(model)]
+
+
+def _spring_keyword(model) -> str:
+    """The fix's trailing `spring` keyword when the boundary has far-field springs (d_kxx d_kxy d_kyy)."""
+    (ff,) = model.of_type("boundaries", FreeFieldBoundary)
+    return " spring" if len(ff.stiffness_n) else ""
 
 
 def _groups(model) -> list[str]:
@@ -245,7 +259,7 @@ def write(model, params, run_dir) -> None:
     if wave is not None:
         L += _wave_force(model, wave)
     else:                                   # the static force and the dashpots: fs - C v
-        L.append("fix             free_field boundary rockdyn/freefield")
+        L.append("fix             free_field boundary rockdyn/freefield" + _spring_keyword(model))
     if model.run.damping:
         L.append(f"fix             material all damping/cundall {num(model.run.damping)} {num(model.run.damping)}")
     # histories: as YADE's recorders see a step (leapfrog velocities half a step on)

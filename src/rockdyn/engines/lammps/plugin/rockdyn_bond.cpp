@@ -52,6 +52,9 @@
 //                                             stepped once a step; a particle at place s = k . x0 - origin takes
 //                                             the column's velocity vff and stress sff (compression positive) there:
 //                                               f = fs - T sff A (lnx, lny) + C (vff pol - v),  T = zcT / (rho c)
+//                                             and, last, `spring`: the far field's springs d_kxx d_kxy d_kyy (N/m) on
+//                                             the displacement since the fix's first setup (kept in d_xs d_ys) less
+//                                             the free field's (pulse or column) along pol:  f -= K (x - xs - pol u)
 //                                             The fix's scalar: the column's velocity at place `probe` (m/s);
 //                                             its vector [1]: the work its forces did on the group so far (J),
 //                                             each step's force over the displacement it drives
@@ -1040,9 +1043,11 @@ class FixFreeField : public Fix {
  public:
   FixFreeField(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   {
+    spring = narg > 3 && std::strcmp(arg[narg - 1], "spring") == 0;
+    if (spring) narg--;    // the far-field springs' keyword, last
     if (narg != 3 && narg != 18 && !(narg == 24 && std::strcmp(arg[18], "column") == 0))
       error->all(FLERR, "fix rockdyn/freefield: no arguments, or t0 kx ky polx poly speed origin ppv frequency "
-                        "cycles zcT A00 A01 A10 A11 [column spacing length rho alpha probe]");
+                        "cycles zcT A00 A01 A10 A11 [column spacing length rho alpha probe], then [spring]");
     wave = narg >= 18;
     if (wave) {
       std::string a = arg[3];
@@ -1086,6 +1091,8 @@ class FixFreeField : public Fix {
   void init() override
   {
     for (int k = 0; k < NPROP; k++) prop[k] = custom_vector(lmp, "fix rockdyn/freefield", NAMES[k]);
+    if (spring)
+      for (int k = 0; k < NSPRING; k++) sprop[k] = custom_vector(lmp, "fix rockdyn/freefield spring", SPRING_NAMES[k]);
     if (!t0_name.empty()) {    // an equal-style variable (variable t0 equal $(time)): read at each run's start
       const int ivar = input->variable->find(t0_name.c_str());
       if (ivar < 0 || !input->variable->equalstyle(ivar))
@@ -1093,7 +1100,21 @@ class FixFreeField : public Fix {
       t0 = as_referenced(input->variable->compute_equal(ivar));
     }
   }
-  void setup(int vflag) override { post_force(vflag); }
+  // the spring particles' positions at the fix's first setup (the dynamic stage's start) into d_xs d_ys, which
+  // travel with the particles between ranks; later runs' setups keep them
+  void setup(int vflag) override
+  {
+    if (spring && !started) {
+      double **x = atom->x, *const *d = atom->dvector;
+      for (int i = 0; i < atom->nlocal; i++)
+        if (atom->mask[i] & groupbit) {
+          d[sprop[3]][i] = x[i][0];
+          d[sprop[4]][i] = x[i][1];
+        }
+      started = true;
+    }
+    post_force(vflag);
+  }
   double compute_scalar() override
   {
     double vff, sff;
@@ -1162,6 +1183,17 @@ class FixFreeField : public Fix {
         fx = fsx[i] - zcT * vin * (A[0] * lnx[i] + A[1] * lny[i]) + cxx[i] * rx + cxy[i] * ry;
         fy = fsy[i] - zcT * vin * (A[2] * lnx[i] + A[3] * lny[i]) + cxy[i] * rx + cyy[i] * ry;
       }
+      if (spring) {    // - K (x - xs - pol u_ff): the far field's springs on the displacement relative to the free field
+        double uff = 0.0;
+        if (column)
+          uff = displacement_at((x0[i] * kx + y0[i] * ky) - origin);
+        else if (wave)
+          uff = pulse_displacement(now - t0 - ((x0[i] * kx + y0[i] * ky) - origin) / speed);
+        const double *kxx = d[sprop[0]], *kxy = d[sprop[1]], *kyy = d[sprop[2]], *xs = d[sprop[3]], *ys = d[sprop[4]];
+        const double dx = atom->x[i][0] - xs[i] - polx * uff, dy = atom->x[i][1] - ys[i] - poly * uff;
+        fx -= kxx[i] * dx + kxy[i] * dy;
+        fy -= kxy[i] * dx + kyy[i] * dy;
+      }
       f[i][0] += fx;
       f[i][1] += fy;
       f[i][2] += 0.0;
@@ -1175,6 +1207,10 @@ class FixFreeField : public Fix {
   enum { NPROP = 9 };
   const char *NAMES[NPROP] = {"fsx", "fsy", "lnx", "lny", "cxx", "cxy", "cyy", "x0", "y0"};
   int prop[NPROP] = {-1, -1, -1, -1, -1, -1, -1, -1, -1};
+  enum { NSPRING = 5 };
+  const char *SPRING_NAMES[NSPRING] = {"kxx", "kxy", "kyy", "xs", "ys"};
+  int sprop[NSPRING] = {-1, -1, -1, -1, -1};
+  bool spring = false, started = false;    // far-field springs; their start positions taken
   bool wave = false;
   std::string t0_name;
   double t0 = 0.0, kx = 0.0, ky = 0.0, polx = 0.0, poly = 0.0, speed = 1.0, origin = 0.0, ppv = 0.0,
@@ -1223,6 +1259,25 @@ class FixFreeField : public Fix {
     const double w = x - j;
     vff = (1.0 - w) * cv[j] + w * cv[j + 1];
     sff = -rho * speed * speed * (cu[e + 1] - cu[e]) / ch;
+  }
+
+  // the column's displacement (m) at place s (m from its base), linear between nodes (Column.displacement)
+  double displacement_at(double s) const
+  {
+    const double x = std::min(std::max(s / ch, 0.0), cn - 1e-9);
+    const int j = (int) x;
+    const double w = x - j;
+    return (1.0 - w) * cu[j] + w * cu[j + 1];
+  }
+
+  // the incident particle displacement (m) at delay tau (s), pulse()'s integral (drift2d.py's
+  // incident_displacement): Eq. 10's pulse leaves 0.5 PPV / f, whole sine cycles nothing
+  double pulse_displacement(double tau) const
+  {
+    const double w = 2.0 * PI * frequency;
+    tau = std::min(std::max(tau, 0.0), (cycles == 0.0 ? 1.0 : cycles) / frequency);
+    if (cycles == 0.0) return 0.5 * ppv * (tau - std::sin(w * tau) / w);
+    return ppv * (1.0 - std::cos(w * tau)) / w;
   }
 
   // the incident particle velocity (m/s) at delay tau (s); the window's bounds multiply as 1.0 or 0.0, as the
