@@ -249,6 +249,25 @@ def test_drift_on_lammps_agrees_with_yade(drift_pair, key, tol):
     assert lm == pytest.approx(y, rel=tol)
 
 
+@pytest.fixture(scope="module")
+def spring_pair(tmp_path_factory):
+    d = tmp_path_factory.mktemp("drift-springs")
+    case = load_case("drift", DRIFT + ["dynamic.boundary=spring"])
+    return {e: run_case(case, d / e, engine=e) for e in ("yade", "lammps")}
+
+
+@pytest.mark.parametrize("key, tol", [("springline_hoop_dynamic_peak", 0.03), ("ppv_free_field", 0.01), ("ppv_wall_max", 0.02)])
+def test_far_field_springs_on_lammps_are_yades(drift_pair, spring_pair, key, tol):
+    # the viscous-spring boundary (drift2d.py's boundary(), the plugin's fix rockdyn/freefield ... spring): the
+    # wave's response at the opening as on YADE within the dead-load pair's tolerances, and on each engine the
+    # springs change it (they act on the field the opening scatters) by less than those tolerances
+    y, lm = spring_pair["yade"][key], spring_pair["lammps"][key]
+    assert lm == pytest.approx(y, rel=tol)
+    for e in ("yade", "lammps"):
+        assert spring_pair[e][key] != drift_pair[e][key]
+        assert spring_pair[e][key] == pytest.approx(drift_pair[e][key], rel=tol)
+
+
 @pytest.mark.parametrize("engine", ["yade", "lammps"])
 def test_drift_metrics_keys_are_declared_on_both_engines(drift_pair, engine):
     # as tests/test_drift.py's, for a circle struck by a wave: the adequacy record, and each engine's own keys

@@ -85,6 +85,7 @@ def metrics(run_dir, params: dict) -> dict:
     m["energy_balance"] = None                 # a record: null where the run kept no terms
     if "boundary_work" in hist and "energy_start" in done:
         m["energy_balance"] = energy_balance(hist, done["energy_start"], model, bonds, T)
+        m["energy_balance"]["static_work"] = static_work(model, static, final)
         m["energy_balance"]["incident"] = incident_energy(p, params["network"], model.size)
     m.update(dynamic_hoop(hist, params, model))
     if len(line):
@@ -186,6 +187,15 @@ def energy_balance(hist, start: dict, model, bonds, T: float) -> dict:
     kn, strength = np.asarray(law["kn"])[tension], np.asarray(law["tensile"])[tension]
     terms["broken_tension_min"] = float(np.sum(0.5 * strength ** 2 / kn)) / T
     return terms
+
+
+def static_work(model, static, final) -> float:
+    """The work (J per m of drift) the boundary's static forces (the in-situ reactions, held constant) did over the
+    dynamic stage: their sum over each boundary particle's displacement from equilibrium (static.csv) to the end."""
+    (ff,) = [b for b in model.boundaries if type(b).__name__ == "FreeFieldBoundary"]
+    ids = np.asarray(ff.ids, int)
+    moved = final[["x", "y"]].to_numpy()[ids] - static[["x", "y"]].to_numpy()[ids]
+    return float(np.sum(np.asarray(ff.static) * moved)) / model.thickness
 
 
 def incident_energy(p: dict, network: dict, size) -> float:

@@ -102,7 +102,11 @@ METRICS = {
     "energy_balance": Metric(doc="the dynamic stage's energy balance, per metre of drift (rockdyn.analysis.drift."
                                  "energy_balance): boundary_work = kinetic + strain + friction + support + residual",
                              keys={
-        "boundary_work": Metric("J/m", "work the boundary did on the rock: static forces, the wave's traction, dashpots"),
+        "boundary_work": Metric("J/m", "work the boundary did on the rock: static forces, the wave's traction, dashpots "
+                                       "(and far-field springs)"),
+        "static_work": Metric("J/m", "of it, the static forces' (the in-situ reactions held, a dead load): their sum "
+                                     "over the boundary's displacement since the stage began; what a loading system "
+                                     "of no stiffness feeds a failing rock mass"),
         "kinetic": Metric("J/m", "kinetic energy at the end (zero at the start)"),
         "strain": Metric("J/m", "change of the elastic energy the bonds and contacts hold (the support's bars and "
                                 "mesh included; LAMMPS: the grout's springs too)"),
