@@ -34,7 +34,8 @@ from rockdyn import references  # noqa: E402
 from rockdyn._paths import data_dir  # noqa: E402
 from rockdyn.tables import mean_sd, seeds_mean_sd  # noqa: E402
 from rockdyn.checker import analytic  # noqa: E402
-from rockdyn.analysis.drift import boundary_distance, wall_distance  # noqa: E402
+from rockdyn.analysis.drift import boundary_distance, static_work, wall_distance  # noqa: E402
+from rockdyn.model import Model  # noqa: E402
 
 TAG = re.compile(r"^(?P<cell>.+)-d(?P<diameters>[0-9]+)-w(?P<domain>[0-9]+)-s(?P<seed>[0-9]+)$")
 METRICS = [("dynamic_broken_bonds", "", "dynamic broken bonds"),
@@ -65,7 +66,8 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         m = json.loads(path.read_text())
         stretches = path.parent / "stretches.csv"
         demand = pd.read_csv(stretches) if stretches.exists() else None
-        case = json.loads((path.parent / "params.json").read_text())["case"]
+        params = json.loads((path.parent / "params.json").read_text())
+        case = params["case"]
         side = case["sample"]["width"]
         row = {"tag": path.parent.name, "cell": match["cell"], "diameters": int(match["diameters"]),
                "domain": float(side), "seed": int(match["seed"])}
@@ -77,6 +79,12 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         row.update(ppv_wall_max=m["ppv_wall_max"], ppv_free_field=m["ppv_free_field"])        # for beside_the_field
         row["dynamic_broken_share"] = m["dynamic_broken_bonds"] / max(1, m["bonds"])    # a count grows with resolution
         row["wall_time"] = m.get("wall_time")
+        energy = m.get("energy_balance") or {}
+        row["static_work"] = energy.get("static_work")                        # J/m; runs before 2026-12-24: computed
+        if row["static_work"] is None and energy:
+            row["static_work"] = static_work(Model.from_json(params["model"]), pd.read_csv(path.parent / "static.csv"),
+                                             pd.read_csv(path.parent / "final.csv"))
+        row["incident_energy"] = energy.get("incident")                        # J/m
         row["density"] = m["network"]["density"]                                 # kg/m3
         row["edge_length"] = case["sample"]["edge_length"]                        # mean block edge, m
         rock = _rock(case)
@@ -281,6 +289,24 @@ def wave_own(table: pd.DataFrame) -> list[str]:
     return lines
 
 
+SPRING = "spring-"          # a cell run on the viscous-spring boundary (dynamic.boundary = spring): spring-<cell>
+BOUNDARY_KEYS = (("dynamic_broken_bonds", 1, "{:.0f}", "broken bonds"), ("far_field_fraction", 1, "{:.2f}", "far-field share"),
+                 ("ejected_mass", 1, "{:.2f}", "ejected t/m"), ("static_work", 1e-3, "{:.0f}", "static forces' work kJ/m"))
+
+
+def boundary_effect(table: pd.DataFrame) -> list[str]:
+    """Per cell run on both boundaries (spring-<cell> beside <cell>: the same sample and static state), seed by
+    seed, the dead-load boundary's value -> the viscous-spring boundary's for each of BOUNDARY_KEYS."""
+    lines = []
+    for cell in sorted(c for c in table.cell.unique() if c.startswith(SPRING)):
+        dead, spring = (table[table.cell == c].set_index("seed") for c in (cell[len(SPRING):], cell))
+        for seed in sorted(dead.index.intersection(spring.index)):
+            parts = [f"{label} {fmt.format(dead.at[seed, k] * scale)} -> {fmt.format(spring.at[seed, k] * scale)}"
+                     for k, scale, fmt, label in BOUNDARY_KEYS]
+            lines.append(f"- {cell[len(SPRING):]}, seed {seed}: " + "; ".join(parts))
+    return lines
+
+
 def incident_pulses(impedance: float, density: float, edge: float, tension: float) -> list[str]:
     """Per PPV of the grid, Eq. 10's pulse at 20, 40, 60 Hz: its peak acceleration pi f PPV (Eq. 11), the energy it
     carries per unit area of wavefront, the integral of rho Cp v(t)^2 over 0 <= t <= 1/f, 3 rho Cp PPV^2 / (8 f)
@@ -363,6 +389,13 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
                "same sample and static state, the dynamic stage as long, no wave), paired by seed. The static state at "
                "the in-situ tolerance is not at rest: undamped, it breaks bonds and can loosen a fragment by itself.",
                ""] + own
+    springs = boundary_effect(sel)
+    if springs:
+        md += ["", "**The boundary as a loading system**: the in-situ reactions held as dead loads (the paper's "
+               "boundary) do work on a rock mass that closes as it fails, a loading system of no stiffness; the "
+               "viscous-spring boundary (dynamic.boundary = spring) resists that closure with the stiffness of the rock "
+               "mass beyond, Lame's 2 G / r. Each cell on both boundaries, seed by seed (dead -> spring; the static "
+               "forces' work over the dynamic stage beside the incident pulse's energy):", ""] + springs
     if len(sel):
         md += ["", "The incident pulses (Eq. 10): at one PPV the peak acceleration rises with f and the energy the pulse "
                "carries falls as 1 / f (rho Cp v^2 integrated over the pulse, 3 rho Cp PPV^2 / (8 f); rho Cp = "

@@ -224,3 +224,20 @@ def test_a_flagged_cell_says_where_its_damage_began(tmp_path):
     assert "so the square bounds it): base." in md
     assert f"- base, seed 1: {study.damage_origin(spread)}\n- base, seed 2: {study.damage_origin(wave)}\n" in md
     assert "v1-f40, seed" not in md and "base, seed 3" not in md
+
+
+def test_each_spring_cell_is_paired_with_its_dead_load_cell_by_seed(tmp_path):
+    # every metric = the value given, static_work = 1000 x it (J/m, shown in kJ/m): v1-f20 on both boundaries over
+    # seeds 1-2, the spring cell's seed 3 without a dead-load run (no line), base on the dead load only (no line)
+    table = _cells({"v1-f20": [100.0, 200.0], "spring-v1-f20": [10.0, 20.0, 30.0], "base": [5.0]})
+    table["static_work"] = 1000.0 * table.ejected_mass
+    lines = study.boundary_effect(table)
+    assert lines == ["- v1-f20, seed 1: broken bonds 100 -> 10; far-field share 100.00 -> 10.00; ejected t/m 100.00 -> "
+                     "10.00; static forces' work kJ/m 100 -> 10",
+                     "- v1-f20, seed 2: broken bonds 200 -> 20; far-field share 200.00 -> 20.00; ejected t/m 200.00 -> "
+                     "20.00; static forces' work kJ/m 200 -> 20"]
+    study.study(table, tmp_path, diameters=4)
+    md = (tmp_path / "drift_study.md").read_text()
+    assert "**The boundary as a loading system**" in md and lines[1] in md
+    study.study(table[~table.cell.str.startswith("spring")], tmp_path, diameters=4)
+    assert "loading system" not in (tmp_path / "drift_study.md").read_text()
