@@ -317,6 +317,7 @@ def test_dynamic_stress_concentration_follows_pao_and_mow(tmp_path):
     (["input.frequency=2000.0"], "sample.mean_radius"),               # Eq. 1: 0.16 m discs are too coarse
     (["dynamic.band=5.0"], "dynamic.band"),
     (["insitu.sxx=-1e6"], "insitu.sxx"),
+    (["dynamic.boundary=stiff"], "dynamic.boundary"),
 ])
 def test_bad_drift_input_is_refused_naming_the_field(sets, field):
     from rockdyn.cases import drift
