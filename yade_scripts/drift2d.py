@@ -92,6 +92,14 @@ def wave_matrix():
     return [[k[a] * pol[b] + pol[a] * k[b] for b in range(2)] for a in range(2)]
 
 
+def add_tensor(t, n, a, b):
+    """t (xx, xy, yy) += a n n + b s s, s = (-ny, nx): a normal and a shear coefficient along a side of normal n."""
+    s = (-n[1], n[0])
+    t[0] += a * n[0] * n[0] + b * s[0] * s[0]
+    t[1] += a * n[0] * n[1] + b * s[0] * s[1]
+    t[2] += a * n[1] * n[1] + b * s[1] * s[1]
+
+
 def boundary_rows():
     """Per boundary particle (a corner's two sides summed): its id, dashpot tensor C = sum cn n n + cs s s
     (N s/m), h = C pol - rho c T A (sum L n) (N per m/s of the incident velocity: the dashpots on the free
@@ -102,10 +110,7 @@ def boundary_rows():
     rows = {}
     for p, n, length, f0, cn, cs in entries:
         c = rows.setdefault(p, [0.0] * 5)           # cxx, cxy, cyy, sum L nx, sum L ny
-        s = (-n[1], n[0])
-        c[0] += cn * n[0] * n[0] + cs * s[0] * s[0]
-        c[1] += cn * n[0] * n[1] + cs * s[0] * s[1]
-        c[2] += cn * n[1] * n[1] + cs * s[1] * s[1]
+        add_tensor(c, n, cn, cs)
         c[3] += length * n[0]
         c[4] += length * n[1]
     out = []
@@ -126,15 +131,12 @@ def far_field_rows():
     """Per boundary particle with far-field springs (a corner's two sides summed): K = sum kn n n + ks s s (N/m)."""
     out = {}
     for (p, n, *_), kn, ks in zip(entries, FF.get("stiffness_n", []), FF.get("stiffness_s", [])):
-        k = out.setdefault(p, [0.0] * 3)            # kxx, kxy, kyy
-        s = (-n[1], n[0])
-        k[0] += kn * n[0] * n[0] + ks * s[0] * s[0]
-        k[1] += kn * n[0] * n[1] + ks * s[0] * s[1]
-        k[2] += kn * n[1] * n[1] + ks * s[1] * s[1]
+        add_tensor(out.setdefault(p, [0.0] * 3), n, kn, ks)        # kxx, kxy, kyy
     return out
 
 
 far_field = far_field_rows()
+POL = WAVE["polarisation"] if WAVE is not None else (0.0, 0.0)   # the free field's displacement direction
 far_field_start = {}                     # the spring particles' positions (m) when the dynamic stage began
 
 
@@ -234,9 +236,8 @@ def boundary():
                 u_ff = COLUMN.displacement(column_rows[p][1])
             else:
                 u_ff = incident_displacement(t - delay) if WAVE is not None else 0.0
-            pol = WAVE["polarisation"] if WAVE is not None else (0.0, 0.0)
             x_s = far_field_start[p]
-            dx, dy = x[0] - x_s[0] - pol[0] * u_ff, x[1] - x_s[1] - pol[1] * u_ff
+            dx, dy = x[0] - x_s[0] - POL[0] * u_ff, x[1] - x_s[1] - POL[1] * u_ff
             fx, fy = fx - (kxx * dx + kxy * dy), fy - (kxy * dx + kyy * dy)
         O.forces.addF(p, (fx, fy, 0.0))
         fs = static_force.get(p, (0.0, 0.0))

@@ -1166,29 +1166,25 @@ class FixFreeField : public Fix {
     const double T = column ? zcT / (rho * speed) : 0.0;
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      double fx, fy;
+      double fx, fy, uff = 0.0;    // uff: the free field's displacement along pol (m), for the springs
       if (!wave) {    // d_fsx-d_cxx*vx-d_cxy*vy, d_fsy-d_cxy*vx-d_cyy*vy
         fx = fsx[i] - cxx[i] * v[i][0] - cxy[i] * v[i][1];
         fy = fsy[i] - cxy[i] * v[i][0] - cyy[i] * v[i][1];
       } else if (column) {
         double vff, sff;
-        at((x0[i] * kx + y0[i] * ky) - origin, vff, sff);
+        at((x0[i] * kx + y0[i] * ky) - origin, vff, sff, spring ? &uff : nullptr);
         const double rx = vff * polx - v[i][0], ry = vff * poly - v[i][1];
         fx = fsx[i] - T * sff * (A[0] * lnx[i] + A[1] * lny[i]) + cxx[i] * rx + cxy[i] * ry;
         fy = fsy[i] - T * sff * (A[2] * lnx[i] + A[3] * lny[i]) + cxy[i] * rx + cyy[i] * ry;
       } else {
         const double tau = now - t0 - ((x0[i] * kx + y0[i] * ky) - origin) / speed;
         const double vin = pulse(tau);
+        if (spring) uff = pulse_displacement(tau);
         const double rx = vin * polx - v[i][0], ry = vin * poly - v[i][1];
         fx = fsx[i] - zcT * vin * (A[0] * lnx[i] + A[1] * lny[i]) + cxx[i] * rx + cxy[i] * ry;
         fy = fsy[i] - zcT * vin * (A[2] * lnx[i] + A[3] * lny[i]) + cxy[i] * rx + cyy[i] * ry;
       }
       if (spring) {    // - K (x - xs - pol u_ff): the far field's springs on the displacement relative to the free field
-        double uff = 0.0;
-        if (column)
-          uff = displacement_at((x0[i] * kx + y0[i] * ky) - origin);
-        else if (wave)
-          uff = pulse_displacement(now - t0 - ((x0[i] * kx + y0[i] * ky) - origin) / speed);
         const double *kxx = d[sprop[0]], *kxy = d[sprop[1]], *kyy = d[sprop[2]], *xs = d[sprop[3]], *ys = d[sprop[4]];
         const double dx = atom->x[i][0] - xs[i] - polx * uff, dy = atom->x[i][1] - ys[i] - poly * uff;
         fx -= kxx[i] * dx + kxy[i] * dy;
@@ -1251,23 +1247,15 @@ class FixFreeField : public Fix {
   }
 
   // the column's velocity (m/s) and stress (Pa, compression positive) at place s (m from its base), linear
-  // between nodes (drift2d.py's Column.place and at)
-  void at(double s, double &vff, double &sff) const
+  // between nodes (drift2d.py's Column.place and at), and, given uff, its displacement (m) there (Column.displacement)
+  void at(double s, double &vff, double &sff, double *uff = nullptr) const
   {
     const double x = std::min(std::max(s / ch, 0.0), cn - 1e-9);
     const int j = (int) x, e = std::min(j, cn - 1);
     const double w = x - j;
     vff = (1.0 - w) * cv[j] + w * cv[j + 1];
     sff = -rho * speed * speed * (cu[e + 1] - cu[e]) / ch;
-  }
-
-  // the column's displacement (m) at place s (m from its base), linear between nodes (Column.displacement)
-  double displacement_at(double s) const
-  {
-    const double x = std::min(std::max(s / ch, 0.0), cn - 1e-9);
-    const int j = (int) x;
-    const double w = x - j;
-    return (1.0 - w) * cu[j] + w * cu[j + 1];
+    if (uff) *uff = (1.0 - w) * cu[j] + w * cu[j + 1];
   }
 
   // the incident particle displacement (m) at delay tau (s), pulse()'s integral (drift2d.py's
