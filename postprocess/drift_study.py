@@ -70,7 +70,8 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         case = params["case"]
         side = case["sample"]["width"]
         row = {"tag": path.parent.name, "cell": match["cell"], "diameters": int(match["diameters"]),
-               "domain": float(side), "seed": int(match["seed"])}
+               "domain": float(side), "seed": int(match["seed"]),
+               "boundary": case["dynamic"].get("boundary", "dead")}      # runs before 2026-12-24: the dead load
         row.update({k: m.get(k) for k, _, _ in METRICS if k in m})
         row["ejected_mass"] = m["ejected_mass"] / 1000.0
         row["energy_demand_mean"] = float(demand["energy_demand"].mean()) if demand is not None else np.nan
@@ -289,21 +290,24 @@ def wave_own(table: pd.DataFrame) -> list[str]:
     return lines
 
 
-SPRING = "spring-"          # a cell run on the viscous-spring boundary (dynamic.boundary = spring): spring-<cell>
+# a cell's twin on the other boundary: <boundary>-<cell> (the same sample and static state)
+BOUNDARY_PREFIX = r"^(?:dead|spring)-"
 BOUNDARY_KEYS = (("dynamic_broken_bonds", 1, "{:.0f}", "broken bonds"), ("far_field_fraction", 1, "{:.2f}", "far-field share"),
                  ("ejected_mass", 1, "{:.2f}", "ejected t/m"), ("static_work", 1e-3, "{:.0f}", "static forces' work kJ/m"))
 
 
 def boundary_effect(table: pd.DataFrame) -> list[str]:
-    """Per cell run on both boundaries (spring-<cell> beside <cell>: the same sample and static state), seed by
-    seed, the dead-load boundary's value -> the viscous-spring boundary's for each of BOUNDARY_KEYS."""
+    """Per cell run on both boundaries (<cell> beside its twin <boundary>-<cell>: the same sample and static state;
+    which run is which, its own dynamic.boundary says), seed by seed, the dead-load boundary's value -> the
+    viscous-spring boundary's for each of BOUNDARY_KEYS."""
     lines = []
-    for cell in sorted(c for c in table.cell.unique() if c.startswith(SPRING)):
-        dead, spring = (table[table.cell == c].set_index("seed") for c in (cell[len(SPRING):], cell))
+    twins = table.assign(twin=table.cell.str.replace(BOUNDARY_PREFIX, "", regex=True))
+    for cell, runs in sorted(twins.groupby("twin")):
+        dead, spring = (runs[runs.boundary == b].set_index("seed") for b in ("dead", "spring"))
         for seed in sorted(dead.index.intersection(spring.index)):
             parts = [f"{label} {fmt.format(dead.at[seed, k] * scale)} -> {fmt.format(spring.at[seed, k] * scale)}"
                      for k, scale, fmt, label in BOUNDARY_KEYS]
-            lines.append(f"- {cell[len(SPRING):]}, seed {seed}: " + "; ".join(parts))
+            lines.append(f"- {cell}, seed {seed}: " + "; ".join(parts))
     return lines
 
 

@@ -53,12 +53,14 @@ def test_one_seed_per_resolution_never_counts_as_settled():
     assert study.settled_from(s, "ejected_mass") is None
 
 
-def _cells(values: dict) -> pd.DataFrame:
-    """Rows of study cells (4 diameters, 15.5 m) from {cell: [ejected mass per seed]}."""
+def _cells(values: dict, boundary: str = "dead") -> pd.DataFrame:
+    """Rows of study cells (4 diameters, 15.5 m) from {cell: [ejected mass per seed]}, on `boundary` but where the
+    cell's name begins with another (dead-<cell>, spring-<cell>)."""
     rows = []
     for cell, per_seed in values.items():
+        on = next((b for b in ("dead", "spring") if cell.startswith(b + "-")), boundary)
         for seed, v in enumerate(per_seed, start=1):
-            rows.append({"cell": cell, "diameters": 4, "domain": 15.5, "seed": seed, "failure_depth_bound": 4.0,
+            rows.append({"cell": cell, "boundary": on, "diameters": 4, "domain": 15.5, "seed": seed, "failure_depth_bound": 4.0,
                          "density": 2700.0, "impedance": 8.0e6, "edge_length": 0.25, "tensile_strength": 0.29e6,
                          "lateral": 0.28, "ucs": 37e6, "sxx": 10e6, "syy": 10e6,
                          **{k: v for k, _, _ in study.METRICS}})
@@ -241,3 +243,8 @@ def test_each_spring_cell_is_paired_with_its_dead_load_cell_by_seed(tmp_path):
     assert "**The boundary as a loading system**" in md and lines[1] in md
     study.study(table[~table.cell.str.startswith("spring")], tmp_path, diameters=4)
     assert "loading system" not in (tmp_path / "drift_study.md").read_text()
+    # the other naming, cells on the spring boundary beside dead-<cell> twins: the same lines (each run's own
+    # boundary says which value is the dead load's)
+    table = _cells({"dead-v1-f20": [100.0, 200.0], "v1-f20": [10.0, 20.0, 30.0], "dead-base": [5.0]}, "spring")
+    table["static_work"] = 1000.0 * table.ejected_mass
+    assert study.boundary_effect(table) == lines
