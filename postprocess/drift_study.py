@@ -296,6 +296,18 @@ BOUNDARY_KEYS = (("dynamic_broken_bonds", 1, "{:.0f}", "broken bonds"), ("far_fi
                  ("ejected_mass", 1, "{:.2f}", "ejected t/m"), ("static_work", 1e-3, "{:.0f}", "static forces' work kJ/m"))
 
 
+BOUNDARIES = {"dead": "the dead-load boundary (the in-situ reactions held whatever the boundary moves: the paper's)",
+              "spring": "the viscous-spring boundary (the rock mass beyond the square as Lame's stiffness 2 G / r)"}
+
+
+def on_boundaries(table: pd.DataFrame) -> str:
+    """Which boundary the runs' dynamic stage had (dynamic.boundary), in words: 'on <one>' or, mixed, how many on each."""
+    counts = table.boundary.value_counts()
+    if len(counts) == 1:
+        return "on " + BOUNDARIES[counts.index[0]]
+    return "on mixed boundaries (" + ", ".join(f"{n} runs {b}" for b, n in counts.items()) + ")"
+
+
 def boundary_effect(table: pd.DataFrame) -> list[str]:
     """Per cell run on both boundaries (<cell> beside its twin <boundary>-<cell>: the same sample and static state;
     which run is which, its own dynamic.boundary says), seed by seed, the dead-load boundary's value -> the
@@ -362,9 +374,11 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     _write_table(sel, out / "drift_study.csv")
     s = summary(sel, ["cell"])
     flagged = flagged_cells(s)
+    grid = sel.loc[~sel.cell.str.match(BOUNDARY_PREFIX)]
     md = ["## The drift at the paper's rock mass: the seeded study", "",
-          f"Table 1's 0.25 m blocks, {diameters} particle diameters per block edge, 15.5 m square, on LAMMPS; mean ± standard "
-          f"deviation over the seeds (packing s, Voronoi s + 1). Cells where more than {FAR_FIELD_FLAG:.0%} of the wave's "
+          f"Table 1's 0.25 m blocks, {diameters} particle diameters per block edge, 15.5 m square, on LAMMPS; the "
+          f"cells {on_boundaries(grid) if len(grid) else '(none)'}, the dead-/spring-<cell> rows their twins on the "
+          "other boundary; mean ± standard deviation over the seeds (packing s, Voronoi s + 1). Cells where more than {FAR_FIELD_FLAG:.0%} of the wave's "
           "breaks lie nearer the boundary than the opening (the damage reaches the domain's boundary, so the square "
           "bounds it): " + (", ".join(flagged) if flagged else "none") + ".", ""] + markdown_table(s, ["cell"]) + [
           "", depth_bound_note(sel)]
@@ -435,8 +449,8 @@ def convergence(table: pd.DataFrame, out: Path) -> None:
     settled = {label: settled_from(at15, k) for k, _, label in METRICS}
     md = ["## The drift at the paper's rock mass: convergence", "",
           "drift.toml (PPV 2 m/s, 40 Hz, P) at Table 1's blocks, each resolution with its rock recalibrated to the same "
-          "macro targets (workflows/materials/drift-paper*.toml), 15.5 m and 25 m squares; mean ± standard deviation over "
-          "the seeds.", ""] + markdown_table(s, ["diameters", "domain"]) + [
+          "macro targets (workflows/materials/drift-paper*.toml), 15.5 m and 25 m squares, "
+          f"{on_boundaries(base) if len(base) else ''}; mean ± standard deviation over the seeds.", ""] + markdown_table(s, ["diameters", "domain"]) + [
           "", "Resolution (diameters per edge) from which each metric moves by less than its seed scatter (15.5 m): "
           + "; ".join(f"{k}: {v if v is not None else 'not settled'}" for k, v in settled.items()) + ".", "",
           depth_bound_note(base)]
@@ -473,7 +487,7 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
     md = ["## The drift at the paper's rock mass", "",
           "drift.toml (PPV 2 m/s, 40 Hz, P wave, sxx = syy) at Table 1's 0.25 m blocks, 4 particle diameters per mean "
           "block edge (r = 0.03 m), its rock calibrated at that resolution (workflows/materials/drift-paper.toml), the "
-          f"15.5 m square, on {engine.upper()}; seeds 1-{int(sel.seed.max()) if len(sel) else 0} (packing s, Voronoi s + 1), "
+          f"15.5 m square, on {engine.upper()}, {on_boundaries(sel) if len(sel) else ''}; seeds 1-{int(sel.seed.max()) if len(sel) else 0} (packing s, Voronoi s + 1), "
           "the last row their mean ± standard deviation. The PPV x f grid, stress ratios and S wave over three seeds "
           "(`drift_study`) and the convergence over resolution and domain (`drift_convergence`) are workflow targets for "
           "a cluster (README, \"The drift at the paper's rock mass\"); their sections follow where they have been run. "

@@ -248,3 +248,6 @@ def test_each_spring_cell_is_paired_with_its_dead_load_cell_by_seed(tmp_path):
     table = _cells({"dead-v1-f20": [100.0, 200.0], "v1-f20": [10.0, 20.0, 30.0], "dead-base": [5.0]}, "spring")
     table["static_work"] = 1000.0 * table.ejected_mass
     assert study.boundary_effect(table) == lines
+    study.study(table, tmp_path, diameters=4)
+    md = (tmp_path / "drift_study.md").read_text()
+    assert f"the cells on {study.BOUNDARIES['spring']}, the dead-/spring-<cell> rows" in md and lines[1] in md

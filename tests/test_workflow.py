@@ -69,9 +69,9 @@ def test_the_drift_study_runs_each_cell_beside_its_no_wave_baseline():
             assert cell.endswith(f" --set input.ppv=1 --set input.frequency={f}")
             assert baseline == cell.replace("--set input.ppv=1 ", "--set input.wave=none ")
             assert f"--set sample.packing_seed={s} --set sample.voronoi_seed={s + 1}" in baseline
-    # the spring cells: their dead-load twin's command with the boundary's option before the wave's
+    # every run on the spring boundary, and the dead-load cells the same commands on the dead load
+    assert all("--set dynamic.boundary=spring" in c for t, c in commands.items() if not t.startswith("dead-"))
     for cell in ("base", "v1-f20", "v1-f40"):
         for s in (1, 2, 3):
-            dead, spring = commands[f"{cell}-d6-w15-s{s}"], commands[f"spring-{cell}-d6-w15-s{s}"]
-            timeout = re.search(r"--set run\.timeout=\S+", dead).group(0)
-            assert spring == dead.replace(timeout, timeout + " --set dynamic.boundary=spring")
+            spring, dead = commands[f"{cell}-d6-w15-s{s}"], commands[f"dead-{cell}-d6-w15-s{s}"]
+            assert dead == spring.replace("--set dynamic.boundary=spring", "--set dynamic.boundary=dead")
