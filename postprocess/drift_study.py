@@ -378,7 +378,8 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     md = ["## The drift at the paper's rock mass: the seeded study", "",
           f"Table 1's 0.25 m blocks, {diameters} particle diameters per block edge, 15.5 m square, on LAMMPS; the "
           f"cells {on_boundaries(grid) if len(grid) else '(none)'}, the dead-/spring-<cell> rows their twins on the "
-          "other boundary; mean ± standard deviation over the seeds (packing s, Voronoi s + 1). Cells where more than {FAR_FIELD_FLAG:.0%} of the wave's "
+          f"other boundary; mean ± standard deviation over the seeds (packing s, Voronoi s + 1). Cells where more than "
+          f"{FAR_FIELD_FLAG:.0%} of the wave's "
           "breaks lie nearer the boundary than the opening (the damage reaches the domain's boundary, so the square "
           "bounds it): " + (", ".join(flagged) if flagged else "none") + ".", ""] + markdown_table(s, ["cell"]) + [
           "", depth_bound_note(sel)]

@@ -251,3 +251,4 @@ def test_each_spring_cell_is_paired_with_its_dead_load_cell_by_seed(tmp_path):
     study.study(table, tmp_path, diameters=4)
     md = (tmp_path / "drift_study.md").read_text()
     assert f"the cells on {study.BOUNDARIES['spring']}, the dead-/spring-<cell> rows" in md and lines[1] in md
+    assert f"Cells where more than {study.FAR_FIELD_FLAG:.0%} of the wave's breaks" in md
