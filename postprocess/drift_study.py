@@ -493,7 +493,7 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
           "(`drift_study`) and the convergence over resolution and domain (`drift_convergence`) are workflow targets for "
           "a cluster (README, \"The drift at the paper's rock mass\"); their sections follow where they have been run. "
           "4 diameters is a time budget's choice, not a converged one: in the convergence runs the ejected mass has "
-          "not settled there (at 6 diameters, over five seeds, it is less than half of 4's; README, "
+          "not settled there (at 6 diameters, over five seeds on the dead load, it is less than half of 4's; README, "
           "\"Convergence with the plugin's contacts\").", ""]
     md += markdown_table(pd.concat([per_seed, s.assign(cell="mean ± std")]), ["cell"]) + ["", depth_bound_note(sel)]
     first = runs / engine / "drift-paper-rock" / sel.tag.iloc[0]
