@@ -302,6 +302,8 @@ BOUNDARIES = {"dead": "the dead-load boundary (the in-situ reactions held whatev
 
 def on_boundaries(table: pd.DataFrame) -> str:
     """Which boundary the runs' dynamic stage had (dynamic.boundary), in words: 'on <one>' or, mixed, how many on each."""
+    if table.empty:
+        return "on no runs"
     counts = table.boundary.value_counts()
     if len(counts) == 1:
         return "on " + BOUNDARIES[counts.index[0]]
@@ -377,7 +379,7 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
     grid = sel.loc[~sel.cell.str.match(BOUNDARY_PREFIX)]
     md = ["## The drift at the paper's rock mass: the seeded study", "",
           f"Table 1's 0.25 m blocks, {diameters} particle diameters per block edge, 15.5 m square, on LAMMPS; the "
-          f"cells {on_boundaries(grid) if len(grid) else '(none)'}, the dead-/spring-<cell> rows their twins on the "
+          f"cells {on_boundaries(grid)}, the dead-/spring-<cell> rows their twins on the "
           f"other boundary; mean ± standard deviation over the seeds (packing s, Voronoi s + 1). Cells where more than "
           f"{FAR_FIELD_FLAG:.0%} of the wave's "
           "breaks lie nearer the boundary than the opening (the damage reaches the domain's boundary, so the square "
@@ -451,7 +453,7 @@ def convergence(table: pd.DataFrame, out: Path) -> None:
     md = ["## The drift at the paper's rock mass: convergence", "",
           "drift.toml (PPV 2 m/s, 40 Hz, P) at Table 1's blocks, each resolution with its rock recalibrated to the same "
           "macro targets (workflows/materials/drift-paper*.toml), 15.5 m and 25 m squares, "
-          f"{on_boundaries(base) if len(base) else ''}; mean ± standard deviation over the seeds.", ""] + markdown_table(s, ["diameters", "domain"]) + [
+          f"{on_boundaries(base)}; mean ± standard deviation over the seeds.", ""] + markdown_table(s, ["diameters", "domain"]) + [
           "", "Resolution (diameters per edge) from which each metric moves by less than its seed scatter (15.5 m): "
           + "; ".join(f"{k}: {v if v is not None else 'not settled'}" for k, v in settled.items()) + ".", "",
           depth_bound_note(base)]
@@ -488,7 +490,7 @@ def rock(table: pd.DataFrame, runs: Path, engine: str, out: Path) -> None:
     md = ["## The drift at the paper's rock mass", "",
           "drift.toml (PPV 2 m/s, 40 Hz, P wave, sxx = syy) at Table 1's 0.25 m blocks, 4 particle diameters per mean "
           "block edge (r = 0.03 m), its rock calibrated at that resolution (workflows/materials/drift-paper.toml), the "
-          f"15.5 m square, on {engine.upper()}, {on_boundaries(sel) if len(sel) else ''}; seeds 1-{int(sel.seed.max()) if len(sel) else 0} (packing s, Voronoi s + 1), "
+          f"15.5 m square, on {engine.upper()}, {on_boundaries(sel)}; seeds 1-{int(sel.seed.max()) if len(sel) else 0} (packing s, Voronoi s + 1), "
           "the last row their mean ± standard deviation. The PPV x f grid, stress ratios and S wave over three seeds "
           "(`drift_study`) and the convergence over resolution and domain (`drift_convergence`) are workflow targets for "
           "a cluster (README, \"The drift at the paper's rock mass\"); their sections follow where they have been run. "
