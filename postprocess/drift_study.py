@@ -6,8 +6,9 @@ lammps_drift_paper_rock; tags there) and writes
   rock:         results/drift_rock.csv and .md and fig_drift_rock.png: drift.toml's cell at 4 diameters per block edge
                 in the 15.5 m square (what `make paper` runs), seed by seed and their mean and standard deviation,
                 with where the bonds break (distance from the opening) and the energy demand around the perimeter;
-  study:        results/drift_study.csv (one row per run) and drift_study.md: per cell the mean, standard deviation
-                and count over seeds of every metric below, the cells where the wave breaks the far field flagged;
+  study:        results/drift_study.csv (one row per run), drift_study.md and fig_drift_study.png: per cell the mean,
+                standard deviation and count over seeds of every metric below, the cells where the wave breaks the far
+                field flagged;
   convergence:  results/drift_convergence.csv and .md and fig_drift_convergence.png: the same metrics of the base
                 cell against resolution (particle diameters per mean block edge) and domain, mean and standard
                 deviation over seeds, and for each metric the coarsest resolution from which it moves by less than
@@ -431,6 +432,58 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
                "set by the PPV alone; how long it stays above the UCS is a fixed share of the pulse, so it falls as "
                "1 / f (`wall_overstress`):", ""] + over if over else []
     (out / "drift_study.md").write_text("\n".join(md) + "\n")
+    (out / "fig_drift_study.png").unlink(missing_ok=True)          # none for a table without the grid's cells
+    if len(grid):
+        study_figure(sel, s, out, f"{diameters} particle diameters per block edge, the cells {on_boundaries(grid)}")
+
+
+# the study figure's panels: Sec. 5.4's quantities and the far-field share the flag reads
+STUDY_FIGURE_KEYS = THESIS_KEYS + ("far_field_fraction",)
+# PPV 2 m/s, 40 Hz's variants (Sec. 5.2's stress ratio, an S wave), drawn beside the base cell at 40 Hz
+SIDE_CELLS = {"k0.5": "v", "k2": "^", "S": "D"}
+
+
+def study_figure(sel: pd.DataFrame, s: pd.DataFrame, out: Path, subtitle: str):
+    """fig_drift_study.png: each of STUDY_FIGURE_KEYS against the frequency, a line per PPV (mean and standard
+    deviation over seeds, each seed a hollow marker beside it), the cells' twins on the other boundary dashed, and
+    PPV 2 m/s's stress-ratio and S-wave cells beside the base at 40 Hz. Returns the (closed) figure."""
+    labels = {k: (label, unit) for k, unit, label in METRICS}
+    cells = s.set_index("cell")
+    twin = sorted({re.match(BOUNDARY_PREFIX, c).group(0) for c in cells.index if re.match(BOUNDARY_PREFIX, c)})
+    fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
+    for ax, key in zip(axes.ravel(), STUDY_FIGURE_KEYS):
+        for n, v in enumerate(GRID_PPV):
+            color = f"C{n}"
+            # the cells at f, their seeds to the right; the twins to the left, their seeds as squares
+            for prefix, style, shift in [("", "-", 1.2)] + [(p, "--", -1.2) for p in twin]:
+                names = [prefix + _grid_cell(v, f) for f in GRID_F]
+                f = [float(fq) for fq, c in zip(GRID_F, names) if c in cells.index]
+                if not f:
+                    continue
+                row = cells.loc[[c for c in names if c in cells.index]]
+                ax.errorbar(np.array(f) + (shift / 2 if prefix else 0), row[f"{key}_mean"],
+                            yerr=row[f"{key}_std"].fillna(0), fmt="o" + style, color=color, capsize=3,
+                            mfc=color if not prefix else "white",
+                            label=f"PPV {v} m/s" + (f", {prefix[:-1]} twin" if prefix else ""))
+                runs = sel[sel.cell.isin(names)]
+                freq = runs.cell.map({c: float(fq) for fq, c in zip(GRID_F, names)})
+                ax.plot(freq + shift, runs[key], "s" if prefix else "o", mfc="none", ms=3.5, color=color, alpha=0.7)
+        for cell, marker in SIDE_CELLS.items():
+            if cell in cells.index:
+                ax.errorbar([40 + 3], [cells.at[cell, f"{key}_mean"]], yerr=[np.nan_to_num(cells.at[cell, f"{key}_std"])],
+                            fmt=marker, color="C1", mfc="white", capsize=3, label=f"{cell} (PPV 2 m/s, 40 Hz)")
+        if key == "far_field_fraction":
+            ax.axhline(FAR_FIELD_FLAG, color="0.4", lw=0.8, ls=":", label="flag: the wave breaks the far field")
+        label, unit = labels[key]
+        ax.set(xlabel="frequency (Hz)", ylabel=f"{label} ({unit})" if unit else label, xticks=[float(f) for f in GRID_F])
+    axes[0, 0].legend(fontsize=7)
+    axes[-1, -1].legend(fontsize=7)
+    fig.suptitle(f"The drift at Table 1's blocks: the seeded study (mean and standard deviation over seeds; hollow "
+                 f"markers: each seed)\n{subtitle}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out / "fig_drift_study.png", dpi=130)
+    plt.close(fig)
+    return fig
 
 
 def settled_from(s: pd.DataFrame, key: str):

@@ -252,3 +252,24 @@ def test_each_spring_cell_is_paired_with_its_dead_load_cell_by_seed(tmp_path):
     md = (tmp_path / "drift_study.md").read_text()
     assert f"the cells on {study.BOUNDARIES['spring']}, the dead-/spring-<cell> rows" in md and lines[1] in md
     assert f"Cells where more than {study.FAR_FIELD_FLAG:.0%} of the wave's breaks" in md
+
+
+def test_the_study_figure_draws_each_cell_at_its_frequency_and_the_twins_beside(tmp_path):
+    # every metric = the value given: PPV 2 m/s at 20 / 40 (base) / 60 Hz over two seeds (means 4, 9, 21), PPV 1 at
+    # 40 Hz one seed (5), dead-load twins of PPV 2 at 20 and 40 Hz (means 7, 12), k2 beside the base at 40 Hz (30)
+    table = _cells({"v2-f20": [3.0, 5.0], "base": [8.0, 10.0], "v2-f60": [20.0, 22.0], "v1-f40": [5.0],
+                    "dead-v2-f20": [6.0, 8.0], "dead-base": [11.0, 13.0], "k2": [29.0, 31.0]}, "spring")
+    table["static_work"] = 0.0
+    study.study(table, tmp_path, diameters=4)
+    assert (tmp_path / "fig_drift_study.png").stat().st_size > 0
+    fig = study.study_figure(table, study.summary(table, ["cell"]), tmp_path, "")
+    panel = fig.axes[list(study.STUDY_FIGURE_KEYS).index("ejected_mass")]
+    drawn = {c.get_label(): (list(c.lines[0].get_xdata()), list(c.lines[0].get_ydata())) for c in panel.containers}
+    assert drawn["PPV 2 m/s"] == ([20.0, 40.0, 60.0], pytest.approx([4.0, 9.0, 21.0]))
+    assert drawn["PPV 1 m/s"] == ([40.0], [5.0])
+    assert drawn["PPV 2 m/s, dead twin"] == (pytest.approx([19.4, 39.4]), pytest.approx([7.0, 12.0]))
+    assert drawn["k2 (PPV 2 m/s, 40 Hz)"][1] == [30.0]
+    assert "PPV 3 m/s" not in drawn and "PPV 1 m/s, dead twin" not in drawn
+    # a table of twins alone has no grid to draw: no figure, and none left from before
+    study.study(table[table.cell.str.startswith("dead-")], tmp_path, diameters=4)
+    assert not (tmp_path / "fig_drift_study.png").exists()
