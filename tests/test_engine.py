@@ -1,5 +1,6 @@
 """The YADE profile: failures are loud, named and never look complete."""
 import json
+import re
 import shutil
 import subprocess
 
@@ -59,6 +60,27 @@ def test_energy_growing_without_input_stops_the_run(tmp_path):
     with pytest.raises(RunFailed, match="kinetic energy .* times its peak while the input lasted"):
         engine.execute(d, timeout=120)
     assert not (d / "done.json").exists()
+
+
+def test_a_jobs_log_gets_a_progress_line_per_tenth_of_each_stage(tmp_path, capfd):
+    # rdyade.Progress at every step of 1000, a stage line after step 500 (as drift2d.py's stages print them): stderr
+    # not a terminal (a Snakemake or Slurm job's log) gets the stage line and the first progress line of each tenth,
+    # counted again from the stage; echo=False writes nothing (the run folder's yade.log has every line)
+    body = ("progress = rdyade.Progress(1000, period=0)\nO.dt = 1e-3\n"
+            "for k in range(1000):\n    O.step()\n    progress()\n"
+            "    if k == 499:\n        print('rockdyn-stage relax steps=500', flush=True)\nrdyade.finish()\n")
+    d = _rundir(tmp_path, body)
+    capfd.readouterr()
+    engine.execute(d, timeout=120)
+    err = capfd.readouterr().err
+    lines = err.splitlines()
+    assert "\r" not in err and len(lines) == 13, err
+    assert re.fullmatch(r"\[[0-9]+ s\] stage relax steps=500", lines[6])
+    tenths = [int(float(re.search(r"done=([0-9.]+)%", line).group(1)) // 10) for line in lines[:6] + lines[7:]]
+    assert tenths == [0, 1, 2, 3, 4, 5, 5, 6, 7, 8, 9, 10]
+    assert (d / "yade.log").read_text().count("rockdyn-progress") == 1000
+    engine.execute(d, timeout=120, echo=False)
+    assert capfd.readouterr().err == ""
 
 
 def test_timeout_kills_the_process_group(tmp_path):

@@ -1,7 +1,7 @@
 """Running an engine's program as a child that never outlives rockdyn (shared by the YADE and LAMMPS engines).
 
 `run_logged` starts the command in its own process group in the run folder, copies its output to a log
-(and its ``rockdyn-progress`` lines to the terminal when asked), and kills the whole group at the
+(and its progress to this process's stderr: `echo_mode`), and kills the whole group at the
 timeout (raised as TimeoutError), on SIGTERM, SIGINT or SIGHUP of this process (raised as
 `Interrupted`), and (PR_SET_PDEATHSIG) when this process dies, whatever kills it.
 """
@@ -11,6 +11,7 @@ import contextlib
 import ctypes
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -22,12 +23,25 @@ from ..errors import Interrupted, RunFailed
 
 
 STAGE_TIMES = "stage_times.json"
+# progress lines a job's log gets (stderr not a terminal): one each time a stage's share done passes a tenth
+LOG_STEP = 10.0    # %
 
 
-def run_logged(cmd: list[str], cwd: Path, env: dict, log_path: Path, timeout: float, echo: bool, engine: str) -> int:
+def echo_mode(echo: bool | None) -> str | None:
+    """How an engine's progress reaches rockdyn's stderr: "terminal" (echo True, or None on a terminal) one line
+    rewritten in place; "lines" (None otherwise: a Snakemake or Slurm job's log) each stage line and a progress line
+    per LOG_STEP % done, with the wall time; None (echo False) nothing. The run folder's log has every line."""
+    if echo is None:
+        return "terminal" if sys.stderr.isatty() else "lines"
+    return "terminal" if echo else None
+
+
+def run_logged(cmd: list[str], cwd: Path, env: dict, log_path: Path, timeout: float, echo: bool | None,
+               engine: str) -> int:
     """Run `cmd` in `cwd` with environment `env`, its output into `log_path`; return its exit code. At
     `timeout` (s) the process group is killed and RunFailed (`failure`) raised. The wall time (s from the
-    start) at which each ``rockdyn-stage NAME ...`` line arrived goes to STAGE_TIMES in `cwd`, with the end's."""
+    start) at which each ``rockdyn-stage NAME ...`` line arrived goes to STAGE_TIMES in `cwd`, with the end's.
+    `echo`: see `echo_mode`."""
     start = time.time()
     stages = {}
     with open(log_path, "w") as log, _signals_interrupt():
@@ -35,7 +49,7 @@ def run_logged(cmd: list[str], cwd: Path, env: dict, log_path: Path, timeout: fl
                                 stdin=subprocess.DEVNULL, env=env, start_new_session=True, text=True,
                                 preexec_fn=_die_with_parent(os.getpid()))
         try:
-            _pump(proc, log, echo, start + timeout, stages, start)
+            _pump(proc, log, echo_mode(echo), start + timeout, stages, start)
             if stages:
                 stages["end"] = time.time() - start
                 (Path(cwd) / STAGE_TIMES).write_text(json.dumps(stages) + "\n")
@@ -114,6 +128,7 @@ def _pump(proc, log, echo, deadline, stages, start):
     import selectors
     sel = selectors.DefaultSelector()
     sel.register(proc.stdout, selectors.EVENT_READ)
+    shown = {}
     while True:
         if time.time() > deadline:
             raise TimeoutError
@@ -131,11 +146,31 @@ def _pump(proc, log, echo, deadline, stages, start):
         if line.startswith("rockdyn-stage "):
             words = line.split()
             stages.setdefault(words[1] if len(words) > 1 else "?", time.time() - start)
-        if echo and line.startswith("rockdyn-progress"):
+        if echo:
+            _echo(line, echo, shown, time.time() - start)
+    proc.wait()
+    if echo == "terminal":
+        sys.stderr.write("\n")
+
+
+def _echo(line: str, echo: str, shown: dict, elapsed: float) -> None:
+    """Write an engine's output `line` to stderr as `echo` says (`echo_mode`); `shown` keeps the last tenth written."""
+    if echo == "terminal":
+        if line.startswith("rockdyn-progress"):
             sys.stderr.write("\r" + line.strip()[len("rockdyn-progress "):] + "   ")
             sys.stderr.flush()
-    proc.wait()
-    if echo:
-        sys.stderr.write("\n")
+        return
+    if line.startswith("rockdyn-stage "):
+        shown["step"] = -1.0                       # a new stage counts its share done from zero
+        sys.stderr.write(f"[{elapsed:.0f} s] {line.strip()[len('rockdyn-'):]}\n")
+    elif line.startswith("rockdyn-progress") and (m := re.search(r"done=([-0-9.eE+]+)%", line)):
+        step = float(m.group(1)) // LOG_STEP
+        if step == shown.get("step", -1.0):
+            return
+        shown["step"] = step
+        sys.stderr.write(f"[{elapsed:.0f} s] {line.strip()[len('rockdyn-'):]}\n")
+    else:
+        return
+    sys.stderr.flush()
 
 

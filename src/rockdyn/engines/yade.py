@@ -18,7 +18,6 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 from .. import rundir
@@ -165,10 +164,10 @@ def execute(run_dir: Path, threads: int = 1, timeout: float = 1800.0, echo: bool
 
     The whole process group is killed at ``timeout`` seconds, on SIGTERM, SIGINT or SIGHUP of this
     process (raised here as `Interrupted`), and by the kernel if this process dies. Progress lines go
-    to yade.log always and to the terminal when ``echo`` (default: stderr is a terminal).
+    to yade.log always and to stderr as ``echo`` says (`_process.echo_mode`: default, a line rewritten on a
+    terminal, else a line per tenth of a stage done).
     """
     run_dir = Path(run_dir)
-    echo = sys.stderr.isatty() if echo is None else echo
     cmd = command(threads)
     (run_dir / "command.txt").write_text(f"cd {run_dir} && OMP_NUM_THREADS={int(threads)} {' '.join(cmd)}\n")
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), PYTHONDONTWRITEBYTECODE="1")

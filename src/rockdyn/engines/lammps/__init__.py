@@ -169,11 +169,10 @@ def _environment(ranks: int) -> dict:
 
 
 def execute(run_dir: Path, ranks: int = 1, timeout: float = 1800.0, echo: bool | None = None) -> float:
-    """Run in.lmp in ``run_dir`` (see `command`); its screen output goes to log.lammps (progress lines to the
-    terminal when ``echo``, default: stderr is a terminal). Returns the wall time (s). The process group
+    """Run in.lmp in ``run_dir`` (see `command`); its screen output goes to log.lammps (progress to stderr as
+    ``echo`` says: `_process.echo_mode`). Returns the wall time (s). The process group
     is killed at ``timeout`` seconds, on SIGTERM/SIGINT/SIGHUP (Interrupted) and when rockdyn dies."""
     run_dir = Path(run_dir)
-    echo = sys.stderr.isatty() if echo is None else echo
     extra = _environment(ranks)
     env = dict(os.environ, **extra)
     cmd = command(ranks)
