@@ -446,7 +446,8 @@ SIDE_CELLS = {"k0.5": "v", "k2": "^", "S": "D"}
 def study_figure(sel: pd.DataFrame, s: pd.DataFrame, out: Path, subtitle: str):
     """fig_drift_study.png: each of STUDY_FIGURE_KEYS against the frequency, a line per PPV (mean and standard
     deviation over seeds, each seed a hollow marker beside it), the cells' twins on the other boundary dashed, and
-    PPV 2 m/s's stress-ratio and S-wave cells beside the base at 40 Hz. Returns the (closed) figure."""
+    PPV 2 m/s's stress-ratio and S-wave cells beside the base at 40 Hz; a panel whose runs span more than 30 times
+    on a log axis (a zero below it). Returns the (closed) figure."""
     labels = {k: (label, unit) for k, unit, label in METRICS}
     cells = s.set_index("cell")
     twin = sorted({re.match(BOUNDARY_PREFIX, c).group(0) for c in cells.index if re.match(BOUNDARY_PREFIX, c)})
@@ -474,6 +475,10 @@ def study_figure(sel: pd.DataFrame, s: pd.DataFrame, out: Path, subtitle: str):
                             fmt=marker, color="C1", mfc="white", capsize=3, label=f"{cell} (PPV 2 m/s, 40 Hz)")
         if key == "far_field_fraction":
             ax.axhline(FAR_FIELD_FLAG, color="0.4", lw=0.8, ls=":", label="flag: the wave breaks the far field")
+        positive = sel.loc[sel[key] > 0, key]
+        if len(positive) and positive.max() > 30 * positive.min():     # PPVs decades apart: each PPV's line readable
+            ax.set_yscale("log", nonpositive="clip")                  # a bar reaching below zero ends at the axis
+            ax.set_ylim(bottom=float(positive.min()) / 3)
         label, unit = labels[key]
         ax.set(xlabel="frequency (Hz)", ylabel=f"{label} ({unit})" if unit else label, xticks=[float(f) for f in GRID_F])
     axes[0, 0].legend(fontsize=7)
