@@ -450,25 +450,25 @@ def study_figure(sel: pd.DataFrame, s: pd.DataFrame, out: Path, subtitle: str):
     on a log axis (a zero below it). Returns the (closed) figure."""
     labels = {k: (label, unit) for k, unit, label in METRICS}
     cells = s.set_index("cell")
-    twin = sorted({re.match(BOUNDARY_PREFIX, c).group(0) for c in cells.index if re.match(BOUNDARY_PREFIX, c)})
+    twin = sorted({m.group(0) for c in cells.index if (m := re.match(BOUNDARY_PREFIX, c))})
     fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
     for ax, key in zip(axes.ravel(), STUDY_FIGURE_KEYS):
         for n, v in enumerate(GRID_PPV):
             color = f"C{n}"
             # the cells at f, their seeds to the right; the twins to the left, their seeds as squares
             for prefix, style, shift in [("", "-", 1.2)] + [(p, "--", -1.2) for p in twin]:
-                names = [prefix + _grid_cell(v, f) for f in GRID_F]
-                f = [float(fq) for fq, c in zip(GRID_F, names) if c in cells.index]
-                if not f:
+                at = {prefix + _grid_cell(v, fq): float(fq) for fq in GRID_F}      # cell -> its frequency (Hz)
+                present = [c for c in at if c in cells.index]
+                if not present:
                     continue
-                row = cells.loc[[c for c in names if c in cells.index]]
-                ax.errorbar(np.array(f) + (shift / 2 if prefix else 0), row[f"{key}_mean"],
+                row = cells.loc[present]
+                ax.errorbar(np.array([at[c] for c in present]) + (shift / 2 if prefix else 0), row[f"{key}_mean"],
                             yerr=row[f"{key}_std"].fillna(0), fmt="o" + style, color=color, capsize=3,
                             mfc=color if not prefix else "white",
                             label=f"PPV {v} m/s" + (f", {prefix[:-1]} twin" if prefix else ""))
-                runs = sel[sel.cell.isin(names)]
-                freq = runs.cell.map({c: float(fq) for fq, c in zip(GRID_F, names)})
-                ax.plot(freq + shift, runs[key], "s" if prefix else "o", mfc="none", ms=3.5, color=color, alpha=0.7)
+                runs = sel[sel.cell.isin(present)]
+                ax.plot(runs.cell.map(at) + shift, runs[key], "s" if prefix else "o", mfc="none", ms=3.5, color=color,
+                        alpha=0.7)
         for cell, marker in SIDE_CELLS.items():
             if cell in cells.index:
                 ax.errorbar([40 + 3], [cells.at[cell, f"{key}_mean"]], yerr=[np.nan_to_num(cells.at[cell, f"{key}_std"])],

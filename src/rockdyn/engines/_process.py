@@ -162,15 +162,14 @@ def _echo(line: str, echo: str, shown: dict, elapsed: float) -> None:
         return
     if line.startswith("rockdyn-stage "):
         shown["step"] = -1.0                       # a new stage counts its share done from zero
-        sys.stderr.write(f"[{elapsed:.0f} s] {line.strip()[len('rockdyn-'):]}\n")
     elif line.startswith("rockdyn-progress") and (m := re.search(r"done=([-0-9.eE+]+)%", line)):
         step = float(m.group(1)) // LOG_STEP
         if step == shown.get("step", -1.0):
             return
         shown["step"] = step
-        sys.stderr.write(f"[{elapsed:.0f} s] {line.strip()[len('rockdyn-'):]}\n")
     else:
         return
+    sys.stderr.write(f"[{elapsed:.0f} s] {line.strip()[len('rockdyn-'):]}\n")
     sys.stderr.flush()
 
 
