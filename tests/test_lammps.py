@@ -9,6 +9,7 @@ brittle: the failure path of one sample can fork on round-off (see test_ucs_agre
 """
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -56,6 +57,20 @@ def test_table5_strains_within_a_tenth_of_a_percent_of_the_analytic(lammps_metri
     m, a = lammps_metrics["table5"], table5()
     for key in ("incident", "reflected", "transmitted"):
         assert m[f"{key}_strain"] == pytest.approx(a[key], rel=1e-3), key
+
+
+def test_a_jobs_log_gets_lammps_progress_with_the_time_left(tmp_path, capfd):
+    # LAMMPS prints no ETA; rockdyn adds one from the wall time per percent since the stage's first progress line.
+    # stderr is not a terminal here (a Snakemake or Slurm job's log): a progress line per tenth, each after the
+    # first with eta=N s; a wave1d run steps at an even pace, so the time left falls to about nothing
+    capfd.readouterr()
+    run_case(load_case("joint-soft"), tmp_path / "run", engine="lammps")
+    lines = [line for line in capfd.readouterr().err.splitlines() if " progress " in line]
+    assert len(lines) >= 10 and "eta=" not in lines[0], lines
+    eta = [re.search(r" done=([0-9.]+)% eta=([0-9]+) s$", line) for line in lines[1:]]
+    assert all(eta), lines
+    left = [int(m.group(2)) for m in eta]
+    assert float(eta[-1].group(1)) > 90 and left[-1] <= 1 and left == sorted(left, reverse=True), lines
 
 
 @pytest.mark.parametrize("name", EXACT)

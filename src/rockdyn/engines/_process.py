@@ -30,7 +30,8 @@ LOG_STEP = 10.0    # %
 def echo_mode(echo: bool | None) -> str | None:
     """How an engine's progress reaches rockdyn's stderr: "terminal" (echo True, or None on a terminal) one line
     rewritten in place; "lines" (None otherwise: a Snakemake or Slurm job's log) each stage line and a progress line
-    per LOG_STEP % done, with the wall time; None (echo False) nothing. The run folder's log has every line."""
+    per LOG_STEP % done, with the wall time; None (echo False) nothing. A progress line without an ``eta=`` gets
+    the stage's (`_with_eta`). The run folder's log has every line."""
     if echo is None:
         return "terminal" if sys.stderr.isatty() else "lines"
     return "terminal" if echo else None
@@ -154,22 +155,41 @@ def _pump(proc, log, echo, deadline, stages, start):
 
 
 def _echo(line: str, echo: str, shown: dict, elapsed: float) -> None:
-    """Write an engine's output `line` to stderr as `echo` says (`echo_mode`); `shown` keeps the last tenth written."""
+    """Write an engine's output `line` to stderr as `echo` says (`echo_mode`); `shown` keeps the last tenth written
+    and where the stage's first progress line stood (`_with_eta`)."""
+    m = re.search(r"done=([-0-9.eE+]+)%", line)
+    done = float(m.group(1)) if m else None
+    if line.startswith("rockdyn-stage "):
+        shown.update(step=-1.0, start=None)         # a new stage counts its share done from zero
+    elif line.startswith("rockdyn-progress") and done is not None:
+        line = _with_eta(line, done, elapsed, shown)
     if echo == "terminal":
         if line.startswith("rockdyn-progress"):
             sys.stderr.write("\r" + line.strip()[len("rockdyn-progress "):] + "   ")
             sys.stderr.flush()
         return
-    if line.startswith("rockdyn-stage "):
-        shown["step"] = -1.0                       # a new stage counts its share done from zero
-    elif line.startswith("rockdyn-progress") and (m := re.search(r"done=([-0-9.eE+]+)%", line)):
-        step = float(m.group(1)) // LOG_STEP
+    if line.startswith("rockdyn-progress") and done is not None:
+        step = done // LOG_STEP
         if step == shown.get("step", -1.0):
             return
         shown["step"] = step
-    else:
+    elif not line.startswith("rockdyn-stage "):
         return
     sys.stderr.write(f"[{elapsed:.0f} s] {line.strip()[len('rockdyn-'):]}\n")
     sys.stderr.flush()
+
+
+def _with_eta(line: str, done: float, elapsed: float, shown: dict) -> str:
+    """A progress line that carries no ``eta=`` gets one (s of wall time to the stage's end): the wall time per
+    percent done since the stage's first progress line, times the percent left."""
+    if "eta=" in line:
+        return line
+    if shown.get("start") is None:
+        shown["start"] = (elapsed, done)
+        return line
+    t0, d0 = shown["start"]
+    if done <= d0:
+        return line
+    return f"{line.rstrip()} eta={(elapsed - t0) / (done - d0) * max(0.0, 100.0 - done):.0f} s\n"
 
 
