@@ -7,7 +7,7 @@ import subprocess
 import pytest
 
 from rockdyn import RunFailed, YadeNotFound, load_case, run_case
-from rockdyn.engines import yade as engine
+from rockdyn.engines import _process, yade as engine
 from rockdyn._paths import data_dir
 
 pytestmark = pytest.mark.yade
@@ -81,6 +81,21 @@ def test_a_jobs_log_gets_a_progress_line_per_tenth_of_each_stage(tmp_path, capfd
     assert (d / "yade.log").read_text().count("rockdyn-progress") == 1000
     engine.execute(d, timeout=120, echo=False)
     assert capfd.readouterr().err == ""
+
+
+def test_the_time_left_is_the_stages_pace_times_its_share_left(capsys):
+    # An engine line without an eta (LAMMPS's) gets one from the stage's first progress line on: at 10 % after 5 s
+    # and 30 % after 15 s, 10 s per 20 % leaves 35 s for the last 70 %; a stage line starts the count again; a
+    # line with its own eta (YADE's) is left as it is
+    shown = {}
+    for elapsed, line in [(5, "rockdyn-progress iter=10 done=10.0%"), (15, "rockdyn-progress iter=30 done=30.0%"),
+                          (16, "rockdyn-stage dynamic start"), (20, "rockdyn-progress iter=40 done=0.0%"),
+                          (30, "rockdyn-progress iter=50 done=20.0%"), (31, "rockdyn-progress done=40.0% eta=7 s")]:
+        _process._echo(line + "\n", "lines", shown, elapsed)
+    assert capsys.readouterr().err.splitlines() == [
+        "[5 s] progress iter=10 done=10.0%", "[15 s] progress iter=30 done=30.0% eta=35 s",
+        "[16 s] stage dynamic start", "[20 s] progress iter=40 done=0.0%",
+        "[30 s] progress iter=50 done=20.0% eta=40 s", "[31 s] progress done=40.0% eta=7 s"]
 
 
 def test_timeout_kills_the_process_group(tmp_path):

@@ -12,6 +12,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -62,15 +63,17 @@ def test_table5_strains_within_a_tenth_of_a_percent_of_the_analytic(lammps_metri
 def test_a_jobs_log_gets_lammps_progress_with_the_time_left(tmp_path, capfd):
     # LAMMPS prints no ETA; rockdyn adds one from the wall time per percent since the stage's first progress line.
     # stderr is not a terminal here (a Snakemake or Slurm job's log): a progress line per tenth, each after the
-    # first with eta=N s; a wave1d run steps at an even pace, so the time left falls to about nothing
+    # first with eta=N s; the last, past 90 % done, has less than a fifth of the run's wall time left (the formula
+    # itself: tests/test_engine.py::test_the_time_left_is_the_stages_pace_times_its_share_left)
     capfd.readouterr()
+    start = time.time()
     run_case(load_case("joint-soft"), tmp_path / "run", engine="lammps")
+    wall = time.time() - start
     lines = [line for line in capfd.readouterr().err.splitlines() if " progress " in line]
     assert len(lines) >= 10 and "eta=" not in lines[0], lines
     eta = [re.search(r" done=([0-9.]+)% eta=([0-9]+) s$", line) for line in lines[1:]]
     assert all(eta), lines
-    left = [int(m.group(2)) for m in eta]
-    assert float(eta[-1].group(1)) > 90 and left[-1] <= 1 and left == sorted(left, reverse=True), lines
+    assert float(eta[-1].group(1)) > 90 and int(eta[-1].group(2)) <= 0.2 * wall + 1, (wall, lines)
 
 
 @pytest.mark.parametrize("name", EXACT)
