@@ -157,23 +157,24 @@ def _pump(proc, log, echo, deadline, stages, start):
 def _echo(line: str, echo: str, shown: dict, elapsed: float) -> None:
     """Write an engine's output `line` to stderr as `echo` says (`echo_mode`); `shown` keeps the last tenth written
     and where the stage's first progress line stood (`_with_eta`)."""
-    m = re.search(r"done=([-0-9.eE+]+)%", line)
+    stage, progress = line.startswith("rockdyn-stage "), line.startswith("rockdyn-progress")
+    m = progress and re.search(r"done=([-0-9.eE+]+)%", line)     # the engine's other lines are not searched
     done = float(m.group(1)) if m else None
-    if line.startswith("rockdyn-stage "):
+    if stage:
         shown.update(step=-1.0, start=None)         # a new stage counts its share done from zero
-    elif line.startswith("rockdyn-progress") and done is not None:
+    elif done is not None:
         line = _with_eta(line, done, elapsed, shown)
     if echo == "terminal":
-        if line.startswith("rockdyn-progress"):
+        if progress:
             sys.stderr.write("\r" + line.strip()[len("rockdyn-progress "):] + "   ")
             sys.stderr.flush()
         return
-    if line.startswith("rockdyn-progress") and done is not None:
+    if done is not None:
         step = done // LOG_STEP
         if step == shown.get("step", -1.0):
             return
         shown["step"] = step
-    elif not line.startswith("rockdyn-stage "):
+    elif not stage:
         return
     sys.stderr.write(f"[{elapsed:.0f} s] {line.strip()[len('rockdyn-'):]}\n")
     sys.stderr.flush()
