@@ -72,7 +72,8 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         side = case["sample"]["width"]
         row = {"tag": path.parent.name, "cell": match["cell"], "diameters": int(match["diameters"]),
                "domain": float(side), "seed": int(match["seed"]),
-               "boundary": case["dynamic"].get("boundary", "dead")}      # runs before 2026-12-24: the dead load
+               "boundary": case["dynamic"].get("boundary", "dead"),      # runs before 2026-12-24: the dead load
+               "exterior": case["dynamic"].get("exterior_stiffness", 1.0)}   # the far-field springs' share of 2 G / r
         row.update({k: m.get(k) for k, _, _ in METRICS if k in m})
         row["ejected_mass"] = m["ejected_mass"] / 1000.0
         row["energy_demand_mean"] = float(demand["energy_demand"].mean()) if demand is not None else np.nan
@@ -81,6 +82,7 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         row.update(ppv_wall_max=m["ppv_wall_max"], ppv_free_field=m["ppv_free_field"])        # for beside_the_field
         row["dynamic_broken_share"] = m["dynamic_broken_bonds"] / max(1, m["bonds"])    # a count grows with resolution
         row["wall_time"] = m.get("wall_time")
+        row["side_shear"] = (m.get("side_rock") or {}).get("shear", np.nan)   # runs before 2026-12-25 lack it
         energy = m.get("energy_balance") or {}
         row["static_work"] = energy.get("static_work")                        # J/m; runs before 2026-12-24: computed
         if row["static_work"] is None and energy:
@@ -292,7 +294,7 @@ def wave_own(table: pd.DataFrame) -> list[str]:
 
 
 # a cell's twin on the other boundary: <boundary>-<cell> (the same sample and static state)
-BOUNDARY_PREFIX = r"^(?:dead|spring)-"
+BOUNDARY_PREFIX = r"^(?:dead|spring|ext[0-9.]+)-"
 BOUNDARY_KEYS = (("dynamic_broken_bonds", 1, "{:.0f}", "broken bonds"), ("far_field_fraction", 1, "{:.2f}", "far-field share"),
                  ("ejected_mass", 1, "{:.2f}", "ejected t/m"), ("static_work", 1e-3, "{:.0f}", "static forces' work kJ/m"))
 
@@ -312,17 +314,24 @@ def on_boundaries(table: pd.DataFrame) -> str:
 
 
 def boundary_effect(table: pd.DataFrame) -> list[str]:
-    """Per cell run on both boundaries (<cell> beside its twin <boundary>-<cell>: the same sample and static state;
-    which run is which, its own dynamic.boundary says), seed by seed, the dead-load boundary's value -> the
-    viscous-spring boundary's for each of BOUNDARY_KEYS."""
+    """Per cell run on more than one boundary (<cell> beside its twins <boundary>-<cell>: the same sample and static
+    state; which run is which, its own dynamic.boundary and dynamic.exterior_stiffness say), seed by seed, for each
+    of BOUNDARY_KEYS: the dead-load boundary's value -> the viscous-spring boundary's (an intact exterior), and the
+    intact exterior's -> a damaged one's (ext<share>-<cell>: the springs at that share of 2 G / r)."""
     lines = []
     twins = table.assign(twin=table.cell.str.replace(BOUNDARY_PREFIX, "", regex=True))
     for cell, runs in sorted(twins.groupby("twin")):
-        dead, spring = (runs[runs.boundary == b].set_index("seed") for b in ("dead", "spring"))
-        for seed in sorted(dead.index.intersection(spring.index)):
-            parts = [f"{label} {fmt.format(dead.at[seed, k] * scale)} -> {fmt.format(spring.at[seed, k] * scale)}"
-                     for k, scale, fmt, label in BOUNDARY_KEYS]
-            lines.append(f"- {cell}, seed {seed}: " + "; ".join(parts))
+        spring = runs[(runs.boundary == "spring") & (runs.exterior == 1)].set_index("seed")
+        others = [("dead load -> spring", runs[runs.boundary == "dead"], False)] + [
+            (f"intact exterior -> {share:g} of its stiffness", soft, True)
+            for share, soft in runs[(runs.boundary == "spring") & (runs.exterior < 1)].groupby("exterior")]
+        for what, other, after in others:
+            other = other.set_index("seed")
+            for seed in sorted(other.index.intersection(spring.index)):
+                a, b = (spring, other) if after else (other, spring)
+                parts = [f"{label} {fmt.format(a.at[seed, k] * scale)} -> {fmt.format(b.at[seed, k] * scale)}"
+                         for k, scale, fmt, label in BOUNDARY_KEYS]
+                lines.append(f"- {cell}, seed {seed}, {what}: " + "; ".join(parts))
     return lines
 
 

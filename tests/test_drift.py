@@ -318,6 +318,9 @@ def test_dynamic_stress_concentration_follows_pao_and_mow(tmp_path):
     (["dynamic.band=5.0"], "dynamic.band"),
     (["insitu.sxx=-1e6"], "insitu.sxx"),
     (["dynamic.boundary=stiff"], "dynamic.boundary"),
+    (["dynamic.exterior_stiffness=0.5"], "dynamic.exterior_stiffness"),           # the dead load has no springs
+    (["dynamic.boundary=spring", "dynamic.exterior_stiffness=0"], "dynamic.exterior_stiffness"),
+    (["dynamic.boundary=spring", "dynamic.exterior_stiffness=1.5"], "dynamic.exterior_stiffness"),
 ])
 def test_bad_drift_input_is_refused_naming_the_field(sets, field):
     from rockdyn.cases import drift
@@ -346,3 +349,52 @@ def test_drift_frames_open_in_paraview_without_the_excavated_particles(elastic):
     before, after = meshio.read(run_dir / "frames" / "s_insitu.vtu"), meshio.read(run_dir / "frames" / "s_static.vtu")
     assert len(before.points) - len(after.points) == m["excavated"] > 0
     assert set(after.cell_data) >= {"state", "joint", "intact"} and "velocity" in after.point_data
+
+
+@pytest.fixture(scope="module")
+def drift_model():
+    """drift.toml's model at default fidelity (9.5k particles), on the spring boundary: no engine run."""
+    from rockdyn.cases import drift
+
+    return drift.spec(load_case("drift", ["dynamic.boundary=spring"]))["model"]
+
+
+def test_the_rock_beside_the_sides_keeps_the_stiffness_of_the_bonds_it_keeps(drift_model):
+    # rockdyn.analysis.drift.side_rock (metrics side_rock): the strips beside the four sides, their secant moduli
+    # with the broken bonds removed over those before. No break: 1. Every bond of the left strip broken: that side
+    # carries nothing (its network's mechanisms grounded at 1e-9 of the mean stiffness), the mean over the four
+    # sides 3/4. Bonds broken at random: the modulus falls faster than the share of bonds kept, as a network's does
+    # (effective-medium theory: it vanishes at a rigidity threshold well above no bonds); measured 0.87 / 0.77 /
+    # 0.53 of G with 5 / 10 / 20 % broken.
+    from rockdyn.analysis.drift import side_rock
+
+    model = drift_model
+    pairs, xy = model.bonds.pairs, model.particles.positions
+    every = np.ones(len(pairs), bool)
+    assert side_rock(model, every, every) == {"constrained": 1.0, "shear": 1.0, "shear_min": 1.0, "broken_share": 0.0}
+    left = (xy[pairs, 0] < model.size[0] / 8).any(axis=1)
+    gone = side_rock(model, every, ~left)
+    assert gone["shear_min"] < 1e-3 and gone["shear"] == pytest.approx(0.75, abs=1e-3)
+    assert gone["broken_share"] == pytest.approx(0.25)
+    rng = np.random.default_rng(1)
+    ten, twenty = (side_rock(model, every, rng.random(len(pairs)) > q) for q in (0.1, 0.2))
+    assert ten["broken_share"] == pytest.approx(0.1, abs=0.01) and twenty["broken_share"] == pytest.approx(0.2, abs=0.01)
+    assert 0.3 < twenty["shear"] < ten["shear"] < 0.9 - 0.05
+    # bonds broken away from the strips (the opening's, here the square's middle) leave it at 1
+    middle = (np.abs(xy[pairs] - model.size[:2] / 2) < model.size[:2] / 4).all(axis=(1, 2))
+    assert side_rock(model, every, ~middle)["shear"] == 1.0
+
+
+def test_a_damaged_exterior_scales_the_far_field_springs(drift_model):
+    # dynamic.exterior_stiffness: the far-field springs at that share of Lame's 2 G / r (the share an exterior as
+    # damaged as the rock beside the sides keeps, metrics side_rock), every spring alike; the dashpots and the
+    # static forces unchanged
+    from rockdyn.cases import drift
+
+    soft = drift.spec(load_case("drift", ["dynamic.boundary=spring", "dynamic.exterior_stiffness=0.6"]))["model"]
+    intact, damaged = drift_model.boundaries[0], soft.boundaries[0]
+    assert len(intact.stiffness_n) > 100 and (intact.stiffness_n > 0).all()
+    np.testing.assert_allclose(damaged.stiffness_n, 0.6 * intact.stiffness_n, rtol=1e-12)
+    np.testing.assert_allclose(damaged.stiffness_s, 0.6 * intact.stiffness_s, rtol=1e-12)
+    np.testing.assert_array_equal(damaged.impedance_n, intact.impedance_n)
+    np.testing.assert_array_equal(damaged.static, intact.static)

@@ -6,6 +6,7 @@ seed standard deviation of the two).
 """
 import importlib.util
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -55,12 +56,14 @@ def test_one_seed_per_resolution_never_counts_as_settled():
 
 def _cells(values: dict, boundary: str = "dead") -> pd.DataFrame:
     """Rows of study cells (4 diameters, 15.5 m) from {cell: [ejected mass per seed]}, on `boundary` but where the
-    cell's name begins with another (dead-<cell>, spring-<cell>)."""
+    cell's name begins with another (dead-<cell>, spring-<cell>; ext<share>-<cell>: springs at share of 2 G / r)."""
     rows = []
     for cell, per_seed in values.items():
         on = next((b for b in ("dead", "spring") if cell.startswith(b + "-")), boundary)
+        exterior = re.match(r"ext([0-9.]+)-", cell)
+        on = "spring" if exterior else on
         for seed, v in enumerate(per_seed, start=1):
-            rows.append({"cell": cell, "boundary": on, "diameters": 4, "domain": 15.5, "seed": seed, "failure_depth_bound": 4.0,
+            rows.append({"cell": cell, "boundary": on, "exterior": float(exterior[1]) if exterior else 1.0, "diameters": 4, "domain": 15.5, "seed": seed, "failure_depth_bound": 4.0,
                          "density": 2700.0, "impedance": 8.0e6, "edge_length": 0.25, "tensile_strength": 0.29e6,
                          "lateral": 0.28, "ucs": 37e6, "sxx": 10e6, "syy": 10e6,
                          **{k: v for k, _, _ in study.METRICS}})
@@ -234,10 +237,10 @@ def test_each_spring_cell_is_paired_with_its_dead_load_cell_by_seed(tmp_path):
     table = _cells({"v1-f20": [100.0, 200.0], "spring-v1-f20": [10.0, 20.0, 30.0], "base": [5.0]})
     table["static_work"] = 1000.0 * table.ejected_mass
     lines = study.boundary_effect(table)
-    assert lines == ["- v1-f20, seed 1: broken bonds 100 -> 10; far-field share 100.00 -> 10.00; ejected t/m 100.00 -> "
-                     "10.00; static forces' work kJ/m 100 -> 10",
-                     "- v1-f20, seed 2: broken bonds 200 -> 20; far-field share 200.00 -> 20.00; ejected t/m 200.00 -> "
-                     "20.00; static forces' work kJ/m 200 -> 20"]
+    assert lines == ["- v1-f20, seed 1, dead load -> spring: broken bonds 100 -> 10; far-field share 100.00 -> 10.00; "
+                     "ejected t/m 100.00 -> 10.00; static forces' work kJ/m 100 -> 10",
+                     "- v1-f20, seed 2, dead load -> spring: broken bonds 200 -> 20; far-field share 200.00 -> 20.00; "
+                     "ejected t/m 200.00 -> 20.00; static forces' work kJ/m 200 -> 20"]
     study.study(table, tmp_path, diameters=4)
     md = (tmp_path / "drift_study.md").read_text()
     assert "**The boundary as a loading system**" in md and lines[1] in md
@@ -252,6 +255,14 @@ def test_each_spring_cell_is_paired_with_its_dead_load_cell_by_seed(tmp_path):
     md = (tmp_path / "drift_study.md").read_text()
     assert f"the cells on {study.BOUNDARIES['spring']}, the dead-/spring-<cell> rows" in md and lines[1] in md
     assert f"Cells where more than {study.FAR_FIELD_FLAG:.0%} of the wave's breaks" in md
+    # a damaged exterior beside them (ext0.7-<cell>: the springs at 0.7 of 2 G / r, on seed 2 only): after the dead
+    # load's lines, the intact exterior's value -> the damaged one's
+    table = _cells({"dead-v1-f20": [100.0, 200.0], "v1-f20": [10.0, 20.0, 30.0], "ext0.7-v1-f20": [np.nan, 60.0]}, "spring")
+    table = table[table.ejected_mass.notna()]
+    table["static_work"] = 1000.0 * table.ejected_mass
+    assert study.boundary_effect(table) == lines + [
+        "- v1-f20, seed 2, intact exterior -> 0.7 of its stiffness: broken bonds 20 -> 60; far-field share 20.00 -> "
+        "60.00; ejected t/m 20.00 -> 60.00; static forces' work kJ/m 20 -> 60"]
 
 
 def test_the_study_figure_draws_each_cell_at_its_frequency_and_the_twins_beside(tmp_path):

@@ -75,3 +75,12 @@ def test_the_drift_study_runs_each_cell_beside_its_no_wave_baseline():
         for s in (1, 2, 3):
             spring, dead = commands[f"{cell}-d6-w15-s{s}"], commands[f"dead-{cell}-d6-w15-s{s}"]
             assert dead == spring.replace("--set dynamic.boundary=spring", "--set dynamic.boundary=dead")
+    # a damaged exterior (ext<share>-<cell>, named ext<share with p for the dot>-...): its twin's command with the
+    # far-field springs at that share of 2 G / r
+    exterior = [t for t in commands if t.startswith("ext")]
+    assert len(exterior) >= 6
+    for tag in exterior:
+        twin = tag.split("-", 1)[1]
+        command, share = commands[tag].rsplit(" --set dynamic.exterior_stiffness=", 1)
+        assert command == commands[twin] and 0 < float(share) < 1
+        assert tag.startswith("ext" + share.replace(".", "p") + "-")

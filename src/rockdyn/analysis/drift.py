@@ -70,6 +70,7 @@ def metrics(run_dir, params: dict) -> dict:
              dynamic_failure_depth=_depth(depth, (state > 0) & near),
              failure_depth_rule="largest distance (m) from the outline of a broken bond's midpoint nearer the opening "
                                 "than the boundary; dynamic: all bonds broken by the end of the run")
+    m["side_rock"] = side_rock(model, ~static_broken & (state >= 0), state == 0)
     alive = static.alive.to_numpy(bool)
     wall = model.groups["wall"]
     m.update(convergence(xy0, static[["x", "y"]].to_numpy(), wall, center, "convergence"))
@@ -139,6 +140,52 @@ def wall_distance(line: np.ndarray, xy: np.ndarray) -> np.ndarray:
 def boundary_distance(xy: np.ndarray, size) -> np.ndarray:
     """Distance (m) of points from the domain's boundary."""
     return np.minimum.reduce([xy[:, 0], size[0] - xy[:, 0], xy[:, 1], size[1] - xy[:, 1]])
+
+
+SIDE_DEPTH = 1 / 8     # side_rock: the strips beside the square's sides, this share of the side deep
+SIDE_HELD = 1          # side_rock: the strip's outline held affine this many mean particle diameters deep
+
+
+def side_rock(model, intact_before, intact_after) -> dict:
+    """The rock beside the domain's four sides, in strips SIDE_DEPTH of the side deep along the side's middle (the
+    corners' squares left out), whose secant moduli at the end of the run over those before the wave tell how much
+    of its stiffness it kept: each strip's bonded network (bonds intact before, `intact_before`, and at the end,
+    `intact_after`; broken bonds left out: at the end of a fracturing run most of them are open) solved statically
+    (rockdyn.samples.network.block_moduli) with its outline, SIDE_HELD mean diameters deep, held affine: uniaxial
+    strain normal to the side (M) and simple shear (G), on the particles' places before the in-situ stage.
+    The far-field springs (dynamic.boundary = spring, 2 G / r) stand for an intact exterior; an exterior as
+    damaged as this rock would keep about `shear` of it (dynamic.exterior_stiffness)."""
+    from ..samples import network
+
+    xy, r = model.particles.positions, model.particles.radius
+    pairs, kn, ks = model.bonds.pairs, np.asarray(model.bonds.law["kn"]), np.asarray(model.bonds.law["ks"])
+    W, H = model.size[:2]
+    held_depth = SIDE_HELD * 2 * float(np.mean(r))
+    ratios = {"constrained": [], "shear": [], "broken": []}
+    for normal_axis, far in ((0, False), (0, True), (1, False), (1, True)):
+        side, along = (W, H) if normal_axis == 0 else (H, W)
+        depth = SIDE_DEPTH * side
+        n = side - xy[:, normal_axis] if far else xy[:, normal_axis].copy()    # depth from the side (m)
+        t = xy[:, 1 - normal_axis]
+        inside = (n < depth) & (t > depth) & (t < along - depth)
+        ids = np.nonzero(inside)[0]
+        local = np.full(len(r), -1)
+        local[ids] = np.arange(len(ids))
+        ns, ts = n[ids], t[ids]
+        outline = (ns < held_depth) | (ns > depth - held_depth) | (ts < depth + held_depth) | (ts > along - depth - held_depth)
+        both = inside[pairs[:, 0]] & inside[pairs[:, 1]]
+        moduli = []
+        for intact in (intact_before, intact_after):
+            keep = intact & both
+            strip = local[pairs[keep]]
+            loose = np.bincount(strip.ravel(), minlength=len(ids)) < 2
+            moduli.append(network.block_moduli(ts, ns, r[ids], strip, kn[keep], ks[keep], np.nonzero(outline | loose)[0],
+                                               depth * (along - 2 * depth) * model.thickness, ground=1e-9))
+        for k in ("constrained", "shear"):
+            ratios[k].append(moduli[1][k] / moduli[0][k])
+        ratios["broken"].append(1 - (intact_after & both).sum() / max(1, (intact_before & both).sum()))
+    return {"constrained": float(np.mean(ratios["constrained"])), "shear": float(np.mean(ratios["shear"])),
+            "shear_min": float(np.min(ratios["shear"])), "broken_share": float(np.mean(ratios["broken"]))}
 
 
 def inward_normals(line: np.ndarray) -> np.ndarray:

@@ -75,6 +75,15 @@ METRICS = {
     "dynamic_broken": Metric(doc="dynamic_broken_bonds by mode and bond kind", keys=_breaks("dynamic")),
     "dynamic_broken_far_field": Metric("", "of dynamic_broken_bonds, those nearer the boundary than the opening "
                                            "(by the midpoint's position at excavation)"),
+    "side_rock": Metric(doc="the rock beside the domain's four sides at the end of the run (strips an eighth of the "
+                            "side deep, the corners left out): its bonded network's secant moduli over those before "
+                            "the wave, mean over the sides; the far-field springs (dynamic.boundary = spring) stand "
+                            "for an intact exterior, one as damaged as this rock keeps about `shear` of their "
+                            "stiffness (rockdyn.analysis.drift.side_rock)", keys={
+        "constrained": Metric("", "constrained modulus M (uniaxial strain normal to the side), end over before"),
+        "shear": Metric("", "shear modulus G (simple shear), end over before"),
+        "shear_min": Metric("", "the softest side's G, end over before"),
+        "broken_share": Metric("", "share of the strips' bonds intact before the wave that broke in it")}),
     "dynamic_break_front": Metric(doc="the dynamic breaks in eighths, in the order they broke: whether the damage "
                                       "spreads from the opening or the wave breaks the far field by itself "
                                       "(rockdyn.analysis.drift.break_front; empty lists below 8 breaks)", keys={

@@ -85,6 +85,10 @@ SCHEMA = {
                               "a loading system of no stiffness); spring: viscous-spring, the rock mass beyond resists "
                               "the model's closure with Lame's stiffness 2 G / r of the exterior of a circle of radius r "
                               "(r: the boundary particle's distance from the opening's centre)"),
+        "exterior_stiffness": number(1.0, lo=0, lo_open=True, hi=1,
+                                     doc="the far-field springs (boundary = spring) as a share of the intact rock mass's "
+                                         "2 G / r: 1, an intact exterior; below 1, a damaged one (a run's side_rock.shear "
+                                         "is the share of its stiffness the rock beside the sides kept)"),
     }),
     "support": _drift_support.SCHEMA,
     "run": Field("table", {}, table={
@@ -121,6 +125,9 @@ def check(p: dict) -> None:
     band = p["dynamic"]["band"]
     if band is not None and not band < min(s["width"], s["height"]) / 6:
         raise ConfigError("dynamic.band", f"must be below a sixth of the domain ({min(s['width'], s['height']) / 6:g} m), got {band}")
+    if p["dynamic"]["exterior_stiffness"] != 1 and p["dynamic"]["boundary"] != "spring":
+        raise ConfigError("dynamic.exterior_stiffness", "scales the far-field springs: set it with dynamic.boundary = "
+                                                        f"'spring' (got boundary '{p['dynamic']['boundary']}')")
 
 
 def opening_extent(op: dict) -> tuple[float, float]:
@@ -206,7 +213,8 @@ def _build(case) -> dict:
     sxx, syy = ins["sxx"], ins["syy"]
     static = -length[:, None] * T * (normal * np.array([sxx, syy]))   # in-situ traction, compression positive: inwards
     z_p, z_s = rock["density"] * speeds["cp"], rock["density"] * speeds["cs"]
-    springs = far_field_springs(xy[boundary], center, length, T, speeds) if dyn["boundary"] == "spring" else ()
+    springs = (far_field_springs(xy[boundary], center, length, T, speeds, dyn["exterior_stiffness"])
+               if dyn["boundary"] == "spring" else ())
     boundaries = [FreeFieldBoundary(boundary, normal, length, static, z_p * length * T, z_s * length * T, *springs)]
     loads, adequacy = [], None
     k = np.array([0.0, 1.0]) if inp["source"] == "below" else np.array([1.0, 0.0])
@@ -268,12 +276,13 @@ def _build(case) -> dict:
             "sample_stats": sample.stats, "_sample": sample}
 
 
-def far_field_springs(xy, center, length, thickness: float, speeds: dict):
+def far_field_springs(xy, center, length, thickness: float, speeds: dict, share: float = 1.0):
     """The springs (N/m, normal and shear, per boundary particle at `xy` of share `length`) of the rock mass beyond
     the boundary: Lame's exterior of a circle of radius r under a uniform radial displacement u, sigma_rr = 2 G u / r,
     and under a uniform rotation (u_theta = phi r^2 / rho outside), tau = 2 G u_theta / r; G the domain network's
-    shear modulus, r the particle's distance from the opening's centre."""
-    k = 2 * speeds["shear"] / np.hypot(*(np.asarray(xy) - center).T) * length * thickness
+    shear modulus times `share` (dynamic.exterior_stiffness: 1 for an intact exterior), r the particle's distance
+    from the opening's centre."""
+    k = 2 * share * speeds["shear"] / np.hypot(*(np.asarray(xy) - center).T) * length * thickness
     return k, k.copy()
 
 

@@ -191,12 +191,16 @@ def model_tension_test(model, **kw) -> dict:
 
 
 def block_moduli(x, y, r, bonds, kn, ks, boundary: np.ndarray, volume: float, ratchet: bool = True,
-                 strain: float = 1e-6) -> dict:
+                 strain: float = 1e-6, ground: float = 0.0) -> dict:
     """Constrained modulus M (uniaxial strain along y) and shear modulus G (simple shear) (Pa) of a block whose
     `boundary` particles follow the affine field (u = strain (0, y), then u = strain (y, 0)); the rest settle.
     The mean stress is the boundary reactions' virtual work over the bulk `volume` (m^3):
-    sigma_ij V = sum R_i x_j (exact for any network in equilibrium)."""
+    sigma_ij V = sum R_i x_j (exact for any network in equilibrium). `ground` > 0 ties every dof to its place
+    by that share of the mean diagonal stiffness: a fractured network's mechanisms (a disc or chain hanging by
+    one bond) then carry no load instead of making the system singular."""
     K = stiffness(x, y, r, bonds, kn, ks, None, ratchet)
+    if ground > 0:
+        K = (K + ground * abs(K.diagonal()).mean() * sp.identity(K.shape[0], format="csr")).tocsr()
     out = {}
     for name, comp, (i, j) in (("constrained", 1, (1, 1)), ("shear", 0, (0, 1))):
         held = {3 * p + comp: strain * y[p] for p in boundary}
