@@ -708,13 +708,56 @@ def rock_figure(sel: pd.DataFrame, folder: Path, out: Path) -> None:
     plt.close(fig)
 
 
+SIDE_KEYS = (("shear", "G, end over before"), ("constrained", "M, end over before"), ("shear_min", "softest side's G"),
+             ("broken_share", "strips' bonds broken"))
+
+
+def side_rock_of(run: Path) -> dict:
+    """A run's side_rock (rockdyn.analysis.drift.side_rock): from its metrics.json, or, for a run made before the
+    metric (2026-12-25), computed from its params.json and bonds.csv as the analysis does."""
+    m = json.loads((run / "metrics.json").read_text())
+    if m.get("side_rock"):
+        return m["side_rock"]
+    from rockdyn.analysis.drift import side_rock
+
+    bonds = pd.read_csv(run / "bonds.csv")
+    state, stage = bonds.state.to_numpy(int), bonds.stage.to_numpy(int)
+    model = Model.from_json(json.loads((run / "params.json").read_text())["model"])
+    return side_rock(model, ~((state > 0) & (stage <= 1)) & (state >= 0), state == 0)
+
+
+def exterior(table: pd.DataFrame, runs: Path, engine: str, out: Path, diameters: int) -> None:
+    """drift_exterior.md / .csv: per study cell, the rock beside the square's sides at the end of the run (side_rock,
+    mean ± standard deviation over seeds): how much of its stiffness it kept, which the far-field springs assume the
+    exterior keeps whole (dynamic.exterior_stiffness = 1)."""
+    sel = study_runs(table, diameters).copy()
+    rows = [side_rock_of(runs / engine / "drift-paper-rock" / tag) for tag in sel.tag]
+    for key, _ in SIDE_KEYS:
+        sel[f"side_{key}"] = [r[key] for r in rows]
+    sel[["tag", "cell", "seed", "boundary", "exterior"] + [f"side_{k}" for k, _ in SIDE_KEYS]].to_csv(
+        out / "drift_exterior.csv", index=False)
+    heads = ["cell", "boundary", "exterior springs (of 2 G / r)"] + [label for _, label in SIDE_KEYS] + ["seeds"]
+    md = ["## The rock beside the square's sides at the end of the run", "",
+          f"Table 1's 0.25 m blocks, {diameters} particle diameters per block edge, 15.5 m square, on LAMMPS: the strips "
+          "an eighth of the side deep beside the four sides (the corners left out), their bonded network's secant "
+          "moduli at the end of the run over those before the wave (rockdyn.analysis.drift.side_rock), mean over the "
+          "sides; mean ± standard deviation over seeds. The far-field springs stand for an exterior that keeps 1.", "",
+          "| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
+    for (cell, boundary, share), g in sel.groupby(["cell", "boundary", "exterior"]):
+        md.append("| " + " | ".join([cell, boundary, f"{share:g}" if boundary == "spring" else "none"]
+                                     + [seeds_mean_sd(g[f"side_{k}"].tolist()) for k, _ in SIDE_KEYS]
+                                     + [str(len(g))]) + " |")
+    (out / "drift_exterior.md").write_text("\n".join(md) + "\n")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("rock", "study", "convergence"))
+    ap.add_argument("what", choices=("rock", "study", "convergence", "exterior"))
     ap.add_argument("--runs", default="runs")
     ap.add_argument("--out", default="results")
     ap.add_argument("--engine", default="lammps")
-    ap.add_argument("--diameters", type=int, default=4, help="study: the resolution, particle diameters per block edge")
+    ap.add_argument("--diameters", type=int, default=4,
+                    help="study, exterior: the resolution, particle diameters per block edge")
     ap.add_argument("--tags", nargs="*", help="only these runs (the workflow's rule lists its own); default: all found")
     args = ap.parse_args(argv)
     out = Path(args.out)
@@ -728,6 +771,8 @@ def main(argv=None) -> None:
         rock(table, Path(args.runs), args.engine, out)
     elif args.what == "study":
         study(table, out, args.diameters)
+    elif args.what == "exterior":
+        exterior(table, Path(args.runs), args.engine, out, args.diameters)
     else:
         convergence(table, out)
 

@@ -284,3 +284,19 @@ def test_the_study_figure_draws_each_cell_at_its_frequency_and_the_twins_beside(
     # a table of twins alone has no grid to draw: no figure, and none left from before
     study.study(table[table.cell.str.startswith("dead-")], tmp_path, diameters=4)
     assert not (tmp_path / "fig_drift_study.png").exists()
+
+
+def test_the_rock_beside_the_sides_is_tabled_per_cell_with_its_seed_scatter(tmp_path):
+    # drift_study.py exterior: each run's side_rock (its metrics.json's here), mean ± sd (ddof 1) per cell and boundary:
+    # G ratios 0.6 / 0.7 / 0.8 -> 0.7 ± 0.1
+    table = _cells({"v2-f20": [1.0, 2.0, 3.0], "ext0.7-v2-f20": [1.0]}, "spring")
+    table["tag"] = [f"{c}-d4-w15-s{s}" for c, s in zip(table.cell, table.seed)]
+    for tag, g in zip(table.tag, (0.6, 0.7, 0.8, 0.9)):
+        run = tmp_path / "runs" / "lammps" / "drift-paper-rock" / tag
+        run.mkdir(parents=True)
+        side = {"shear": g, "constrained": g - 0.05, "shear_min": g - 0.1, "broken_share": 1 - g}
+        (run / "metrics.json").write_text(json.dumps({"side_rock": side}))
+    study.exterior(table, tmp_path / "runs", "lammps", tmp_path, diameters=4)
+    md = (tmp_path / "drift_exterior.md").read_text()
+    assert "| v2-f20 | spring | 1 | 0.7 ± 0.1 | 0.65 ± 0.1 | 0.6 ± 0.1 | 0.3 ± 0.1 | 3 |" in md, md
+    assert "| ext0.7-v2-f20 | spring | 0.7 | 0.9 | 0.85 | 0.8 | 0.1 | 1 |" in md, md

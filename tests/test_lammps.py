@@ -323,3 +323,19 @@ def test_missing_lammps_is_named_with_the_install_line(tmp_path):
                          capture_output=True, text=True, timeout=120, env=env)
     assert res.returncode == 2 and "LAMMPS (lmp) not found" in res.stderr and "pip install" in res.stderr, res.stderr
     assert not out.exists()
+
+
+def test_a_finished_lammps_run_is_analysed_again_from_its_outputs(lammps_metrics, runs_dir, tmp_path):
+    # `rockdyn analyse`: metrics.json from the run's outputs by the same analysis, the same file to the byte; the
+    # failure of an earlier analysis (failed.json) is cleared once one finishes
+    import shutil
+
+    from rockdyn.engines import analyse
+
+    run = shutil.copytree(runs_dir / "table5-lammps", tmp_path / "run")
+    before = (run / "metrics.json").read_text()
+    (run / "metrics.json").unlink()
+    (run / "failed.json").write_text('{"case": "table5", "error": "TypeError"}')
+    m = analyse(run)
+    assert (run / "metrics.json").read_text() == before and not (run / "failed.json").exists()
+    assert m["engine"] == "lammps" and m["ranks"] == lammps_metrics["table5"]["ranks"]

@@ -63,3 +63,38 @@ def test_a_folder_rockdyn_did_not_write_is_never_emptied(tmp_path):
         with pytest.raises(ConfigError, match="--out: .* holds no rockdyn run"):
             check_case(load_case("table5"), d, replace=replace)
     assert _listing(d) == {"notes.txt"}
+
+
+def test_a_finished_run_is_analysed_again_from_its_outputs_without_its_engine(static_folder, tmp_path, monkeypatch):
+    # `rockdyn analyse`: metrics.json from the run's outputs by the same analysis, the same file to the byte, with
+    # no YADE to be found (the engine is not run again)
+    import shutil
+
+    from rockdyn.engines import analyse
+
+    run = shutil.copytree(static_folder, tmp_path / "run")
+    before = (run / "metrics.json").read_text()
+    (run / "metrics.json").unlink()
+    monkeypatch.setenv("ROCKDYN_YADE", str(tmp_path / "no-yade-here"))
+    m = analyse(run)
+    assert (run / "metrics.json").read_text() == before and m["engine"] == "yade"
+
+
+def test_a_run_that_did_not_finish_is_not_analysed_and_its_folder_kept(static_folder, tmp_path):
+    import shutil
+
+    from rockdyn.engines import analyse
+
+    run = shutil.copytree(static_folder, tmp_path / "run")
+    (run / "done.json").unlink()
+    before = _listing(run)
+    with pytest.raises(ConfigError, match=r"--out: the yade run in .* did not finish \(no done.json\): run its case again"):
+        analyse(run)
+    assert _listing(run) == before
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ConfigError, match=r"--out: .* holds no rockdyn run"):
+        analyse(tmp_path / "empty")
+    checker = tmp_path / "checker"
+    check_case(load_case("table5"), checker)
+    with pytest.raises(ConfigError, match=r"--out: .* is a checker run: run its case again"):
+        analyse(checker)

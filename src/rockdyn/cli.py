@@ -1,4 +1,4 @@
-"""Command line: rockdyn run | check | sweep | sample | calibrate | cases | fields | metrics | paper."""
+"""Command line: rockdyn run | check | analyse | sweep | sample | calibrate | cases | fields | metrics | paper."""
 from __future__ import annotations
 
 import argparse
@@ -58,6 +58,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="measure d ln(macro)/d ln(micro) at the file's fit.start instead of fitting (--out: a .md table)")
     p.add_argument("--measure", action="store_true",
                    help="measure the macro properties of fit.start (e.g. at another resolution) beside the targets, no fit")
+    p = sub.add_parser("analyse", help="compute a finished run's metrics.json again from its outputs (after a change "
+                                       "of the analysis), without running the engine again")
+    p.add_argument("runs", nargs="+", metavar="RUN", help="run folder(s) of finished YADE or LAMMPS runs")
     sub.add_parser("cases", help="list the paper cases")
     sub.add_parser("fields", help="print every field of every case kind, with units and ranges")
     p = sub.add_parser("metrics", help="print every metrics.json key of a case kind, with units and meanings")
@@ -99,6 +102,16 @@ def _run(args) -> int:
     metrics = run_case(case, out, threads=threads, replace=args.replace, engine=engine,
                        ranks=getattr(args, "ranks", None))
     _summary(case.name, engine, out, metrics)
+    return 0
+
+
+def _analyse(args) -> int:
+    """`rockdyn analyse RUN...`: each folder's metrics.json from its outputs by this version's analysis."""
+    from .engines import analyse
+
+    for out in args.runs:
+        metrics = analyse(out)
+        _summary(metrics["case"], metrics["engine"], out, metrics)
     return 0
 
 
@@ -261,7 +274,7 @@ def _snakemake_running(snakefile: Path) -> bool:
     return False
 
 
-_COMMANDS = {"run": _run, "check": _run, "sweep": _sweep, "sample": _sample, "calibrate": _calibrate, "cases": _cases,
+_COMMANDS = {"run": _run, "check": _run, "analyse": _analyse, "sweep": _sweep, "sample": _sample, "calibrate": _calibrate, "cases": _cases,
              "fields": _fields, "metrics": _metrics, "paper": _paper}
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """The engines behind one interface: ``run(case, out, threads=None, echo=None, replace=False) -> metrics``.
 
 An engine module registers itself once, on import, with its name, which case kinds it models, its run
-function and the files that shape its runs (like meshio's formats). `get` finds one by name; asking for
+function, the files that shape its runs (like meshio's formats) and, for an engine whose runs are worth keeping,
+`finish`: metrics.json from a finished run's outputs, which `analyse` calls again after a change of the analysis. `get` finds one by name; asking for
 an unknown engine, or for a kind an engine does not model, is a ConfigError naming what exists.
 """
 from __future__ import annotations
@@ -29,13 +30,16 @@ STEPPED = {             # the keys of the time-stepping engines (YADE, LAMMPS)
 
 @dataclass(frozen=True)
 class Engine:
-    """A registered engine: its name, `models(kind)` (does it model a kind module?), its run function and
+    """A registered engine: its name, `models(kind)` (does it model a kind module?), its run function,
     `sources(kind)`: the files (relative to the source checkout) whose content shapes its runs of a kind
-    module (the workflow reruns a case when one changes)."""
+    module (the workflow reruns a case when one changes), and `finish(out, name, kind, params, done)`: the
+    metrics of a finished run in folder `out` (done.json's content `done`), written to metrics.json (None: its
+    runs are rerun instead, as the checker's)."""
     name: str
     models: Callable
     run: Callable
     sources: Callable
+    finish: Callable | None = None
 
     def kinds(self) -> tuple:
         """The registered case kinds this engine models."""
@@ -47,9 +51,37 @@ class Engine:
 _REGISTRY: dict[str, Engine] = {}
 
 
-def register(name: str, models: Callable, run: Callable, sources: Callable) -> None:
+def register(name: str, models: Callable, run: Callable, sources: Callable, finish: Callable | None = None) -> None:
     """Called once by each engine module."""
-    _REGISTRY[name] = Engine(name, models, run, sources)
+    _REGISTRY[name] = Engine(name, models, run, sources, finish)
+
+
+def analyse(out) -> dict:
+    """metrics.json of the finished run in folder `out` computed again from its outputs by this version's analysis
+    (`rockdyn analyse`): an analysis changed or added after the run, or one that failed after the engine had
+    finished, without repeating the engine's run. Refuses, naming --out and before anything is written, a folder
+    whose engine run did not finish (no done.json); if the analysis fails the folder is left as it was."""
+    import json
+    from pathlib import Path
+
+    from .. import rundir
+    from ..model import Model
+
+    out = Path(out)
+    held = rundir.identity(out) if out.is_dir() else None
+    if not held or not held.get("engine") or not held.get("kind"):
+        raise ConfigError("--out", f"{out} holds no rockdyn run (no run.json)")
+    engine = get(held["engine"], held["kind"])
+    if engine.finish is None:
+        raise ConfigError("--out", f"{out} is a {engine.name} run: run its case again (the {engine.name} engine keeps "
+                                   "no outputs to analyse)")
+    if not (out / "done.json").is_file() or not (out / "params.json").is_file():
+        raise ConfigError("--out", f"the {engine.name} run in {out} did not finish (no done.json): run its case again")
+    params = json.loads((out / "params.json").read_text())
+    params["model"] = Model.from_json(params["model"])
+    metrics = engine.finish(out, held["case"], held["kind"], params, json.loads((out / "done.json").read_text()))
+    (out / "failed.json").unlink(missing_ok=True)          # an earlier analysis's failure: this one finished
+    return metrics
 
 
 def check_run_time(model, timeout: float, throughput: float, engine: str) -> None:

@@ -71,13 +71,21 @@ def run_spec(case, params: dict, out: Path, threads: int | str | None = None, ec
     write_inputs(out, kind.SCRIPT, params)
     try:
         done = execute(out, threads=threads, timeout=case.params["run"]["timeout"], echo=echo)
-        metrics = kind.metrics(out, params)
+        return finish(out, case.name, case.kind, params, done)
     except BaseException as exc:          # also Ctrl-C: the folder says why it has no metrics.json
         rundir.mark_failed(out, case.name, exc)
         raise
-    metrics.update(case=case.name, kind=case.kind, engine=NAME, yade_version=done["yade_version"],
-                   steps=done["steps"], simulated_time=done["simulated_time"], wall_time=done["wall_time"],
-                   threads=threads, **{k: done[k] for k in ("loop_wall_time", "record_wall_time") if k in done},
+
+
+def finish(out: Path, name: str, kind: str, params: dict, done: dict) -> dict:
+    """metrics.json of the finished YADE run of case `name` in folder `out` (`done`: its done.json, whose threads
+    are the run's OMP_NUM_THREADS): the kind's metrics and the run's own keys; written whole, and returned."""
+    from ..cases import builder
+
+    metrics = builder(kind).metrics(out, params)
+    metrics.update(case=name, kind=kind, engine=NAME, yade_version=done["yade_version"], steps=done["steps"],
+                   simulated_time=done["simulated_time"], wall_time=done["wall_time"], threads=done["threads"],
+                   **{k: done[k] for k in ("loop_wall_time", "record_wall_time") if k in done},
                    **_process.stage_metrics(out))
     rundir.write_metrics(out, metrics)
     return metrics
@@ -206,4 +214,4 @@ def models(kind) -> bool:
     return hasattr(kind, "SCRIPT") and hasattr(kind, "spec")
 
 
-register(NAME, models, run, sources)
+register(NAME, models, run, sources, finish)

@@ -57,10 +57,8 @@ def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: b
              ranks: int | None = None) -> dict:
     """`run` from a run spec already built by the case's kind (whose model a caller may have changed, as the
     benchmarks shorten a run): check, write the folder, run, read the histories and metrics."""
-    from ...cases import builder
     from .reader import loop_time
 
-    kind = builder(case.kind)
     ranks = check_ranks(ranks)
     model = params["model"]
     template = _template(case.kind)
@@ -77,12 +75,20 @@ def run_spec(case, params: dict, out: Path, echo: bool | None = None, replace: b
         done.update(lammps_version=lmp_version(), wall_time=wall, ranks=ranks)
         done.setdefault("loop_wall_time", loop_time(out / "log.lammps"))   # a staged kind sets its own
         rundir.write_json(out / "done.json", done)
-        metrics = kind.metrics(out, params)
+        return finish(out, case.name, case.kind, params, done)
     except BaseException as exc:           # also Ctrl-C: the folder says why it has no metrics.json
         rundir.mark_failed(out, case.name, exc, log="log.lammps")
         raise
-    metrics.update(case=case.name, kind=case.kind, engine=NAME, lammps_version=done["lammps_version"],
-                   steps=done["steps"], simulated_time=done["simulated_time"], wall_time=wall, ranks=ranks,
+
+
+def finish(out: Path, name: str, kind: str, params: dict, done: dict) -> dict:
+    """metrics.json of the finished LAMMPS run of case `name` in folder `out` (`done`: its done.json): the kind's
+    metrics and the run's own keys; written whole, and returned."""
+    from ...cases import builder
+
+    metrics = builder(kind).metrics(out, params)
+    metrics.update(case=name, kind=kind, engine=NAME, lammps_version=done["lammps_version"], steps=done["steps"],
+                   simulated_time=done["simulated_time"], wall_time=done["wall_time"], ranks=done["ranks"],
                    loop_wall_time=done["loop_wall_time"], **_process.stage_metrics(out))
     rundir.write_metrics(out, metrics)
     return metrics
@@ -200,4 +206,4 @@ def models(kind) -> bool:
     return kind.KIND in KINDS and hasattr(kind, "spec")
 
 
-register(NAME, models, run, sources)
+register(NAME, models, run, sources, finish)
