@@ -274,8 +274,8 @@ def _snakemake_running(snakefile: Path) -> bool:
     return False
 
 
-_COMMANDS = {"run": _run, "check": _run, "analyse": _analyse, "sweep": _sweep, "sample": _sample, "calibrate": _calibrate, "cases": _cases,
-             "fields": _fields, "metrics": _metrics, "paper": _paper}
+_COMMANDS = {"run": _run, "check": _run, "analyse": _analyse, "sweep": _sweep, "sample": _sample, "calibrate": _calibrate,
+             "cases": _cases, "fields": _fields, "metrics": _metrics, "paper": _paper}
 
 if __name__ == "__main__":
     sys.exit(main())

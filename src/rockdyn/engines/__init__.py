@@ -2,13 +2,16 @@
 
 An engine module registers itself once, on import, with its name, which case kinds it models, its run
 function, the files that shape its runs (like meshio's formats) and, for an engine whose runs are worth keeping,
-`finish`: metrics.json from a finished run's outputs, which `analyse` calls again after a change of the analysis. `get` finds one by name; asking for
-an unknown engine, or for a kind an engine does not model, is a ConfigError naming what exists.
+`finish`: metrics.json from a finished run's outputs, which `analyse` calls again after a change of the analysis.
+`get` finds one by name; asking for an unknown engine, or for a kind an engine does not model, is a ConfigError
+naming what exists.
 """
 from __future__ import annotations
 
 import importlib
+import json
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Callable
 
 from ..errors import ConfigError
@@ -60,10 +63,8 @@ def analyse(out) -> dict:
     """metrics.json of the finished run in folder `out` computed again from its outputs by this version's analysis
     (`rockdyn analyse`): an analysis changed or added after the run, or one that failed after the engine had
     finished, without repeating the engine's run. Refuses, naming --out and before anything is written, a folder
-    whose engine run did not finish (no done.json); if the analysis fails the folder is left as it was."""
-    import json
-    from pathlib import Path
-
+    whose engine run did not finish (no done.json); if the analysis fails, metrics.json and failed.json are left
+    as they were."""
     from .. import rundir
     from ..model import Model
 
