@@ -425,8 +425,10 @@ def study(table: pd.DataFrame, out: Path, diameters: int = 4) -> None:
         md += ["", "**The boundary as a loading system**: the in-situ reactions held as dead loads (the paper's "
                "boundary) do work on a rock mass that closes as it fails, a loading system of no stiffness; the "
                "viscous-spring boundary (dynamic.boundary = spring) resists that closure with the stiffness of the rock "
-               "mass beyond, Lame's 2 G / r. Each cell on both boundaries, seed by seed (dead -> spring; the static "
-               "forces' work over the dynamic stage beside the incident pulse's energy):", ""] + springs
+               "mass beyond, Lame's 2 G / r, and ext<g>-<cell> with that resistance at g of it (dynamic.exterior_stiffness: "
+               "an exterior as damaged as the rock beside the sides, side_rock, left it). Each cell on more than one "
+               "boundary, seed by seed (the static forces' work over the dynamic stage beside the incident pulse's "
+               "energy):", ""] + springs
     if len(sel):
         md += ["", "The incident pulses (Eq. 10): at one PPV the peak acceleration rises with f and the energy the pulse "
                "carries falls as 1 / f (rho Cp v^2 integrated over the pulse, 3 rho Cp PPV^2 / (8 f); rho Cp = "
