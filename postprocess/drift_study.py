@@ -82,7 +82,6 @@ def load(runs: Path, engine: str) -> pd.DataFrame:
         row.update(ppv_wall_max=m["ppv_wall_max"], ppv_free_field=m["ppv_free_field"])        # for beside_the_field
         row["dynamic_broken_share"] = m["dynamic_broken_bonds"] / max(1, m["bonds"])    # a count grows with resolution
         row["wall_time"] = m.get("wall_time")
-        row["side_shear"] = (m.get("side_rock") or {}).get("shear", np.nan)   # runs before 2026-12-25 lack it
         energy = m.get("energy_balance") or {}
         row["static_work"] = energy.get("static_work")                        # J/m; runs before 2026-12-24: computed
         if row["static_work"] is None and energy:
@@ -720,12 +719,10 @@ def side_rock_of(run: Path) -> dict:
     m = json.loads((run / "metrics.json").read_text())
     if m.get("side_rock"):
         return m["side_rock"]
-    from rockdyn.analysis.drift import side_rock
+    from rockdyn.analysis.drift import intact_at_wave_and_end, side_rock
 
-    bonds = pd.read_csv(run / "bonds.csv")
-    state, stage = bonds.state.to_numpy(int), bonds.stage.to_numpy(int)
     model = Model.from_json(json.loads((run / "params.json").read_text())["model"])
-    return side_rock(model, ~((state > 0) & (stage <= 1)) & (state >= 0), state == 0)
+    return side_rock(model, *intact_at_wave_and_end(pd.read_csv(run / "bonds.csv")))
 
 
 def exterior(table: pd.DataFrame, runs: Path, engine: str, out: Path, diameters: int) -> None:

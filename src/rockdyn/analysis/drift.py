@@ -70,7 +70,7 @@ def metrics(run_dir, params: dict) -> dict:
              dynamic_failure_depth=_depth(depth, (state > 0) & near),
              failure_depth_rule="largest distance (m) from the outline of a broken bond's midpoint nearer the opening "
                                 "than the boundary; dynamic: all bonds broken by the end of the run")
-    m["side_rock"] = side_rock(model, ~static_broken & (state >= 0), state == 0)
+    m["side_rock"] = side_rock(model, *intact_at_wave_and_end(bonds))
     alive = static.alive.to_numpy(bool)
     wall = model.groups["wall"]
     m.update(convergence(xy0, static[["x", "y"]].to_numpy(), wall, center, "convergence"))
@@ -146,6 +146,13 @@ SIDE_DEPTH = 1 / 8     # side_rock: the strips beside the square's sides, this s
 SIDE_HELD = 1          # side_rock: the strip's outline held affine this many mean particle diameters deep
 
 
+def intact_at_wave_and_end(bonds: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Per bond of bonds.csv: intact when the wave came (not broken in the static stages, not excavated: state -1)
+    and intact at the end of the run."""
+    state, stage = bonds.state.to_numpy(int), bonds.stage.to_numpy(int)
+    return ~((state > 0) & (stage <= 1)) & (state >= 0), state == 0
+
+
 def side_rock(model, intact_before, intact_after) -> dict:
     """The rock beside the domain's four sides, in strips SIDE_DEPTH of the side deep along the side's middle (the
     corners' squares left out), whose secant moduli at the end of the run over those before the wave tell how much
@@ -165,7 +172,7 @@ def side_rock(model, intact_before, intact_after) -> dict:
     for normal_axis, far in ((0, False), (0, True), (1, False), (1, True)):
         side, along = (W, H) if normal_axis == 0 else (H, W)
         depth = SIDE_DEPTH * side
-        n = side - xy[:, normal_axis] if far else xy[:, normal_axis].copy()    # depth from the side (m)
+        n = side - xy[:, normal_axis] if far else xy[:, normal_axis]    # depth from the side (m)
         t = xy[:, 1 - normal_axis]
         inside = (n < depth) & (t > depth) & (t < along - depth)
         ids = np.nonzero(inside)[0]
